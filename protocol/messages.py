@@ -1,0 +1,247 @@
+"""Messages on the runtime keys (DESIGN.md, 'Key expressions'): pydantic at the wire only."""
+
+from __future__ import annotations
+
+import time
+from enum import StrEnum
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from .site import ObjectName, PositionName, RobotName, SkillName, WireModel
+
+Text = Annotated[str, Field(max_length=4096)]
+Id = Annotated[str, Field(pattern=r"^[A-Za-z0-9_\-.]{1,64}$")]
+
+
+def now() -> float:
+    return time.time()
+
+
+class SkillErrorCode(StrEnum):
+    """Why a skill call failed: a fixed list, so planners can react to each."""
+
+    BUSY = "busy"
+    UNKNOWN_SKILL = "unknown_skill"
+    BAD_ARGS = "bad_args"
+    PRECONDITION = "precondition"
+    UNREACHABLE = "unreachable"
+    TOO_HEAVY = "too_heavy"
+    GRASP_FAILED = "grasp_failed"
+    TIMEOUT = "timeout"
+    CANCELLED = "cancelled"
+    DRIVER_ERROR = "driver_error"
+    ROBOT_LOST = "robot_lost"
+    INTERNAL = "internal"
+
+
+class ErrorCode(StrEnum):
+    """Codes of an ErrorReply, the answer to a query that could not be served."""
+
+    DECODE_ERROR = "decode_error"
+    BAD_REQUEST = "bad_request"
+    NOT_FOUND = "not_found"
+    BUSY = "busy"
+    OVERLOADED = "overloaded"
+    UNAVAILABLE = "unavailable"
+    INTERNAL = "internal"
+
+
+class ErrorReply(WireModel):
+    code: ErrorCode
+    message: Text
+    field: str | None = None
+
+
+class Health(StrEnum):
+    OK = "ok"
+    DEGRADED = "degraded"
+    FAULT = "fault"
+
+
+class RobotState(WireModel):
+    name: RobotName
+    position: PositionName
+    holding: ObjectName | None = None
+    busy: bool = False
+    call_id: Id | None = None
+    pose: list[float] | None = Field(default=None, max_length=16)  # x, y, z[, yaw...]
+    health: Health = Health.OK
+    battery: float | None = Field(default=None, ge=0.0, le=1.0)
+    seq: int = Field(default=0, ge=0)
+    stamp: float = Field(default_factory=now)
+
+
+class ToolCall(WireModel):
+    """One action sent to the robot that must execute it; args in the skill's parameter order."""
+
+    call_id: Id
+    mission_id: Id | None = None
+    robot: RobotName
+    skill: SkillName
+    args: list[Annotated[str, Field(max_length=128)]] = Field(default_factory=list, max_length=16)
+    timeout_s: float = Field(default=60.0, gt=0, le=3600)
+
+
+class SkillResult(WireModel):
+    call_id: Id
+    ok: bool
+    code: SkillErrorCode | None = None
+    message: Text = ""
+    duration_s: float = Field(default=0.0, ge=0)
+    end_state: RobotState | None = None
+    measured: dict[str, float] = Field(default_factory=dict)  # e.g. final error in metres
+
+    @model_validator(mode="after")
+    def _code_iff_failed(self) -> SkillResult:
+        if self.ok and self.code is not None:
+            raise ValueError("a successful result carries no error code")
+        if not self.ok and self.code is None:
+            raise ValueError("a failed result needs an error code")
+        return self
+
+
+class Cancel(WireModel):
+    call_id: Id | None = None  # None: whatever is running
+    reason: Text = "cancelled by operator"
+
+
+class Ack(WireModel):
+    ok: bool
+    message: Text = ""
+
+
+class GoalSpec(WireModel):
+    """A structured goal, for operators who skip grounding: `obj_cup@position#3`, `wipe:obj_x`."""
+
+    object: ObjectName
+    at: str | None = None  # a position, workspace or user name
+    skill: SkillName | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> GoalSpec:
+        if (self.at is None) == (self.skill is None):
+            raise ValueError("a goal is either OBJECT@PLACE or SKILL:OBJECT")
+        return self
+
+    @classmethod
+    def parse(cls, text: str) -> GoalSpec:
+        text = text.strip()
+        if "@" in text:
+            obj, at = text.split("@", 1)
+            return cls(object=obj, at=at.strip().lower())
+        if ":" in text:
+            skill, obj = text.split(":", 1)
+            return cls(object=obj, skill=skill)
+        raise ValueError(f"goal {text!r}: write OBJECT@PLACE or SKILL:OBJECT")
+
+    def __str__(self) -> str:
+        return f"{self.object}@{self.at}" if self.at else f"{self.skill}:{self.object}"
+
+
+class MissionRequest(WireModel):
+    task: Annotated[str, Field(max_length=4096)] = ""
+    goals: list[GoalSpec] = Field(default_factory=list, max_length=64)
+    backend: str | None = None
+    max_steps: int = Field(default=40, ge=1, le=1000)
+    reference_plan: list[Annotated[str, Field(max_length=512)]] | None = None
+    requester: str | None = None  # user#k: where "me" is
+
+    @model_validator(mode="after")
+    def _something_to_do(self) -> MissionRequest:
+        if not self.task.strip() and not self.goals:
+            raise ValueError("a mission needs a task text or at least one goal")
+        return self
+
+
+class MissionAccepted(WireModel):
+    mission_id: Id
+    queued_at: float = Field(default_factory=now)
+
+
+class MissionState(StrEnum):
+    QUEUED = "queued"
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    IMPRACTICAL = "impractical"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+    STEP_LIMIT = "step_limit"
+
+    @property
+    def finished(self) -> bool:
+        return self not in (MissionState.QUEUED, MissionState.RUNNING)
+
+
+class Planned(WireModel):
+    type: Literal["planned"] = "planned"
+    step: int = Field(ge=0)
+    action: Text
+    raw: Text = ""
+    backend: str = ""
+
+
+class Dispatched(WireModel):
+    type: Literal["dispatched"] = "dispatched"
+    step: int = Field(ge=0)
+    call: ToolCall
+
+
+class Result(WireModel):
+    type: Literal["result"] = "result"
+    step: int = Field(ge=0)
+    result: SkillResult
+
+
+class Rejected(WireModel):
+    type: Literal["rejected"] = "rejected"
+    step: int = Field(ge=0)
+    raw: Text
+    code: str  # an MRED code: UE_robot, UE_skill, UE_obj, UE_pos, PoE, PlE, SE, or parse
+    reason: Text
+    attempt: int = Field(default=1, ge=1)
+
+
+class Signalled(WireModel):
+    type: Literal["signal"] = "signal"
+    step: int = Field(ge=0)
+    signal: Literal["endPlanning", "LoAError", "LoSError", "LoLError", "LoOError"]
+    reason: Text = ""
+
+
+class Ended(WireModel):
+    type: Literal["ended"] = "ended"
+    state: MissionState
+    reason: Text = ""
+    steps: int = Field(default=0, ge=0)
+
+
+EventBody = Annotated[
+    Planned | Dispatched | Result | Rejected | Signalled | Ended, Field(discriminator="type")
+]
+
+
+class MissionEvent(WireModel):
+    mission_id: Id
+    seq: int = Field(ge=0)
+    stamp: float = Field(default_factory=now)
+    event: EventBody
+
+
+class MissionStatus(WireModel):
+    mission_id: Id
+    task: Text = ""
+    state: MissionState
+    reason: Text = ""
+    executed: list[Text] = Field(default_factory=list)  # actions that ran, display form
+    created: float = Field(default_factory=now)
+    updated: float = Field(default_factory=now)
+    events: list[MissionEvent] = Field(default_factory=list)  # the full history, for catch-up
+    reference_plan: list[Text] | None = None
+
+
+class StatusQuery(WireModel):
+    with_events: bool = True
+
+
+# Site and RobotCard live in site.py; they travel on NS/site and NS/robot/{name}/card.

@@ -1,14 +1,24 @@
-"""The wire: key expressions, message models, the msgpack codec, the action grammar, the site."""
+"""The wire: key expressions, message models, the msgpack codec, the action grammar, the site.
 
-from .actions import Action, ParseError, canonical, format_action, parse_action
-from .codec import DecodeError, decode, encode
-from .errors import FleetError
-from .keys import DEFAULT_NAMESPACE, Keys
-from .site import ObjectSpec, Position, RobotCard, RobotKind, Site, SkillSchema, UserSpec, Workspace
+Names are re-exported lazily so that importing `protocol.errors` (the CLI does, at start) does
+not pay for pydantic.
+"""
 
-__all__ = [
-    "Action", "ParseError", "canonical", "format_action", "parse_action",
-    "DecodeError", "decode", "encode", "FleetError", "DEFAULT_NAMESPACE", "Keys",
-    "ObjectSpec", "Position", "RobotCard", "RobotKind", "Site", "SkillSchema", "UserSpec",
-    "Workspace",
-]
+from importlib import import_module
+
+_EXPORTS = {
+    "Action": "actions", "ParseError": "actions", "canonical": "actions",
+    "format_action": "actions", "parse_action": "actions",
+    "DecodeError": "codec", "decode": "codec", "encode": "codec",
+    "FleetError": "errors",
+    "DEFAULT_NAMESPACE": "keys", "Keys": "keys",
+    "ObjectSpec": "site", "Position": "site", "RobotCard": "site", "RobotKind": "site",
+    "Site": "site", "SkillSchema": "site", "UserSpec": "site", "Workspace": "site",
+}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

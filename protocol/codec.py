@@ -12,8 +12,8 @@ import msgpack
 from pydantic import BaseModel, ValidationError
 
 from . import messages as M
-from .errors import FleetError
 from . import site as S
+from .errors import FleetError
 
 VERSION = 1
 DEFAULT_MAX_BYTES = 1 << 20  # 1 MiB: larger than any honest message, small enough to refuse floods
@@ -52,7 +52,7 @@ def encode(model: BaseModel) -> bytes:
     return msgpack.packb({"v": VERSION, "t": name, "d": model.model_dump(mode="json")})
 
 
-def decode(data: bytes | bytearray | memoryview, expected: type[T] | tuple[type[T], ...],
+def decode[T: BaseModel](data: bytes | bytearray | memoryview, expected: type[T] | tuple[type[T], ...],
            *, max_bytes: int = DEFAULT_MAX_BYTES) -> T:
     """Decode an envelope holding one of the expected types."""
     allowed = expected if isinstance(expected, tuple) else (expected,)

@@ -119,8 +119,9 @@ class RobotKind(StrEnum):
     OTHER = "other"
 
 
-GROUND_KINDS = frozenset({RobotKind.DOG, RobotKind.CAR, RobotKind.HUMAN, RobotKind.FORKLIFT,
-                          RobotKind.CARWITHARM})
+# DESIGN.md strict mode: these stay on ws_ground.
+GROUND_KINDS = frozenset({RobotKind.DOG, RobotKind.CAR, RobotKind.HUMAN, RobotKind.FORKLIFT})
+GROUND_WORKSPACE = "ws_ground"
 
 
 def kind_from_name(robot: str) -> RobotKind:

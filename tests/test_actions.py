@@ -1,3 +1,5 @@
+import contextlib
+
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -72,7 +74,5 @@ def test_spacing_and_quotes_do_not_matter(a, space, quote):
 
 @given(st.text(max_size=200))
 def test_parse_never_raises_anything_but_parse_error(text):
-    try:
+    with contextlib.suppress(ParseError):
         parse_action(text)
-    except ParseError:
-        pass

@@ -1,3 +1,4 @@
+import contextlib
 import os
 
 import msgpack
@@ -77,18 +78,14 @@ def test_non_bytes():
 
 @given(st.binary(max_size=300))
 def test_random_bytes_only_ever_raise_decode_error(data):
-    try:
+    with contextlib.suppress(DecodeError):
         decode(data, (RobotCard, M.ToolCall, M.MissionEvent))
-    except DecodeError:
-        pass
 
 
 def test_random_os_bytes():
     for n in range(200):
-        try:
+        with contextlib.suppress(DecodeError):
             decode(os.urandom(n * 7), M.MissionEvent)
-        except DecodeError:
-            pass
 
 
 def test_skill_result_code_consistency():

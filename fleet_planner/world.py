@@ -116,6 +116,29 @@ class WorldState:
         users = {u.name: u.position for u in site.users}
         return cls(site, robots, objects, strict, ws_of, users)
 
+    def with_fleet(self, cards: Iterable[RobotCard]) -> WorldState:
+        """The same world with the robots alive now: known robots keep their tracked position
+        and load (their cards may have changed), new ones join where their card says, and what
+        a robot that left was holding stays where it last was."""
+        cards = list(cards)
+        if [c.name for c in cards] == list(self.robots) and all(
+                _same_card(self.robots[c.name], c) for c in cards):
+            return self
+        robots = {}
+        for card in cards:
+            fresh = RobotInfo.from_card(card)
+            old = self.robots.get(card.name)
+            robots[card.name] = replace(fresh, position=old.position, holding=old.holding) if old else fresh
+        objects = dict(self.objects)
+        for name, robot in self.robots.items():
+            if name not in robots and robot.holding in objects:
+                objects[robot.holding] = replace(objects[robot.holding], held_by=None,
+                                                 position=robot.position)
+        for obj_name, obj in objects.items():
+            if obj.on is not None and obj.on not in robots:
+                objects[obj_name] = replace(obj, on=None)
+        return self._with(robots, objects)
+
     # --- queries -----------------------------------------------------------------------------
     def workspace_of(self, position: str | None) -> str | None:
         return self._ws_of.get(position) if position else None
@@ -269,7 +292,8 @@ class WorldState:
 
     def _with(self, robots: dict[str, RobotInfo] | None = None,
               objects: dict[str, ObjectInfo] | None = None) -> WorldState:
-        return replace(self, robots=robots or self.robots, objects=objects or self.objects)
+        return replace(self, robots=self.robots if robots is None else robots,
+                       objects=self.objects if objects is None else objects)
 
     def _apply_moveto(self, robot: RobotInfo, action: Action) -> WorldState:
         cargo, dest = action.args
@@ -330,3 +354,8 @@ def run_plan(state: WorldState, actions: Iterable[Action]) -> tuple[list[Verdict
         verdict, state = state.step(a)
         verdicts.append(verdict)
     return verdicts, state
+
+
+def _same_card(info: RobotInfo, card: RobotCard) -> bool:
+    return (info.workload == card.workload and info.kind == card.kind
+            and info.skills == {s.name: s.arg_kinds for s in card.skills})

@@ -1,0 +1,270 @@
+"""The next-action planning loop (the paper's Algorithm 1), independent of transport.
+
+Each step: the backend proposes ONE next action or a signal -> output resolution (parse) ->
+validation against the world model and the robots alive now -> execution through an Executor ->
+on success the world state and memory advance; on failure the failure is remembered and the
+backend replans. A rejected proposal goes back to the backend with the reason, at most
+`max_retries` times per step, and every proposal stays in the record.
+
+The loop ends on endPlanning, an impractical signal, too many rejections or execution failures,
+a cancel, or the step limit.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import uuid
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from protocol import messages as M
+from protocol.actions import Action, ParseError, parse_action
+from protocol.site import RobotCard, Site
+
+from .world import WorldState
+
+PARSE = "parse"
+
+
+@dataclass(slots=True)
+class Mission:
+    task: str
+    goals: list[M.GoalSpec] = field(default_factory=list)
+    mission_id: str = field(default_factory=lambda: uuid.uuid4().hex[:12])
+    requester: str | None = None
+    max_steps: int = 40
+    reference_plan: list[str] | None = None
+
+
+@dataclass(slots=True)
+class Environment:
+    """What the planner sees at one step: the site, the robots alive now, the world state."""
+
+    site: Site
+    robots: list[RobotCard]
+    state: WorldState
+
+
+@dataclass(slots=True)
+class Proposal:
+    """A backend's answer: the raw text always; the action if the backend resolved it itself."""
+
+    raw: str
+    action: Action | None = None
+    meta: dict[str, Any] = field(default_factory=dict)  # tokens, latency, confidence...
+
+
+@dataclass(slots=True)
+class Attempt:
+    raw: str
+    action: str | None  # display form when it parsed
+    code: str | None  # None: accepted
+    reason: str = ""
+    propose_ms: float = 0.0
+    meta: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(slots=True)
+class ExecResult:
+    ok: bool
+    code: str | None = None  # a SkillErrorCode value when it failed
+    message: str = ""
+    duration_s: float = 0.0
+    measured: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(slots=True)
+class StepRecord:
+    """Structured memory of one step: every proposal, the verdicts, what ran and how it went."""
+
+    step: int
+    attempts: list[Attempt] = field(default_factory=list)
+    action: Action | None = None  # the accepted action or signal
+    call_id: str | None = None
+    result: ExecResult | None = None
+    execute_ms: float = 0.0
+
+    @property
+    def executed_ok(self) -> bool:
+        return self.result is not None and self.result.ok
+
+
+@dataclass(slots=True)
+class PlanningContext:
+    mission: Mission
+    env: Environment
+    memory: list[StepRecord]
+    rejected: list[Attempt]  # this step's rejected proposals, with reasons, oldest first
+
+    def executed(self) -> list[Action]:
+        """Actions that ran successfully so far, in order."""
+        return [s.action for s in self.memory if s.executed_ok and s.action is not None]
+
+
+class Backend(Protocol):
+    name: str
+
+    def start(self, mission: Mission, env: Environment) -> None:
+        """Called once before the first step (grounding, prompt set-up...)."""
+
+    def propose(self, ctx: PlanningContext) -> Proposal:
+        """ONE next action or signal."""
+
+
+class Executor(Protocol):
+    def execute(self, call: M.ToolCall, action: Action, state: WorldState,
+                cancel: threading.Event) -> ExecResult:
+        """Run one tool call; block until it finished, failed or was cancelled."""
+
+
+class InProcessExecutor:
+    """Executes by applying the world model: dry runs, evaluation, tests of the loop."""
+
+    def execute(self, call: M.ToolCall, action: Action, state: WorldState,
+                cancel: threading.Event) -> ExecResult:
+        if cancel.is_set():
+            return ExecResult(False, M.SkillErrorCode.CANCELLED.value, "cancelled")
+        verdict = state.check(action)
+        if not verdict:
+            return ExecResult(False, M.SkillErrorCode.PRECONDITION.value, verdict.message)
+        return ExecResult(True)
+
+
+@dataclass(slots=True)
+class MissionRecord:
+    mission: Mission
+    steps: list[StepRecord]
+    state: M.MissionState
+    reason: str
+    final: WorldState
+    signal: str | None = None
+
+    def executed(self) -> list[Action]:
+        return [s.action for s in self.steps if s.executed_ok and s.action is not None]
+
+    def plan_text(self) -> list[str]:
+        """The executed actions plus the closing signal, MultiPlan+ style."""
+        out = [str(a) for a in self.executed()]
+        return out + [f"{self.signal}()"] if self.signal else out
+
+
+EventSink = Callable[[M.EventBody], None]
+FleetProvider = Callable[[], Sequence[RobotCard]]
+
+
+@dataclass
+class PlanningLoop:
+    backend: Backend
+    executor: Executor
+    site: Site
+    fleet: FleetProvider  # the robots alive now (the registry, or a fixed list)
+    on_event: EventSink | None = None
+    max_retries: int = 2
+    max_failures: int = 2
+    call_timeout_s: float = 60.0
+    strict: bool = False
+
+    def run(self, mission: Mission, cancel: threading.Event | None = None,
+            initial: WorldState | None = None) -> MissionRecord:
+        cancel = cancel or threading.Event()
+        state = initial or WorldState.build(self.site, self.fleet(), strict=self.strict)
+        self.backend.start(mission, self._env(state))
+        memory: list[StepRecord] = []
+        failures = 0
+        while True:
+            if cancel.is_set():
+                return self._end(mission, memory, state, M.MissionState.CANCELLED, "cancelled")
+            if sum(s.executed_ok for s in memory) >= mission.max_steps:
+                return self._end(mission, memory, state, M.MissionState.STEP_LIMIT,
+                                 f"stopped after {mission.max_steps} steps")
+            state = state.with_fleet(self.fleet())
+            record = StepRecord(step=len(memory))
+            memory.append(record)
+            action, state = self._accepted_proposal(mission, state, memory, record)
+            if action is None:
+                last = record.attempts[-1]
+                return self._end(mission, memory, state, M.MissionState.FAILED,
+                                 f"no valid proposal after {len(record.attempts)} tries; "
+                                 f"last: {last.code}: {last.reason}")
+            if action.is_signal:
+                self._emit(M.Signalled(step=record.step, signal=action.skill,
+                                       reason=record.attempts[-1].raw))
+                outcome = (M.MissionState.SUCCEEDED if action.is_end
+                           else M.MissionState.IMPRACTICAL)
+                return self._end(mission, memory, state, outcome, action.skill, action.skill)
+            state, failed = self._execute(mission, state, record, action, cancel)
+            failures = failures + 1 if failed else 0
+            if failures > self.max_failures:
+                return self._end(mission, memory, state, M.MissionState.FAILED,
+                                 f"{failures} execution failures in a row; last: "
+                                 f"{record.result.code}: {record.result.message}")  # type: ignore[union-attr]
+
+    def _env(self, state: WorldState) -> Environment:
+        cards = [c for c in self.fleet() if c.name in state.robots]
+        return Environment(self.site, cards, state)
+
+    def _accepted_proposal(self, mission: Mission, state: WorldState, memory: list[StepRecord],
+                           record: StepRecord) -> tuple[Action | None, WorldState]:
+        rejected: list[Attempt] = []
+        for attempt_no in range(1, self.max_retries + 2):
+            ctx = PlanningContext(mission, self._env(state), memory[:-1], list(rejected))
+            t0 = time.perf_counter()
+            proposal = self.backend.propose(ctx)
+            propose_ms = (time.perf_counter() - t0) * 1e3
+            state = state.with_fleet(self.fleet())  # robots may have come or gone meanwhile
+            attempt = self._judge(proposal, state, propose_ms)
+            record.attempts.append(attempt)
+            if attempt.code is None:
+                action = proposal.action or parse_action(proposal.raw)
+                if not action.is_signal:
+                    self._emit(M.Planned(step=record.step, action=str(action),
+                                         raw=proposal.raw[:4096], backend=self.backend.name))
+                record.action = action
+                return action, state
+            rejected.append(attempt)
+            self._emit(M.Rejected(step=record.step, raw=proposal.raw[:4096] or "(empty)",
+                                  code=attempt.code, reason=attempt.reason[:4096],
+                                  attempt=attempt_no))
+        return None, state
+
+    @staticmethod
+    def _judge(proposal: Proposal, state: WorldState, propose_ms: float) -> Attempt:
+        try:
+            action = proposal.action or parse_action(proposal.raw)
+        except ParseError as exc:
+            return Attempt(proposal.raw, None, PARSE, str(exc), propose_ms, proposal.meta)
+        verdict = state.check(action)
+        code = None if verdict else str(verdict.code)
+        return Attempt(proposal.raw, str(action), code, verdict.message, propose_ms, proposal.meta)
+
+    def _execute(self, mission: Mission, state: WorldState, record: StepRecord, action: Action,
+                 cancel: threading.Event) -> tuple[WorldState, bool]:
+        call = M.ToolCall(call_id=f"{mission.mission_id}-{record.step}", mission_id=mission.mission_id,
+                          robot=action.robot, skill=action.skill, args=list(action.args),
+                          timeout_s=self.call_timeout_s)
+        record.call_id = call.call_id
+        self._emit(M.Dispatched(step=record.step, call=call))
+        t0 = time.perf_counter()
+        result = self.executor.execute(call, action, state, cancel)
+        record.execute_ms = (time.perf_counter() - t0) * 1e3
+        record.result = result
+        self._emit(M.Result(step=record.step, result=M.SkillResult(
+            call_id=call.call_id, ok=result.ok,
+            code=None if result.ok else (result.code or M.SkillErrorCode.INTERNAL.value),
+            message=result.message[:4096], duration_s=max(result.duration_s, 0.0),
+            measured=result.measured)))
+        if result.ok:
+            return state.apply(action), False
+        return state, True
+
+    def _end(self, mission: Mission, memory: list[StepRecord], state: WorldState,
+             outcome: M.MissionState, reason: str, signal: str | None = None) -> MissionRecord:
+        executed = sum(s.executed_ok for s in memory)
+        self._emit(M.Ended(state=outcome, reason=reason[:4096], steps=executed))
+        return MissionRecord(mission, memory, outcome, reason, state, signal)
+
+    def _emit(self, event: M.EventBody) -> None:
+        if self.on_event is not None:
+            self.on_event(event)

@@ -1,0 +1,314 @@
+"""The fleet registry: who is alive now, with their cards and latest states.
+
+Built from liveliness (`NS/robot/*/alive`, subscribed with history, so robots already up are seen
+at once) and cards (queried when a token appears, and put by agents on change). A robot is part
+of the environment once its card is in; it is gone the moment its token is withdrawn, which a
+crash, SIGKILL or a lost link causes within the robot's transport lease (zenoh_config.lease_s).
+
+Zenoh callbacks only enqueue; one worker thread owns the tables. Readers get copies.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import queue
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from enum import StrEnum
+
+import zenoh
+
+from protocol.codec import DecodeError, decode
+from protocol.keys import Keys
+from protocol.messages import RobotState
+from protocol.names import is_robot
+from protocol.site import RobotCard
+
+log = logging.getLogger(__name__)
+
+CARD_TIMEOUT_S = 2.0
+CARD_TRIES = 3
+
+
+class Change(StrEnum):
+    JOINED = "joined"  # token and card both in: usable
+    LEFT = "left"
+    CARD = "card"  # a new card from a robot already in
+    STATE = "state"
+
+
+@dataclass(frozen=True, slots=True)
+class RegistryEvent:
+    change: Change
+    robot: str
+    stamp: float = field(default_factory=time.time)
+
+
+@dataclass(slots=True)
+class RobotEntry:
+    name: str
+    alive_since: float
+    card: RobotCard | None = None
+    state: RobotState | None = None
+    epoch: int = 0  # bumps on every (re)join, so stale card replies are ignored
+
+    @property
+    def ready(self) -> bool:
+        return self.card is not None
+
+    def card_now(self) -> RobotCard | None:
+        """The card, with the position of the latest state."""
+        if self.card is None or self.state is None or self.state.position == self.card.position:
+            return self.card
+        return self.card.model_copy(update={"position": self.state.position})
+
+
+Listener = Callable[[RegistryEvent], None]
+
+
+class FleetRegistry:
+    """A live view of one namespace's robots. Use as a context manager on an open session."""
+
+    def __init__(self, session: zenoh.Session, keys: Keys, *,
+                 card_timeout_s: float = CARD_TIMEOUT_S) -> None:
+        self.keys = keys
+        self._session = session
+        self._card_timeout = card_timeout_s
+        self._inbox: queue.SimpleQueue[tuple | None] = queue.SimpleQueue()
+        self._lock = threading.Condition()
+        self._robots: dict[str, RobotEntry] = {}
+        self._listeners: list[Listener] = []
+        self._watchers: dict[str, dict[int, Callable[[str], None]]] = {}
+        self._next_watch = 0
+        self._epoch = 0
+        self._entities: list = []
+        self._thread: threading.Thread | None = None
+
+    # lifecycle
+
+    def start(self) -> FleetRegistry:
+        self._thread = threading.Thread(target=self._run, name="registry", daemon=True)
+        self._thread.start()
+        s, k = self._session, self.keys
+        self._entities.append(s.declare_subscriber(
+            k.any_robot_state(), lambda x: self._inbox.put(("state", x))))
+        self._entities.append(s.declare_subscriber(
+            k.any_robot_card(), lambda x: self._inbox.put(("card_put", x))))
+        self._entities.append(s.liveliness().declare_subscriber(
+            k.any_robot_alive(), lambda x: self._inbox.put(("alive", x)), history=True))
+        return self
+
+    def close(self) -> None:
+        for entity in reversed(self._entities):
+            with contextlib.suppress(zenoh.ZError):  # the session may be closed already
+                entity.undeclare()
+        self._entities.clear()
+        self._inbox.put(None)
+        if self._thread is not None:
+            self._thread.join(5.0)
+
+    def __enter__(self) -> FleetRegistry:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # reading
+
+    def robots(self) -> dict[str, RobotEntry]:
+        """Robots alive now whose card is in (copies)."""
+        with self._lock:
+            return {n: replace(e) for n, e in self._robots.items() if e.ready}
+
+    def cards(self) -> list[RobotCard]:
+        """The cards of the robots alive now, positions as last reported."""
+        with self._lock:
+            return [e.card_now() for _, e in sorted(self._robots.items()) if e.ready]
+
+    def card(self, name: str) -> RobotCard | None:
+        with self._lock:
+            entry = self._robots.get(name)
+            return entry.card_now() if entry else None
+
+    def alive(self, name: str) -> bool:
+        with self._lock:
+            return name in self._robots
+
+    def wait_for(self, predicate: Callable[[dict[str, RobotEntry]], bool],
+                 timeout: float) -> bool:
+        """Block until predicate(robots()) holds, or timeout; True if it held."""
+        deadline = time.monotonic() + timeout
+        with self._lock:
+            while True:
+                ready = {n: e for n, e in self._robots.items() if e.ready}
+                if predicate(ready):
+                    return True
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return False
+                self._lock.wait(left)
+
+    # being told
+
+    def add_listener(self, listener: Listener) -> None:
+        """Called from the registry thread for every change; it must not block."""
+        with self._lock:
+            self._listeners.append(listener)
+
+    def watch(self, name: str, on_lost: Callable[[str], None]) -> Callable[[], None]:
+        """Call on_lost(name) once when the robot's token goes (at once if it is gone now).
+
+        Returns a function that removes the watch. on_lost must not block.
+        """
+        with self._lock:
+            gone = name not in self._robots
+            if not gone:
+                self._next_watch += 1
+                wid = self._next_watch
+                self._watchers.setdefault(name, {})[wid] = on_lost
+        if gone:
+            on_lost(name)
+            return lambda: None
+
+        def unwatch() -> None:
+            with self._lock:
+                self._watchers.get(name, {}).pop(wid, None)
+
+        return unwatch
+
+    # the worker
+
+    def _run(self) -> None:
+        handlers = {"alive": self._on_alive, "card_put": self._on_card_put,
+                    "card_reply": self._on_card_reply, "card_done": self._on_card_done,
+                    "state": self._on_state}
+        while (item := self._inbox.get()) is not None:
+            try:
+                handlers[item[0]](*item[1:])
+            except Exception:  # one bad message must not stop the registry
+                log.exception("registry: %s failed", item[0])
+
+    def _robot_of(self, key: object, leaf: str) -> str | None:
+        parsed = self.keys.parse_robot_key(str(key))
+        if parsed is None or parsed[1] != leaf or not is_robot(parsed[0]):
+            log.warning("registry: ignored %s on %s (not a robot key)", leaf, key)
+            return None
+        return parsed[0]
+
+    def _on_alive(self, sample: zenoh.Sample) -> None:
+        name = self._robot_of(sample.key_expr, "alive")
+        if name is None:
+            return
+        if sample.kind == zenoh.SampleKind.DELETE:
+            return self._lost(name)
+        with self._lock:
+            if name in self._robots:
+                return
+            self._epoch += 1
+            self._robots[name] = RobotEntry(name, time.time(), epoch=self._epoch)
+        self._fetch_card(name, self._epoch, CARD_TRIES)
+
+    def _lost(self, name: str) -> None:
+        with self._lock:
+            entry = self._robots.pop(name, None)
+            watchers = list(self._watchers.pop(name, {}).values())
+            self._lock.notify_all()
+        if entry is None:
+            return
+        log.info("registry: %s left", name)
+        for on_lost in watchers:
+            on_lost(name)
+        if entry.ready:
+            self._emit(Change.LEFT, name)
+
+    def _fetch_card(self, name: str, epoch: int, tries: int) -> None:
+        def on_reply(rep: zenoh.Reply) -> None:
+            self._inbox.put(("card_reply", name, epoch, rep))
+
+        def on_done() -> None:
+            self._inbox.put(("card_done", name, epoch, tries))
+
+        try:
+            self._session.get(self.keys.robot_card(name), zenoh.handlers.Callback(on_reply, on_done),
+                              timeout=self._card_timeout)
+        except zenoh.ZError as exc:
+            log.warning("registry: cannot ask %s for its card: %s", name, exc)
+
+    def _on_card_reply(self, name: str, epoch: int, rep: zenoh.Reply) -> None:
+        if rep.ok is None:
+            log.warning("registry: %s answered its card query with an error", name)
+            return
+        self._take_card(name, rep.ok.payload.to_bytes(), epoch)
+
+    def _on_card_done(self, name: str, epoch: int, tries: int) -> None:
+        with self._lock:
+            entry = self._robots.get(name)
+            missing = entry is not None and entry.epoch == epoch and not entry.ready
+        if missing and tries > 1:
+            log.info("registry: no card from %s yet, asking again", name)
+            self._fetch_card(name, epoch, tries - 1)
+        elif missing:
+            log.warning("registry: %s is alive but sent no valid card", name)
+
+    def _on_card_put(self, sample: zenoh.Sample) -> None:
+        name = self._robot_of(sample.key_expr, "card")
+        if name is not None and sample.kind == zenoh.SampleKind.PUT:
+            self._take_card(name, sample.payload.to_bytes(), None)
+
+    def _take_card(self, name: str, data: bytes, epoch: int | None) -> None:
+        try:
+            card = decode(data, RobotCard)
+        except DecodeError as exc:
+            log.warning("registry: bad card from %s dropped: %s", name, exc)
+            return
+        if card.name != name:
+            log.warning("registry: card for %s arrived on %s's key, dropped", card.name, name)
+            return
+        with self._lock:
+            entry = self._robots.get(name)
+            if entry is None or (epoch is not None and entry.epoch != epoch):
+                return
+            joined, entry.card = not entry.ready, card
+            self._lock.notify_all()
+        if joined:
+            log.info("registry: %s joined (%s, %d skills)", name, card.kind, len(card.skills))
+        self._emit(Change.JOINED if joined else Change.CARD, name)
+
+    def _on_state(self, sample: zenoh.Sample) -> None:
+        name = self._robot_of(sample.key_expr, "state")
+        if name is None or sample.kind != zenoh.SampleKind.PUT:
+            return
+        try:
+            state = decode(sample.payload.to_bytes(), RobotState)
+        except DecodeError as exc:
+            log.warning("registry: bad state from %s dropped: %s", name, exc)
+            return
+        if state.name != name:
+            log.warning("registry: state for %s arrived on %s's key, dropped", state.name, name)
+            return
+        with self._lock:
+            entry = self._robots.get(name)
+            if entry is None or (entry.state is not None and _older(state, entry.state)):
+                return
+            entry.state = state
+            ready = entry.ready
+        if ready:
+            self._emit(Change.STATE, name)
+
+    def _emit(self, change: Change, name: str) -> None:
+        event = RegistryEvent(change, name)
+        with self._lock:
+            listeners = list(self._listeners)
+        for listener in listeners:
+            try:
+                listener(event)
+            except Exception:
+                log.exception("registry listener failed on %s", event)
+
+
+def _older(new: RobotState, old: RobotState) -> bool:
+    """A state from before the latest one (an agent restart resets seq, so look at time too)."""
+    return new.seq < old.seq and new.stamp <= old.stamp

@@ -1,0 +1,341 @@
+"""The agent runtime: one robot on the bus (DESIGN.md, 'Key expressions').
+
+It declares `NS/robot/{name}/alive` last (so a robot that is visible is ready), serves its card,
+one queryable per skill and a cancel queryable, and publishes its state every `state_period_s`
+and on every change. One skill runs at a time: a call while busy gets an ErrorReply `busy`.
+
+Threads: zenoh callbacks only put the query on the inbox; the serve thread decides (validate,
+refuse or accept); the worker thread runs the driver and replies; the state thread publishes.
+Replies: an executed call gets a SkillResult (ok or a SkillErrorCode); a call refused before
+running gets an ErrorReply (decode_error, bad_request, busy, unavailable) via `reply_err`.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+from dataclasses import dataclass, field
+
+import zenoh
+from pydantic import BaseModel, ValidationError
+
+from protocol import names as N
+from protocol.codec import DEFAULT_MAX_BYTES, DecodeError, decode, encode
+from protocol.keys import DEFAULT_NAMESPACE, Keys
+from protocol.messages import (
+    Ack,
+    Cancel,
+    ErrorCode,
+    ErrorReply,
+    RobotState,
+    SkillErrorCode,
+    SkillResult,
+    ToolCall,
+)
+from protocol.site import RobotCard
+
+from .driver import Driver, SkillOutcome
+
+log = logging.getLogger(__name__)
+
+_ARG_CHECKS = {
+    "object": (N.is_object, "an object name (obj_*)"),
+    "position": (N.is_position, "a position (position#k)"),
+    "object_or_none": (lambda a: a == N.NONE or N.is_object(a), "an object name or none"),
+}
+_JOIN_S = 5.0  # how long stop() waits for a thread before it gives up on it
+
+
+@dataclass(slots=True)
+class _Job:
+    call: ToolCall
+    query: zenoh.Query
+    key: str
+    cancel: threading.Event = field(default_factory=threading.Event)
+    done: threading.Event = field(default_factory=threading.Event)
+    timed_out: bool = False
+    cancel_reason: str = ""
+
+
+def payload_bytes(query: zenoh.Query) -> bytes:
+    return query.payload.to_bytes() if query.payload is not None else b""
+
+
+def reply(query: zenoh.Query, key: str, model: BaseModel) -> None:
+    """Answer and finalise a query; a querier that went away is not our failure."""
+    try:
+        query.reply(key, encode(model))
+    except zenoh.ZError as exc:
+        log.info("could not reply on %s: %s", key, exc)
+    finally:
+        query.drop()
+
+
+def reply_error(query: zenoh.Query, code: ErrorCode, message: str,
+                field_name: str | None = None) -> None:
+    try:
+        query.reply_err(encode(ErrorReply(code=code, message=message[:4000], field=field_name)))
+    except zenoh.ZError as exc:
+        log.info("could not send an error reply: %s", exc)
+    finally:
+        query.drop()
+
+
+class Agent:
+    """One robot: card, skills, cancel, state. Use as a context manager around an open session."""
+
+    def __init__(self, session: zenoh.Session, card: RobotCard, driver: Driver, *,
+                 namespace: str = DEFAULT_NAMESPACE, state_period_s: float = 1.0,
+                 stop_grace_s: float = 2.0, max_payload: int = DEFAULT_MAX_BYTES) -> None:
+        self.card = card
+        self.keys = Keys(namespace)
+        self._session = session
+        self._driver = driver
+        self._period = state_period_s
+        self._grace = stop_grace_s
+        self._max_payload = max_payload
+        self._inbox: queue.SimpleQueue[tuple[str, str, zenoh.Query] | None] = queue.SimpleQueue()
+        self._jobs: queue.SimpleQueue[_Job | None] = queue.SimpleQueue()
+        self._lock = threading.Lock()
+        self._running: _Job | None = None
+        self._stopping = threading.Event()
+        self._closed = threading.Event()
+        self._changed = threading.Event()
+        self._entities: list = []
+        self._token: zenoh.LivelinessToken | None = None
+        self._threads: list[threading.Thread] = []
+        self._seq = 0
+        self._started = False
+
+    @property
+    def name(self) -> str:
+        return self.card.name
+
+    @property
+    def busy(self) -> bool:
+        return self._running is not None
+
+    # lifecycle
+
+    def start(self) -> Agent:
+        self._driver.open(self.card)
+        self._started = True
+        keys, name, s = self.keys, self.name, self._session
+        self._publisher = s.declare_publisher(keys.robot_state(name))
+        self._entities.append(self._publisher)
+        for skill in self.card.skill_names:
+            self._declare(keys.robot_skill(name, skill), "skill", skill)
+        self._declare(keys.robot_card(name), "card", "")
+        self._declare(keys.robot_cancel(name), "cancel", "")
+        for target, label in ((self._serve, "serve"), (self._work, "work"),
+                              (self._publish_loop, "state")):
+            thread = threading.Thread(target=target, name=f"{name}-{label}", daemon=True)
+            thread.start()
+            self._threads.append(thread)
+        s.put(keys.robot_card(name), encode(self.current_card()))
+        self._publish_state()
+        self._token = s.liveliness().declare_token(keys.robot_alive(name))
+        log.info("%s ready: %d skills on %s", name, len(self.card.skills), keys.namespace)
+        return self
+
+    def _declare(self, key: str, kind: str, arg: str) -> None:
+        def enqueue(query: zenoh.Query) -> None:
+            self._inbox.put((kind, arg, query))
+
+        self._entities.append(self._session.declare_queryable(key, enqueue, complete=True))
+
+    def stop(self) -> None:
+        """Finish the running skill (up to stop_grace_s), else cancel it; then withdraw."""
+        if not self._started or self._stopping.is_set():
+            return
+        self._stopping.set()
+        job = self._running
+        if job is not None and not job.done.wait(self._grace):
+            job.cancel_reason = "agent stopping"
+            job.cancel.set()
+            job.done.wait(_JOIN_S)
+        self._withdraw()
+        self._inbox.put(None)
+        self._jobs.put(None)
+        self._closed.set()
+        self._changed.set()
+        for thread in self._threads:
+            thread.join(_JOIN_S)
+        self._driver.close()
+        log.info("%s stopped", self.name)
+
+    def _withdraw(self) -> None:
+        """Token first (the planner sees the robot go), then every other entity."""
+        for entity in [self._token, *reversed(self._entities)]:
+            if entity is None:
+                continue
+            try:
+                entity.undeclare()
+            except zenoh.ZError as exc:  # the session may already be closed
+                log.debug("undeclare failed: %s", exc)
+        self._token = None
+        self._entities.clear()
+
+    def __enter__(self) -> Agent:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    # serving
+
+    def _serve(self) -> None:
+        handlers = {"skill": self._on_skill, "card": self._on_card, "cancel": self._on_cancel}
+        while (item := self._inbox.get()) is not None:
+            kind, arg, query = item
+            try:
+                handlers[kind](arg, query)
+            except Exception as exc:  # a handler bug must not end the serve loop
+                log.exception("%s: %s query failed", self.name, kind)
+                reply_error(query, ErrorCode.INTERNAL, f"{type(exc).__name__}: {exc}")
+
+    def _on_card(self, _arg: str, query: zenoh.Query) -> None:
+        reply(query, self.keys.robot_card(self.name), self.current_card())
+
+    def _on_cancel(self, _arg: str, query: zenoh.Query) -> None:
+        try:
+            cancel = decode(payload_bytes(query), Cancel, max_bytes=self._max_payload)
+        except DecodeError as exc:
+            log.warning("%s: bad cancel payload dropped: %s", self.name, exc)
+            return reply_error(query, ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        job = self._running
+        if job is None or cancel.call_id not in (None, job.call.call_id):
+            what = f"call {cancel.call_id}" if cancel.call_id else "call"
+            return reply(query, self.keys.robot_cancel(self.name),
+                         Ack(ok=False, message=f"no {what} is running on {self.name}"))
+        job.cancel_reason = cancel.reason
+        job.cancel.set()
+        reply(query, self.keys.robot_cancel(self.name),
+              Ack(ok=True, message=f"cancelling {job.call.call_id} ({job.call.skill})"))
+
+    def _on_skill(self, skill: str, query: zenoh.Query) -> None:
+        try:
+            call = decode(payload_bytes(query), ToolCall, max_bytes=self._max_payload)
+        except DecodeError as exc:
+            log.warning("%s: bad %s call dropped: %s", self.name, skill, exc)
+            return reply_error(query, ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        problem = self.check_call(call, skill)
+        if problem is not None:
+            log.warning("%s: refused %s call %s: %s", self.name, skill, call.call_id, problem[1])
+            return reply_error(query, ErrorCode.BAD_REQUEST, problem[1], problem[0])
+        if self._stopping.is_set():
+            return reply_error(query, ErrorCode.UNAVAILABLE, f"{self.name} is shutting down")
+        job = _Job(call, query, self.keys.robot_skill(self.name, skill))
+        with self._lock:
+            running, accepted = self._running, self._running is None
+            if accepted:
+                self._running = job
+        if not accepted:
+            return reply_error(query, ErrorCode.BUSY, f"{self.name} is busy with call "
+                               f"{running.call.call_id} ({running.call.skill})")
+        self._changed.set()
+        self._jobs.put(job)
+
+    def check_call(self, call: ToolCall, skill: str) -> tuple[str, str] | None:
+        """(field, reason) when the call cannot be for this robot's skill, else None."""
+        if call.robot != self.name:
+            return "d.robot", f"call for {call.robot} reached {self.name}"
+        if call.skill != skill:
+            return "d.skill", f"call for skill {call.skill} sent to the {skill} key"
+        schema = self.card.skill(skill)
+        kinds = schema.arg_kinds if schema else ()
+        if len(call.args) != len(kinds):
+            return "d.args", (f"{skill} takes {len(kinds)} argument(s) "
+                              f"({', '.join(kinds) or 'none'}), got {len(call.args)}")
+        for i, (arg, kind) in enumerate(zip(call.args, kinds, strict=True)):
+            check = _ARG_CHECKS.get(kind)
+            if check is not None and not check[0](arg):
+                return f"d.args.{i}", f"argument {i + 1} of {skill} must be {check[1]}, got {arg!r}"
+        return None
+
+    # executing
+
+    def _work(self) -> None:
+        while (job := self._jobs.get()) is not None:
+            started = time.monotonic()
+            outcome = self._execute(job)
+            result = self._result(job, outcome, time.monotonic() - started)
+            with self._lock:
+                self._running = None
+            self._changed.set()
+            job.done.set()
+            reply(job.query, job.key, result)
+            log.info("%s: %s(%s) -> %s in %.3f s", self.name, job.call.skill,
+                     ", ".join(job.call.args), "ok" if result.ok else result.code,
+                     result.duration_s)
+
+    def _execute(self, job: _Job) -> SkillOutcome:
+        def expire() -> None:
+            job.timed_out = True
+            job.cancel.set()
+
+        # A watchdog, in case a driver overruns its own timeout handling.
+        timer = threading.Timer(job.call.timeout_s, expire)
+        timer.daemon = True
+        timer.start()
+        try:
+            outcome = self._driver.execute(job.call.skill, list(job.call.args), job.cancel,
+                                           job.call.timeout_s)
+        except Exception as exc:  # the driver's failure is the call's failure, not ours
+            log.exception("%s: driver failed in %s", self.name, job.call.skill)
+            outcome = SkillOutcome.failure(SkillErrorCode.DRIVER_ERROR,
+                                           f"{type(exc).__name__}: {exc}")
+        finally:
+            timer.cancel()
+        if job.timed_out and not outcome.ok:
+            return SkillOutcome.failure(SkillErrorCode.TIMEOUT,
+                                        f"{job.call.skill} ran past {job.call.timeout_s} s")
+        if job.cancel.is_set() and not outcome.ok and job.cancel_reason:
+            outcome.message = f"{outcome.message} ({job.cancel_reason})".strip()
+        return outcome
+
+    def _result(self, job: _Job, outcome: SkillOutcome, elapsed: float) -> SkillResult:
+        try:
+            return SkillResult(call_id=job.call.call_id, ok=outcome.ok, code=outcome.code,
+                               message=outcome.message[:4000], duration_s=elapsed,
+                               end_state=self.state_message(busy=False),
+                               measured=outcome.measured)
+        except ValidationError as exc:
+            return SkillResult(call_id=job.call.call_id, ok=False, code=SkillErrorCode.INTERNAL,
+                               message=f"driver returned an invalid outcome: {exc.errors()[0]}",
+                               duration_s=elapsed)
+
+    # state
+
+    def current_card(self) -> RobotCard:
+        try:
+            position = self._driver.state().position
+            return self.card.model_copy(update={"position": position}) \
+                if position != self.card.position else self.card
+        except Exception:  # a card is always servable, even from a confused driver
+            return self.card
+
+    def state_message(self, *, busy: bool | None = None) -> RobotState:
+        s = self._driver.state()
+        job = self._running
+        return RobotState(name=self.name, position=s.position, holding=s.holding,
+                          busy=self.busy if busy is None else busy,
+                          call_id=job.call.call_id if job and busy is not False else None,
+                          pose=s.pose, battery=s.battery, seq=self._seq)
+
+    def _publish_state(self) -> None:
+        try:
+            state = self.state_message()
+            self._publisher.put(encode(state))
+            self._seq += 1
+        except (ValidationError, zenoh.ZError) as exc:
+            log.warning("%s: state not published: %s", self.name, exc)
+
+    def _publish_loop(self) -> None:
+        while not self._closed.is_set():
+            self._changed.wait(self._period)
+            self._changed.clear()
+            if not self._closed.is_set():
+                self._publish_state()

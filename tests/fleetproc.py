@@ -1,0 +1,184 @@
+"""Integration helpers: real OS processes of `fleet ...`, loopback only, torn down always.
+
+A `Fleet` is one test's world: a router endpoint on a free port, a unique namespace, robot files
+in the test's tmp dir, child processes with their logs, and client sessions for the test itself.
+Multicast scouting is off everywhere (the default of fleet_planner.zenoh_config).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+BASE_SKILLS = ["moveto(name, position#x)", "pick(name)", "place(position#x)"]
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_until(predicate: Callable[[], Any], timeout: float, step: float = 0.05) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(step)
+    return bool(predicate())
+
+
+def child_env(**extra: str) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("FLEET_", "ZENOH_"))}
+    env.update(PYTHONUNBUFFERED="1", FLEET_LOG="INFO", PYTHONPATH=str(ROOT), **extra)
+    return env
+
+
+def robot(name: str, position: str, *, skills: list[str] | None = None, workload: int = 1000,
+          kind: str | None = None, durations: dict[str, float] | None = None,
+          default_s: float = 0.05, **extra: Any) -> dict[str, Any]:
+    """A robot file's content (namespace and zenoh are filled in by Fleet)."""
+    spec: dict[str, Any] = {"name": name, "position": position, "workload": workload,
+                            "skills": skills or BASE_SKILLS,
+                            "driver": {"type": "kinematic", "default_s": default_s,
+                                       "durations": durations or {}},
+                            "state_period_s": 0.5, **extra}
+    if kind:
+        spec["kind"] = kind
+    return spec
+
+
+@dataclass
+class Proc:
+    name: str
+    popen: subprocess.Popen
+    log_path: Path
+
+    def log(self) -> str:
+        return self.log_path.read_text(errors="replace") if self.log_path.exists() else ""
+
+    def wait_log(self, text: str, timeout: float = 15.0) -> bool:
+        return wait_until(lambda: text in self.log() or not self.alive(), timeout) and \
+            text in self.log()
+
+    def alive(self) -> bool:
+        return self.popen.poll() is None
+
+    def stop(self, timeout: float = 8.0) -> int | None:
+        if self.alive():
+            self.popen.send_signal(signal.SIGTERM)
+            try:
+                self.popen.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.kill()
+        return self.popen.returncode
+
+    def kill(self) -> None:
+        if self.alive():
+            self.popen.kill()
+            self.popen.wait(5)
+
+
+@dataclass
+class Fleet:
+    tmp: Path
+    namespace: str = field(default_factory=lambda: f"test/{uuid.uuid4().hex[:10]}")
+    port: int = field(default_factory=free_port)
+    procs: list[Proc] = field(default_factory=list)
+    sessions: list[Any] = field(default_factory=list)
+    closers: list[Callable[[], None]] = field(default_factory=list)
+
+    @property
+    def endpoint(self) -> str:
+        return f"tcp/127.0.0.1:{self.port}"
+
+    def spawn(self, name: str, *args: str, env: dict[str, str] | None = None) -> Proc:
+        log_path = self.tmp / f"{name}-{len(self.procs)}.log"
+        with log_path.open("wb") as fh:
+            popen = subprocess.Popen([sys.executable, "-m", "fleet_cli", *args], cwd=ROOT,
+                                     stdout=fh, stderr=subprocess.STDOUT, env=env or child_env(),
+                                     start_new_session=True)
+        proc = Proc(name, popen, log_path)
+        self.procs.append(proc)
+        return proc
+
+    def router(self, *, wait: bool = True) -> Proc:
+        proc = self.spawn("router", "router", "--listen", self.endpoint)
+        if wait:
+            assert proc.wait_log("listening on"), proc.log()
+        return proc
+
+    def robot_file(self, spec: dict[str, Any], namespace: str | None = None) -> Path:
+        spec = {**spec, "namespace": namespace or self.namespace,
+                "zenoh": {"connect": [self.endpoint]}}
+        path = self.tmp / f"{spec['name']}-{uuid.uuid4().hex[:6]}.yaml"
+        path.write_text(yaml.safe_dump(spec))
+        return path
+
+    def agents(self, *specs: dict[str, Any], namespace: str | None = None,
+               wait: bool = True) -> Proc:
+        args = ["agent"]
+        for spec in specs:
+            args += ["--config", str(self.robot_file(spec, namespace))]
+        proc = self.spawn("agent-" + "-".join(s["name"] for s in specs), *args)
+        if wait:
+            assert proc.wait_log("agent(s) running"), proc.log()
+        return proc
+
+    def planner(self, site: Path, *extra: str) -> Proc:
+        proc = self.spawn("planner", "planner", "--site", str(site), "--connect", self.endpoint,
+                          "--namespace", self.namespace, *extra)
+        assert proc.wait_log("planner ready"), proc.log()
+        return proc
+
+    def observer(self, db: Path) -> Proc:
+        proc = self.spawn("observer", "observer", "--db", str(db), "--connect", self.endpoint,
+                          "--namespace", self.namespace)
+        assert proc.wait_log("observer ready"), proc.log()
+        return proc
+
+    def session(self, **settings: Any):
+        from fleet_planner.zenoh_config import open_session, settings_from
+
+        values = {"connect": [self.endpoint], "connect_timeout_s": 10.0, **settings}
+        session = open_session(settings_from(values, env={}))
+        self.sessions.append(session)
+        return session
+
+    def registry(self, namespace: str | None = None):
+        from fleet_planner.registry import FleetRegistry
+        from protocol.keys import Keys
+
+        reg = FleetRegistry(self.session(), Keys(namespace or self.namespace)).start()
+        self.closers.append(reg.close)
+        return reg
+
+    def close(self) -> None:
+        for closer in reversed(self.closers):
+            closer()
+        for proc in reversed(self.procs):
+            proc.stop()
+        for session in self.sessions:
+            session.close()
+
+
+@pytest.fixture
+def fleet(tmp_path):
+    f = Fleet(tmp_path)
+    try:
+        yield f
+    finally:
+        f.close()

@@ -104,6 +104,9 @@ class Keys:
     def any_mission_status(self) -> str:
         return f"{self.namespace}/mission/*/status"
 
+    def any_mission_cancel(self) -> str:
+        return f"{self.namespace}/mission/*/cancel"
+
     def any_sim(self) -> str:
         return f"{self.namespace}/sim/**"
 

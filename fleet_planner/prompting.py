@@ -112,22 +112,30 @@ def describe_context(ctx: PlanningContext) -> str:
                     rejected=ctx.rejected)
 
 
-def replay(site: Site, robots: Sequence[RobotCard], prefix: Sequence[str]) -> WorldState:
-    """The world state after a reference prefix (steps that do not parse or check are skipped,
-    as a failed step changes nothing)."""
+def replay(site: Site, robots: Sequence[RobotCard],
+           prefix: Sequence[str]) -> tuple[WorldState, list[str]]:
+    """The world state after a reference prefix, and its memory lines as the live loop shows
+    them: a step the world model rejects changes nothing and is marked FAILED with the reason;
+    one that is not an action at all is left out (the loop never executes it either)."""
     state = WorldState.build(site, robots)
+    lines = []
     for text in prefix:
         try:
-            _, state = state.step(parse_action(text))
+            action = parse_action(text)
         except ParseError:
             continue
-    return state
+        verdict, state = state.step(action)
+        if not action.is_signal:
+            lines.append(str(action) if verdict else
+                         f"{action}  -> FAILED ({verdict.code}: {verdict.message})")
+    return state, lines
 
 
 def describe_sample(record: Record, sample: Sample) -> str:
-    """describe() of a next-action training sample, with the same 'State now' as live planning."""
-    state = replay(record.site, record.robots, sample.prefix)
-    return describe(record.task, record.site, record.robots, sample.prefix, state=state)
+    """describe() of a next-action training sample, with the memory and 'State now' that live
+    planning (and teacher-forced evaluation) would show after the same prefix."""
+    state, lines = replay(record.site, record.robots, sample.prefix)
+    return describe(record.task, record.site, record.robots, lines, state=state)
 
 
 def chat_messages(description: str, system: str | None = None) -> list[dict[str, str]]:

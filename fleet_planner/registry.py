@@ -128,6 +128,12 @@ class FleetRegistry:
         with self._lock:
             return [e.card_now() for _, e in sorted(self._robots.items()) if e.ready]
 
+    def entry(self, name: str) -> RobotEntry | None:
+        """A copy of one robot's entry (ready or not), None if it is not alive."""
+        with self._lock:
+            entry = self._robots.get(name)
+            return replace(entry) if entry else None
+
     def card(self, name: str) -> RobotCard | None:
         with self._lock:
             entry = self._robots.get(name)

@@ -1,14 +1,14 @@
-"""Run one or more agents in this process until SIGTERM or Ctrl-C, then stop them cleanly.
+"""Run one or more agents in this process until `stop` is set, then stop them cleanly.
 
 Each agent gets its own zenoh session (its liveliness token then dies with its own link, as on a
 separate machine). The caller supplies `open_session` so that this package never builds a zenoh
-config itself (see fleet_planner/zenoh_config.py, used by the CLI).
+config itself (fleet_planner/zenoh_config.py does, called by the CLI), and sets `stop` on
+SIGTERM or Ctrl-C.
 """
 
 from __future__ import annotations
 
 import logging
-import signal
 import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -25,32 +25,10 @@ log = logging.getLogger(__name__)
 SessionFactory = Callable[[AgentConfig], zenoh.Session]
 
 
-class StopSignal:
-    """SIGTERM/SIGINT set `event`; before `armed`, they abort start-up with SystemExit."""
-
-    def __init__(self) -> None:
-        self.event = threading.Event()
-        self.armed = False
-
-    def install(self) -> None:
-        if threading.current_thread() is not threading.main_thread():
-            return
-        for sig in (signal.SIGTERM, signal.SIGINT):
-            signal.signal(sig, self._handle)
-
-    def _handle(self, signum: int, _frame: object) -> None:
-        log.info("got %s", signal.Signals(signum).name)
-        self.event.set()
-        if not self.armed:
-            raise SystemExit(128 + signum)
-
-
-def run_agents(configs: Sequence[AgentConfig], open_session: SessionFactory, *,
-               stop: StopSignal | None = None,
+def run_agents(configs: Sequence[AgentConfig], open_session: SessionFactory,
+               stop: threading.Event,
                on_ready: Callable[[list[Agent]], None] | None = None) -> None:
-    """Start every agent, wait for the stop signal, stop them all (in parallel)."""
-    stop = stop or StopSignal()
-    stop.install()
+    """Start every agent, wait for `stop`, stop them all (in parallel), close the sessions."""
     with ExitStack() as stack:
         agents: list[Agent] = []
         for config in configs:
@@ -60,11 +38,10 @@ def run_agents(configs: Sequence[AgentConfig], open_session: SessionFactory, *,
                           state_period_s=config.state_period_s, stop_grace_s=config.stop_grace_s)
             agents.append(agent.start())
             stack.callback(agent.stop)  # runs before this agent's session closes
-        stop.armed = True
         log.info("%d agent(s) running: %s", len(agents), ", ".join(a.name for a in agents))
         if on_ready is not None:
             on_ready(agents)
-        stop.event.wait()
+        stop.wait()
         _stop_all(agents)
 
 

@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -166,6 +165,12 @@ class Fleet:
         self.closers.append(reg.close)
         return reg
 
+    def __enter__(self) -> Fleet:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     def close(self) -> None:
         for closer in reversed(self.closers):
             closer()
@@ -173,12 +178,3 @@ class Fleet:
             proc.stop()
         for session in self.sessions:
             session.close()
-
-
-@pytest.fixture
-def fleet(tmp_path):
-    f = Fleet(tmp_path)
-    try:
-        yield f
-    finally:
-        f.close()

@@ -1,0 +1,257 @@
+"""The distributed runtime: `fleet router | agent | planner | observer | up` (processes) and
+`fleet robots | mission | missions | cancel | report` (the operator's view).
+
+Every zenoh session is built by fleet_planner.zenoh_config from these options, the file's
+`zenoh:` section and FLEET_ZENOH_* variables (CLI wins). Packages are imported inside the
+commands so `fleet --help` stays fast.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from pathlib import Path
+from typing import Any
+
+import typer
+
+NS_HELP = "fleet namespace (env FLEET_NAMESPACE, default fleet/default)"
+
+
+def register(app: typer.Typer) -> None:
+    for name, fn in (("router", router), ("agent", agent), ("planner", planner),
+                     ("observer", observer), ("up", up), ("robots", robots),
+                     ("mission", mission), ("missions", missions), ("cancel", cancel),
+                     ("report", report)):
+        app.command(name)(fn)
+
+
+# shared option plumbing
+
+def _connect_opt() -> Any:
+    return typer.Option(None, "--connect", "-e", help="zenoh endpoint to connect to (repeatable), "
+                        "e.g. tcp/127.0.0.1:7447")
+
+
+def _zenoh_file_opt() -> Any:
+    return typer.Option(None, "--zenoh-config", help="zenoh JSON5 config file to start from")
+
+
+def _namespace(value: str | None) -> str:
+    from protocol.keys import DEFAULT_NAMESPACE, validate_namespace
+
+    return validate_namespace(value or os.environ.get("FLEET_NAMESPACE") or DEFAULT_NAMESPACE)
+
+
+def _settings(connect: list[str] | None = None, section: dict | None = None, **cli: Any):
+    from fleet_planner.zenoh_config import settings_from
+
+    return settings_from({"connect": connect or None, **cli}, section)
+
+
+def _logging(level: str | None = None) -> None:
+    level = (level or os.environ.get("FLEET_LOG") or "INFO").upper()
+    logging.basicConfig(level=getattr(logging, level, logging.INFO),
+                        format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+
+
+def _operator_settings(connect: list[str] | None, zenoh_config: Path | None, timeout: float):
+    """Operator commands fail fast with a clear message when no router answers."""
+    return _settings(connect, config_file=_path(zenoh_config), connect_timeout_s=timeout)
+
+
+# processes
+
+def router(
+    listen: list[str] = typer.Option(["tcp/127.0.0.1:7447"], "--listen", "-l",
+                                     help="endpoint to listen on (repeatable)"),
+    connect: list[str] = _connect_opt(),
+    zenoh_config: Path = _zenoh_file_opt(),
+    lease_s: float = typer.Option(None, "--lease-s", help="transport lease in seconds (default 3)"),
+) -> None:
+    """Run a zenoh router (the fleet's rendezvous point) until SIGTERM or Ctrl-C."""
+    from fleet_planner.zenoh_config import open_session
+
+    from ..signals import StopSignal
+
+    _logging()
+    settings = _settings(connect, mode="router", listen=listen, lease_s=lease_s,
+                         config_file=_path(zenoh_config))
+    stop = StopSignal().install()
+    with open_session(settings) as session:
+        logging.getLogger("fleet.router").info("router %s listening on %s", session.zid(),
+                                               ", ".join(settings.listen))
+        stop.wait()
+
+
+def agent(
+    config: list[Path] = typer.Option(..., "--config", "-c",
+                                      help="robot file (repeat to host several robots)"),
+    connect: list[str] = _connect_opt(),
+    namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
+    zenoh_config: Path = _zenoh_file_opt(),
+) -> None:
+    """Run robot agents: liveliness token, card, skills, cancel, state; stop on SIGTERM."""
+    from fleet_planner.zenoh_config import open_session
+    from robot_agent.config import load_agent_config
+    from robot_agent.host import run_agents
+
+    from ..signals import StopSignal
+
+    _logging()
+    configs = [load_agent_config(p) for p in config]
+    if namespace:
+        configs = [c.model_copy(update={"namespace": _namespace(namespace)}) for c in configs]
+    names = [c.name for c in configs]
+    if len(set(names)) != len(names):
+        from ..output import fail
+        fail("AgentConfigError", f"the same robot name twice in {', '.join(names)}")
+    zfile = _path(zenoh_config)
+    stop = StopSignal().install()
+    run_agents(configs, lambda c: open_session(_settings(connect, c.zenoh, config_file=zfile)),
+               stop.event, on_ready=stop.arm)
+
+
+def planner(
+    site: str = typer.Option(..., "--site", help="site file (YAML/JSON), example site name, or "
+                             "a MultiPlan+ record FILE.jsonl:N"),
+    backend: str = typer.Option("symbolic", "--backend", help="planning backend spec, e.g. "
+                                "symbolic or openai,model=NAME"),
+    connect: list[str] = _connect_opt(),
+    namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
+    zenoh_config: Path = _zenoh_file_opt(),
+    max_missions: int = typer.Option(4, "--max-missions", min=1, max=256,
+                                     help="missions run concurrently; more wait queued"),
+    call_timeout_s: float = typer.Option(60.0, "--call-timeout-s", min=0.1, max=3600,
+                                         help="timeout of one tool call"),
+) -> None:
+    """Serve mission submit/status/cancel and run missions over the live fleet."""
+    from fleet_planner.service import backend_factory, serve_planner
+    from fleet_planner.zenoh_config import open_session
+
+    from ..signals import StopSignal
+
+    _logging()
+    loaded_site = _load_site(site)
+    backends = backend_factory(backend)
+    stop = StopSignal().install()
+    with open_session(_settings(connect, config_file=_path(zenoh_config))) as session:
+        stop.arm()
+        serve_planner(session, _namespace(namespace), loaded_site, backends, stop.event,
+                      max_missions=max_missions, call_timeout_s=call_timeout_s)
+
+
+def _load_site(spec: str):
+    import re
+
+    if re.search(r"\.jsonl:\d+$", spec):
+        from fleet_planner.multiplan import load_record
+
+        return load_record(spec).site
+    from sim_world.sitefile import load_site
+
+    return load_site(spec)
+
+
+def _path(value: Path | None) -> str | None:
+    return str(value) if value else None
+
+
+def observer(
+    db: Path = typer.Option(Path("fleet.db"), "--db", help="SQLite file to write"),
+    connect: list[str] = _connect_opt(),
+    namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
+    zenoh_config: Path = _zenoh_file_opt(),
+) -> None:
+    """Record missions, steps, events and robots into SQLite (WAL)."""
+    from fleet_planner.observer import serve_observer
+    from fleet_planner.zenoh_config import open_session
+
+    from ..signals import StopSignal
+
+    _logging()
+    stop = StopSignal().install()
+    with open_session(_settings(connect, config_file=_path(zenoh_config))) as session:
+        stop.arm()
+        serve_observer(db, _namespace(namespace), session, stop.event)
+
+
+def up(
+    fleet_file: Path = typer.Argument(..., help="fleet file: router, planner, observer, agents"),
+    logs: Path = typer.Option(None, "--logs", help="folder for the children's logs "
+                              "(default runs/up-<time>)"),
+) -> None:
+    """Start router, planner, observer and agents as child processes; Ctrl-C stops them all."""
+    from ..supervisor import run_fleet
+
+    raise typer.Exit(run_fleet(fleet_file, logs))
+
+
+# the operator's view
+
+def robots(
+    watch: bool = typer.Option(False, "--watch", "-w", help="keep the table live"),
+    connect: list[str] = _connect_opt(),
+    namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
+    zenoh_config: Path = _zenoh_file_opt(),
+    wait_s: float = typer.Option(1.0, "--wait-s", help="how long to listen before printing"),
+) -> None:
+    """The robots alive now: kind, position, holding, busy, skills."""
+    from ..operator import show_robots
+
+    show_robots(_operator_settings(connect, zenoh_config, 5.0), _namespace(namespace),
+                watch=watch, wait_s=wait_s)
+
+
+def mission(
+    task: str = typer.Argument("", help="the mission in plain language"),
+    goal: list[str] = typer.Option(None, "--goal", "-g", help="OBJECT@PLACE or SKILL:OBJECT"),
+    wait: bool = typer.Option(False, "--wait", help="follow the mission to its end"),
+    reference: Path = typer.Option(None, "--reference", help="reference plan, one action a line "
+                                   "(for RPAS in fleet report)"),
+    max_steps: int = typer.Option(40, "--max-steps", min=1, max=1000),
+    connect: list[str] = _connect_opt(),
+    namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
+    zenoh_config: Path = _zenoh_file_opt(),
+) -> None:
+    """Submit a mission; with --wait, show its steps live and exit 0 only if it succeeded."""
+    from ..operator import submit_mission
+
+    raise typer.Exit(submit_mission(_operator_settings(connect, zenoh_config, 5.0),
+                                    _namespace(namespace), task=task, goals=goal or [],
+                                    wait=wait, reference=reference, max_steps=max_steps))
+
+
+def missions(
+    connect: list[str] = _connect_opt(),
+    namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
+    zenoh_config: Path = _zenoh_file_opt(),
+) -> None:
+    """Missions the planner knows, newest first."""
+    from ..operator import show_missions
+
+    show_missions(_operator_settings(connect, zenoh_config, 5.0), _namespace(namespace))
+
+
+def cancel(
+    mission_id: str = typer.Argument(..., help="mission id"),
+    connect: list[str] = _connect_opt(),
+    namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
+    zenoh_config: Path = _zenoh_file_opt(),
+) -> None:
+    """Cancel a mission (its running step is cancelled on the robot)."""
+    from ..operator import cancel_mission
+
+    raise typer.Exit(cancel_mission(_operator_settings(connect, zenoh_config, 5.0),
+                                    _namespace(namespace), mission_id))
+
+
+def report(
+    mission_id: str = typer.Argument(..., help="mission id"),
+    db: Path = typer.Option(Path("fleet.db"), "--db", help="the observer's SQLite file"),
+    out: Path = typer.Option(None, "--out", help="Gantt chart PNG (default MISSION-gantt.png)"),
+) -> None:
+    """Print a mission's timeline and write its Gantt chart (robots x time)."""
+    from ..operator import print_report
+
+    print_report(db, mission_id, out)

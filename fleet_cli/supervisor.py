@@ -1,0 +1,210 @@
+"""`fleet up FLEET.yaml`: router, observer, planner and agents as child processes, with logs.
+
+```yaml
+namespace: fleet/demo
+router: {listen: [tcp/127.0.0.1:7447]}
+planner: {site: office, backend: symbolic, max_missions: 4}
+observer: {db: runs/fleet.db}
+agents:                      # one child process per entry
+  - deploy/robots/ro_arm1.yaml           # a robot file
+  - {name: ro_dog1, workload: 3000, position: position#1, skills: [...]}   # an inline robot
+  - [deploy/robots/ro_car1.yaml, deploy/robots/ro_car2.yaml]              # several in one
+```
+Children start in that order (each waits for the one before to say it is ready) and stop in the
+reverse order on Ctrl-C or SIGTERM: SIGTERM first, SIGKILL after `stop_timeout_s`.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from protocol.errors import FleetError
+
+from .output import console
+
+READY = {"router": "listening on", "observer": "observer ready", "planner": "planner ready",
+         "agent": "agent(s) running"}
+
+
+class FleetFileError(FleetError, ValueError):
+    """A fleet file that cannot be used; the message names the file and the field."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class RouterSpec(_Section):
+    listen: list[str] = Field(default_factory=lambda: ["tcp/127.0.0.1:7447"], min_length=1)
+
+
+class PlannerSpec(_Section):
+    site: str
+    backend: str = "symbolic"
+    max_missions: int = Field(default=4, ge=1, le=256)
+    call_timeout_s: float = Field(default=60.0, gt=0, le=3600)
+
+
+class ObserverSpec(_Section):
+    db: str = "fleet.db"
+
+
+class FleetSpec(_Section):
+    namespace: str = "fleet/default"
+    router: RouterSpec | None = Field(default_factory=RouterSpec)
+    planner: PlannerSpec | None = None
+    observer: ObserverSpec | None = None
+    agents: list[str | dict[str, Any] | list[str | dict[str, Any]]] = Field(default_factory=list)
+    ready_timeout_s: float = Field(default=30.0, gt=0, le=600)
+    stop_timeout_s: float = Field(default=10.0, gt=0, le=600)
+
+
+def load_fleet_file(path: Path) -> FleetSpec:
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        return FleetSpec.model_validate(data)
+    except OSError as exc:
+        raise FleetFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    except yaml.YAMLError as exc:
+        raise FleetFileError(f"{path}: not valid YAML: {str(exc)[:200]}") from None
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        where = ".".join(str(p) for p in err["loc"]) or "file"
+        raise FleetFileError(f"{path}: {where}: {err['msg']}") from None
+
+
+def _connect_endpoint(listen: str) -> str:
+    """Where children connect for a router listening on `listen` (0.0.0.0 -> loopback)."""
+    return listen.replace("/0.0.0.0:", "/127.0.0.1:").replace("/[::]:", "/[::1]:")
+
+
+@dataclass
+class Child:
+    role: str
+    name: str
+    popen: subprocess.Popen
+    log: Path
+
+    def ready(self) -> bool:
+        return READY[self.role] in self.log.read_text(errors="replace")
+
+    def stop(self, timeout: float) -> int:
+        if self.popen.poll() is None:
+            self.popen.send_signal(signal.SIGTERM)
+            try:
+                self.popen.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.popen.kill()
+                self.popen.wait()
+        return self.popen.returncode
+
+
+class Supervisor:
+    def __init__(self, spec: FleetSpec, base: Path, logs: Path) -> None:
+        self.spec = spec
+        self.base = base  # relative paths in the fleet file are relative to it
+        self.logs = logs
+        self.children: list[Child] = []
+        self.connect = _connect_endpoint(spec.router.listen[0]) if spec.router else None
+
+    def _path(self, value: str) -> str:
+        p = Path(value)
+        return str(p if p.is_absolute() or not (self.base / p).exists() else self.base / p)
+
+    def _common(self) -> list[str]:
+        return ["--namespace", self.spec.namespace] + (["--connect", self.connect]
+                                                       if self.connect else [])
+
+    def commands(self) -> list[tuple[str, str, list[str]]]:
+        s, out = self.spec, []
+        if s.router:
+            out.append(("router", "router", ["router", *sum((["--listen", e] for e in s.router.listen), [])]))
+        if s.observer:
+            out.append(("observer", "observer", ["observer", "--db", self._path(s.observer.db),
+                                                 *self._common()]))
+        if s.planner:
+            p = s.planner
+            out.append(("planner", "planner", [
+                "planner", "--site", self._path(p.site), "--backend", p.backend,
+                "--max-missions", str(p.max_missions), "--call-timeout-s", str(p.call_timeout_s),
+                *self._common()]))
+        for i, entry in enumerate(s.agents):
+            files = [self._robot_file(r, i, j) for j, r in enumerate(
+                entry if isinstance(entry, list) else [entry])]
+            name = "+".join(Path(f).stem for f in files)
+            out.append(("agent", name, ["agent", *sum((["--config", f] for f in files), []),
+                                        *self._common()]))
+        return out
+
+    def _robot_file(self, entry: str | dict[str, Any], i: int, j: int) -> str:
+        if isinstance(entry, str):
+            return self._path(entry)
+        path = self.logs / "robots" / f"{entry.get('name', f'robot{i}-{j}')}.yaml"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(yaml.safe_dump(entry))
+        return str(path)
+
+    def start(self, role: str, name: str, args: list[str]) -> Child:
+        log = self.logs / f"{name}.log"
+        with log.open("wb") as fh:
+            popen = subprocess.Popen([sys.executable, "-m", "fleet_cli", *args], stdout=fh,
+                                     stderr=subprocess.STDOUT, start_new_session=True,
+                                     env={**os.environ, "PYTHONUNBUFFERED": "1"})
+        child = Child(role, name, popen, log)
+        self.children.append(child)
+        deadline = time.monotonic() + self.spec.ready_timeout_s
+        while not child.ready():
+            if popen.poll() is not None or time.monotonic() > deadline:
+                why = f"exited with {popen.returncode}" if popen.poll() is not None else "timed out"
+                raise FleetError(f"{name} did not start ({why}); see {log}")
+            time.sleep(0.1)
+        console.print(f"[green]up[/] {name:<24} pid {popen.pid:<8} log {log}", highlight=False)
+        return child
+
+    def stop_all(self) -> None:
+        for child in reversed(self.children):
+            code = child.stop(self.spec.stop_timeout_s)
+            console.print(f"[yellow]down[/] {child.name:<22} exit {code}", highlight=False)
+
+
+def run_fleet(fleet_file: Path, logs: Path | None) -> int:
+    from .signals import StopSignal
+
+    spec = load_fleet_file(fleet_file)
+    logs = logs or Path("runs") / f"up-{time.strftime('%Y%m%d-%H%M%S')}"
+    logs.mkdir(parents=True, exist_ok=True)
+    sup = Supervisor(spec, fleet_file.resolve().parent, logs)
+    stop = StopSignal().install()
+    stop.arm()  # from here on a signal only asks for an orderly stop
+    try:
+        for role, name, args in sup.commands():
+            if stop.event.is_set():
+                break
+            sup.start(role, name, args)
+        console.print(f"fleet {spec.namespace} is up ({len(sup.children)} processes); "
+                      "Ctrl-C stops it", highlight=False)
+        return _watch(sup, stop)
+    finally:
+        sup.stop_all()
+
+
+def _watch(sup: Supervisor, stop) -> int:
+    """Wait for the stop signal; report any child that dies meanwhile."""
+    reported: set[str] = set()
+    while not stop.event.wait(0.5):
+        for child in sup.children:
+            if child.popen.poll() is not None and child.name not in reported:
+                reported.add(child.name)
+                console.print(f"[red]exited[/] {child.name} with {child.popen.returncode}; see "
+                              f"{child.log}", highlight=False)
+    return 1 if reported else 0

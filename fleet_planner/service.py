@@ -1,0 +1,324 @@
+"""The planner service: mission submit, status and cancel over zenoh; missions run concurrently.
+
+Keys (DESIGN.md): `NS/mission/submit` (MissionRequest -> MissionAccepted), `NS/mission/*/status`
+(StatusQuery -> MissionStatus; a wildcard query gets one reply per mission), `NS/mission/*/cancel`
+(Cancel -> Ack) and `NS/site` (Site). Every MissionEvent goes out on `NS/mission/{id}/event`,
+reliable and blocking, numbered from 0 per mission, and is kept for status replies (catch-up).
+
+Each mission runs the planning loop (loop.py) in a pool of `max_missions` threads with its own
+backend instance, the shared ZenohExecutor and the live registry as its fleet; more missions wait
+queued (up to `max_queued`, then `overloaded`).
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import zenoh
+
+from protocol import messages as M
+from protocol.codec import DecodeError, decode, encode
+from protocol.keys import Keys
+from protocol.site import Site
+
+from .dispatch import ZenohExecutor
+from .loop import Backend, Mission, PlanningLoop
+from .registry import FleetRegistry
+
+log = logging.getLogger(__name__)
+
+BackendFactory = Callable[[str | None], Backend]  # None: the service's default backend
+
+
+class BackendUnavailable(LookupError):
+    """The factory's answer to a backend name it cannot build; the message says why."""
+
+
+def _reply(query: zenoh.Query, key: str, model) -> None:
+    try:
+        query.reply(key, encode(model))
+    except zenoh.ZError as exc:
+        log.info("reply on %s failed: %s", key, exc)
+
+
+def _refuse(query: zenoh.Query, code: M.ErrorCode, message: str, field_name: str | None = None):
+    try:
+        query.reply_err(encode(M.ErrorReply(code=code, message=message[:4000], field=field_name)))
+    except zenoh.ZError as exc:
+        log.info("error reply failed: %s", exc)
+
+
+def _payload(query: zenoh.Query) -> bytes:
+    return query.payload.to_bytes() if query.payload is not None else b""
+
+
+@dataclass
+class MissionRun:
+    mission: Mission
+    backend: Backend
+    state: M.MissionState = M.MissionState.QUEUED
+    reason: str = ""
+    events: list[M.MissionEvent] = field(default_factory=list)
+    executed: list[str] = field(default_factory=list)
+    created: float = field(default_factory=time.time)
+    updated: float = field(default_factory=time.time)
+    cancel: threading.Event = field(default_factory=threading.Event)
+    done: threading.Event = field(default_factory=threading.Event)
+    lock: threading.Lock = field(default_factory=threading.Lock)
+    dispatched: dict[int, str] = field(default_factory=dict)  # step -> action (display form)
+
+    def status(self, with_events: bool) -> M.MissionStatus:
+        with self.lock:
+            return M.MissionStatus(
+                mission_id=self.mission.mission_id, task=self.mission.task[:4096],
+                state=self.state, reason=self.reason[:4096], executed=list(self.executed),
+                created=self.created, updated=self.updated,
+                events=list(self.events) if with_events else [],
+                reference_plan=self.mission.reference_plan)
+
+
+class MissionService:
+    """Use as a context manager on an open session, with a started registry."""
+
+    def __init__(self, session: zenoh.Session, keys: Keys, site: Site, registry: FleetRegistry,
+                 backends: BackendFactory, *, max_missions: int = 4, max_queued: int = 64,
+                 call_timeout_s: float = 60.0, keep: int = 1000,
+                 executor: ZenohExecutor | None = None) -> None:
+        self.keys = keys
+        self.site = site
+        self.registry = registry
+        self._session = session
+        self._backends = backends
+        self._executor = executor or ZenohExecutor(session, keys, registry)
+        self._max_missions = max_missions
+        self._max_queued = max_queued
+        self._call_timeout = call_timeout_s
+        self._keep = keep
+        self._runs: dict[str, MissionRun] = {}
+        self._lock = threading.Lock()
+        self._pool = ThreadPoolExecutor(max_workers=max_missions, thread_name_prefix="mission")
+        self._inbox: queue.SimpleQueue[tuple[str, zenoh.Query] | None] = queue.SimpleQueue()
+        self._entities: list = []
+        self._thread: threading.Thread | None = None
+
+    # lifecycle
+
+    def start(self) -> MissionService:
+        self._thread = threading.Thread(target=self._serve, name="planner-serve", daemon=True)
+        self._thread.start()
+        for key, kind in ((self.keys.mission_submit(), "submit"),
+                          (self.keys.any_mission_status(), "status"),
+                          (self.keys.any_mission_cancel(), "cancel"),
+                          (self.keys.site(), "site")):
+            self._entities.append(self._session.declare_queryable(
+                key, lambda q, kind=kind: self._inbox.put((kind, q)), complete=True))
+        return self
+
+    def close(self, timeout: float = 10.0) -> None:
+        """Cancel what runs, let missions publish their end, then withdraw."""
+        with self._lock:
+            runs = list(self._runs.values())
+        for run in runs:
+            if not run.done.is_set():
+                run.reason = run.reason or "planner stopping"
+                run.cancel.set()
+        deadline = time.monotonic() + timeout
+        for run in runs:
+            run.done.wait(max(0.0, deadline - time.monotonic()))
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for entity in reversed(self._entities):
+            try:
+                entity.undeclare()
+            except zenoh.ZError:
+                log.debug("undeclare after close")
+        self._entities.clear()
+        self._inbox.put(None)
+        if self._thread is not None:
+            self._thread.join(5.0)
+
+    def __enter__(self) -> MissionService:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # queries
+
+    def _serve(self) -> None:
+        handlers = {"submit": self._on_submit, "status": self._on_status,
+                    "cancel": self._on_cancel, "site": self._on_site}
+        while (item := self._inbox.get()) is not None:
+            kind, query = item
+            with query:
+                try:
+                    handlers[kind](query)
+                except Exception as exc:  # a handler bug must not end the serve loop
+                    log.exception("planner: %s query failed", kind)
+                    _refuse(query, M.ErrorCode.INTERNAL, f"{type(exc).__name__}: {exc}")
+
+    def _on_site(self, query: zenoh.Query) -> None:
+        _reply(query, self.keys.site(), self.site)
+
+    def _on_submit(self, query: zenoh.Query) -> None:
+        try:
+            request = decode(_payload(query), M.MissionRequest)
+        except DecodeError as exc:
+            log.warning("planner: bad mission request dropped: %s", exc)
+            return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        try:
+            run = self.submit(request)
+        except BackendUnavailable as exc:
+            return _refuse(query, M.ErrorCode.BAD_REQUEST, str(exc), "d.backend")
+        except OverflowError as exc:
+            return _refuse(query, M.ErrorCode.OVERLOADED, str(exc))
+        _reply(query, self.keys.mission_submit(),
+               M.MissionAccepted(mission_id=run.mission.mission_id, queued_at=run.created))
+
+    def _on_status(self, query: zenoh.Query) -> None:
+        try:
+            ask = decode(_payload(query), M.StatusQuery) if query.payload else M.StatusQuery()
+        except DecodeError as exc:
+            return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        runs = self._matching(query)
+        if runs is None:
+            return _refuse(query, M.ErrorCode.NOT_FOUND, f"no mission {query.key_expr}")
+        for run in runs:
+            _reply(query, self.keys.mission_status(run.mission.mission_id),
+                   run.status(ask.with_events))
+
+    def _matching(self, query: zenoh.Query) -> list[MissionRun] | None:
+        """The missions a status or cancel query names; None for one unknown concrete id."""
+        parsed = self.keys.parse_mission_key(str(query.key_expr))
+        with self._lock:
+            if parsed is not None and parsed[0] in self._runs:
+                return [self._runs[parsed[0]]]
+            runs = list(self._runs.values())
+        asked = zenoh.KeyExpr(str(query.key_expr))
+        hits = [r for r in runs if asked.intersects(self.keys.mission_status(r.mission.mission_id))]
+        return hits if hits or parsed is None else None
+
+    def _on_cancel(self, query: zenoh.Query) -> None:
+        try:
+            order = decode(_payload(query), M.Cancel) if query.payload else M.Cancel()
+        except DecodeError as exc:
+            return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        parsed = self.keys.parse_mission_key(str(query.key_expr))
+        with self._lock:
+            run = self._runs.get(parsed[0]) if parsed else None
+        if run is None:
+            return _refuse(query, M.ErrorCode.NOT_FOUND, f"no mission {query.key_expr}")
+        key = self.keys.mission_cancel(run.mission.mission_id)
+        if run.done.is_set():
+            return _reply(query, key, M.Ack(ok=False, message=f"already {run.state}"))
+        run.reason = order.reason
+        run.cancel.set()
+        _reply(query, key, M.Ack(ok=True, message=f"cancelling {run.mission.mission_id}"))
+
+    # missions
+
+    def submit(self, request: M.MissionRequest) -> MissionRun:
+        try:
+            backend = self._backends(request.backend)
+        except BackendUnavailable:
+            raise
+        except Exception as exc:  # a backend that fails to build is the request's problem
+            raise BackendUnavailable(f"backend {request.backend or 'default'}: {exc}") from exc
+        mission = Mission(task=request.task, goals=list(request.goals),
+                          requester=request.requester, max_steps=request.max_steps,
+                          reference_plan=request.reference_plan)
+        run = MissionRun(mission, backend)
+        with self._lock:
+            waiting = sum(r.state == M.MissionState.QUEUED for r in self._runs.values())
+            if waiting >= self._max_queued:
+                raise OverflowError(f"{waiting} missions are queued already; try later")
+            self._runs[mission.mission_id] = run
+            self._forget_old()
+        self._pool.submit(self._run, run)
+        log.info("mission %s queued: %s", mission.mission_id, (mission.task or "goals")[:80])
+        return run
+
+    def _forget_old(self) -> None:
+        finished = [k for k, r in self._runs.items() if r.done.is_set()]
+        for key in finished[:max(0, len(self._runs) - self._keep)]:
+            del self._runs[key]
+
+    def get(self, mission_id: str) -> MissionRun | None:
+        with self._lock:
+            return self._runs.get(mission_id)
+
+    def _run(self, run: MissionRun) -> None:
+        publisher = self._session.declare_publisher(
+            self.keys.mission_event(run.mission.mission_id),
+            congestion_control=zenoh.CongestionControl.BLOCK,
+            reliability=zenoh.Reliability.RELIABLE)
+        try:
+            with run.lock:
+                run.state, run.updated = M.MissionState.RUNNING, time.time()
+            if run.cancel.is_set():
+                self._emit(run, publisher, M.Ended(state=M.MissionState.CANCELLED,
+                                                   reason=run.reason or "cancelled"))
+                return
+            loop = PlanningLoop(run.backend, self._executor, self.site, self.registry.cards,
+                                on_event=lambda e: self._emit(run, publisher, e),
+                                call_timeout_s=self._call_timeout)
+            loop.run(run.mission, run.cancel)
+        except Exception as exc:  # a planner bug ends this mission, not the service
+            log.exception("mission %s crashed", run.mission.mission_id)
+            if not run.state.finished:
+                self._emit(run, publisher, M.Ended(state=M.MissionState.FAILED,
+                                                   reason=f"planner error: {exc}"[:4096]))
+        finally:
+            publisher.undeclare()
+            run.done.set()
+
+    def _emit(self, run: MissionRun, publisher: zenoh.Publisher, body: M.EventBody) -> None:
+        if isinstance(body, M.Ended) and body.state == M.MissionState.CANCELLED and run.reason:
+            body = body.model_copy(update={"reason": run.reason[:4096]})
+        with run.lock:
+            event = M.MissionEvent(mission_id=run.mission.mission_id, seq=len(run.events),
+                                   event=body)
+            run.events.append(event)
+            self._track(run, body)
+            run.updated = event.stamp
+        publisher.put(encode(event))
+
+    @staticmethod
+    def _track(run: MissionRun, body: M.EventBody) -> None:
+        if isinstance(body, M.Planned):
+            run.dispatched[body.step] = body.action
+        elif isinstance(body, M.Result) and body.result.ok and body.step in run.dispatched:
+            run.executed.append(run.dispatched[body.step])
+        elif isinstance(body, M.Ended):
+            run.state, run.reason = body.state, body.reason
+            log.info("mission %s %s: %s", run.mission.mission_id, body.state, body.reason)
+
+
+def backend_factory(default: str) -> BackendFactory:
+    """Backend specs (backends.py) -> a fresh backend for each mission."""
+    from .backends import SpecError, create_backend
+
+    def make(name: str | None) -> Backend:
+        try:
+            return create_backend(name or default)[1]
+        except SpecError as exc:
+            raise BackendUnavailable(str(exc)) from exc
+
+    make(None)  # fail at start-up, not at the first mission, when the default cannot be built
+    return make
+
+
+def serve_planner(session: zenoh.Session, namespace: str, site: Site, backends: BackendFactory,
+                  stop: threading.Event, **options) -> None:
+    """Registry + mission service until `stop` is set; options go to MissionService."""
+    keys = Keys(namespace)
+    with FleetRegistry(session, keys) as registry, \
+            MissionService(session, keys, site, registry, backends, **options):
+        log.info("planner ready on %s: site %s, %d workspaces, %d objects", namespace,
+                 site.name, len(site.workspaces), len(site.objects))
+        stop.wait()

@@ -1,0 +1,93 @@
+"""Agents and a router as OS processes: namespaces, SIGKILL, router restart (loopback only)."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+from fleetproc import Fleet, robot, wait_until
+
+from fleet_planner.zenoh_config import DEFAULT_LEASE_S
+from protocol.codec import decode, encode
+from protocol.keys import Keys
+from protocol.messages import SkillResult, ToolCall
+
+
+@pytest.fixture
+def fleet(tmp_path):
+    with Fleet(tmp_path) as f:
+        yield f
+
+
+def test_two_namespaces_on_one_router_do_not_see_each_other(fleet):
+    fleet.router()
+    other = f"{fleet.namespace}-b"
+    fleet.agents(robot("ro_dog1", "position#1"), robot("ro_arm1", "position#2"))
+    fleet.agents(robot("ro_dog1", "position#7"), namespace=other)
+    mine, theirs = fleet.registry(), fleet.registry(other)
+    assert mine.wait_for(lambda r: len(r) == 2, 10)
+    assert theirs.wait_for(lambda r: len(r) == 1, 10)
+    time.sleep(0.3)
+    assert sorted(mine.robots()) == ["ro_arm1", "ro_dog1"]
+    assert mine.card("ro_dog1").position == "position#1"
+    assert theirs.card("ro_dog1").position == "position#7"
+
+
+def test_sigkill_withdraws_the_token_within_the_lease(fleet):
+    fleet.router()
+    victim = fleet.agents(robot("ro_dog1", "position#1", durations={"moveto": 30.0}))
+    fleet.agents(robot("ro_arm1", "position#2"))
+    reg = fleet.registry()
+    assert reg.wait_for(lambda r: len(r) == 2, 10)
+    session = fleet.session()
+    replies: list = []
+    call = ToolCall(call_id="long", robot="ro_dog1", skill="moveto", args=["none", "position#3"])
+    getter = threading.Thread(target=lambda: replies.extend(session.get(
+        Keys(fleet.namespace).robot_skill("ro_dog1", "moveto"), payload=encode(call),
+        timeout=40)))
+    getter.start()
+    assert wait_until(lambda: _busy(reg, "ro_dog1"), 5)
+    lost = threading.Event()
+    reg.watch("ro_dog1", lambda _n: lost.set())
+    t0 = time.monotonic()
+    victim.popen.kill()
+    assert lost.wait(DEFAULT_LEASE_S + 1.0)
+    print(f"\ntoken gone {time.monotonic() - t0:.3f} s after SIGKILL (lease {DEFAULT_LEASE_S} s)")
+    getter.join(DEFAULT_LEASE_S + 2)
+    assert not getter.is_alive() and not replies  # the call ends, unanswered, with the robot
+    assert sorted(reg.robots()) == ["ro_arm1"]
+
+
+def _busy(reg, name: str) -> bool:
+    entry = reg.robots().get(name)
+    return bool(entry and entry.state and entry.state.busy)
+
+
+def test_router_restart_everyone_reconnects(fleet):
+    router = fleet.router()
+    fleet.agents(robot("ro_dog1", "position#1"), robot("ro_car1", "position#2"))
+    fleet.agents(robot("ro_arm1", "position#3"))
+    reg = fleet.registry()
+    assert reg.wait_for(lambda r: len(r) == 3, 10)
+    router.stop()
+    assert reg.wait_for(lambda r: len(r) == 0, 5)  # the registry follows the loss
+    t0 = time.monotonic()
+    fleet.router()
+    assert reg.wait_for(lambda r: len(r) == 3, 15), reg.robots()
+    print(f"\nregistry whole again {time.monotonic() - t0:.2f} s after the router restarted")
+    session = fleet.session()
+    call = ToolCall(call_id="after", robot="ro_arm1", skill="pick", args=["obj_x"])
+    [rep] = list(session.get(Keys(fleet.namespace).robot_skill("ro_arm1", "pick"),
+                             payload=encode(call), timeout=5))
+    assert decode(rep.ok.payload.to_bytes(), SkillResult).ok
+
+
+def test_agent_stops_cleanly_on_sigterm(fleet):
+    fleet.router()
+    proc = fleet.agents(robot("ro_dog1", "position#1"))
+    reg = fleet.registry()
+    assert reg.wait_for(lambda r: len(r) == 1, 10)
+    assert proc.stop() == 0, proc.log()
+    assert not reg.alive("ro_dog1")
+    assert "ro_dog1 stopped" in proc.log()

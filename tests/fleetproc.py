@@ -132,7 +132,8 @@ class Fleet:
         args = ["agent"]
         for spec in specs:
             args += ["--config", str(self.robot_file(spec, namespace))]
-        proc = self.spawn("agent-" + "-".join(s["name"] for s in specs), *args)
+        label = specs[0]["name"] + (f"+{len(specs) - 1}" if len(specs) > 1 else "")
+        proc = self.spawn(f"agent-{label}", *args)
         if wait:
             assert proc.wait_log("agent(s) running"), proc.log()
         return proc

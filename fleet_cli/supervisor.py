@@ -10,8 +10,9 @@ agents:                      # one child process per entry
   - {name: ro_dog1, workload: 3000, position: position#1, skills: [...]}   # an inline robot
   - [deploy/robots/ro_car1.yaml, deploy/robots/ro_car2.yaml]              # several in one
 ```
-Children start in that order (each waits for the one before to say it is ready) and stop in the
-reverse order on Ctrl-C or SIGTERM: SIGTERM first, SIGKILL after `stop_timeout_s`.
+Relative paths are relative to the fleet file. Children start in that order (each waits for
+the one before to say it is ready) and stop in the reverse order on Ctrl-C or SIGTERM: SIGTERM
+first, SIGKILL after `stop_timeout_s`.
 """
 
 from __future__ import annotations
@@ -117,9 +118,15 @@ class Supervisor:
         self.children: list[Child] = []
         self.connect = _connect_endpoint(spec.router.listen[0]) if spec.router else None
 
-    def _path(self, value: str) -> str:
+    def _path(self, value: str, *, example_ok: bool = False) -> str:
+        """Relative paths are relative to the fleet file; a bare name may be an example site."""
         p = Path(value)
-        return str(p if p.is_absolute() or not (self.base / p).exists() else self.base / p)
+        if p.is_absolute():
+            return str(p)
+        candidate = self.base / p
+        if example_ok and not p.suffix and not candidate.exists():
+            return value
+        return str(candidate)
 
     def _common(self) -> list[str]:
         return ["--namespace", self.spec.namespace] + (["--connect", self.connect]
@@ -135,7 +142,7 @@ class Supervisor:
         if s.planner:
             p = s.planner
             out.append(("planner", "planner", [
-                "planner", "--site", self._path(p.site), "--backend", p.backend,
+                "planner", "--site", self._path(p.site, example_ok=True), "--backend", p.backend,
                 "--max-missions", str(p.max_missions), "--call-timeout-s", str(p.call_timeout_s),
                 *self._common()]))
         for i, entry in enumerate(s.agents):

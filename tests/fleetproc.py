@@ -104,10 +104,12 @@ class Fleet:
     def endpoint(self) -> str:
         return f"tcp/127.0.0.1:{self.port}"
 
-    def spawn(self, name: str, *args: str, env: dict[str, str] | None = None) -> Proc:
+    def spawn(self, name: str, *args: str, env: dict[str, str] | None = None,
+              prefix: tuple[str, ...] = ()) -> Proc:
+        """Run `fleet ARGS` (after `prefix`, e.g. `ip netns exec NS`) with its log in tmp."""
         log_path = self.tmp / f"{name}-{len(self.procs)}.log"
         with log_path.open("wb") as fh:
-            popen = subprocess.Popen([sys.executable, "-m", "fleet_cli", *args], cwd=ROOT,
+            popen = subprocess.Popen([*prefix, sys.executable, "-m", "fleet_cli", *args], cwd=ROOT,
                                      stdout=fh, stderr=subprocess.STDOUT, env=env or child_env(),
                                      start_new_session=True)
         proc = Proc(name, popen, log_path)

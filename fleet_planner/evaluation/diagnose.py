@@ -7,8 +7,9 @@
   verdicts on the steps up to the first signal.
 - The goal is what the reference achieves: run the reference the same way and keep its final
   object placements and the object skills it applied (an impractical reference's goal is its
-  signal). A state reaches the goal when every object is where the reference left it and has at
-  least the object skills the reference applied to it.
+  signal). A state reaches the goal when every object is where the reference left it, placed
+  (or still held, if the reference ends holding it), and has at least the object skills the
+  reference applied to it.
 - EE (ending error) is one of: stopped before the goal; went on after the goal (an action after
   the first step at which the goal held); went on after a signal; impractical signal on a
   feasible task; wrong impractical signal; missing impractical signal.
@@ -40,6 +41,7 @@ MISSING_SIGNAL = "missing impractical signal"
 class Goal:
     signal: str | None  # the impractical signal of an impractical reference
     placements: dict[str, str | None]
+    held: frozenset[str]  # objects still in a robot's hand at the end (not placed)
     done: dict[str, frozenset[str]]  # object -> skills the reference applied (only non-empty)
     changed: tuple[str, ...]  # objects whose placement or skills the reference changes
     steps: int  # reference action steps (signals excluded)
@@ -78,16 +80,18 @@ def _type_of(code: str) -> str:
 
 
 def at_goal(state: WorldState, goal: Goal) -> bool:
+    objects, held = state.objects, goal.held
     for name, where in goal.placements.items():
-        if state.where(name) != where:
+        if state.where(name) != where or (objects[name].held_by is not None) != (name in held):
             return False
-    objects = state.objects
     return all(skills <= objects[name].done for name, skills in goal.done.items())
 
 
 def _object_ok(state: WorldState, goal: Goal, name: str) -> bool:
+    obj = state.objects[name]
     return (state.where(name) == goal.placements[name]
-            and goal.done.get(name, frozenset()) <= state.objects[name].done)
+            and (obj.held_by is not None) == (name in goal.held)
+            and goal.done.get(name, frozenset()) <= obj.done)
 
 
 def reference_goal(state: WorldState, plan: Sequence[str]) -> Goal:
@@ -107,11 +111,12 @@ def reference_goal(state: WorldState, plan: Sequence[str]) -> Goal:
         verdict, final = final.step(action)
         violations += not verdict
     placements = final.placements()
+    held = frozenset(n for n, o in final.objects.items() if o.held_by is not None)
     done = {n: o.done for n, o in final.objects.items() if o.done}
     before = state.placements()
-    changed = tuple(n for n in placements if placements[n] != before[n]
+    changed = tuple(n for n in placements if placements[n] != before[n] or n in held
                     or final.objects[n].done != state.objects[n].done)
-    return Goal(signal, placements, done, changed, steps, violations)
+    return Goal(signal, placements, held, done, changed, steps, violations)
 
 
 def diagnose(state: WorldState, plan: Sequence[str], goal: Goal) -> Diagnosis:

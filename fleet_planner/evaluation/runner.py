@@ -265,7 +265,8 @@ Tick = Callable[[str], None]
 
 def evaluate_planner(run: RunDir, refs: Sequence[Reference], planner: Planner, judge: Judge,
                      options: Options, tick: Tick | None = None) -> m.Summary:
-    lines = run.load_samples(planner.label)
+    wanted = {ref.record.id for ref in refs}  # a resumed run may have scored a larger subset
+    lines = [d for d in run.load_samples(planner.label) if d["id"] in wanted]
     done = {d["id"] for d in lines}
     scores = [sample_score(d) for d in lines]
     with run.appender(planner.label) as out:

@@ -1,0 +1,180 @@
+"""`fleet eval DATA.jsonl --backend NAME ... --predictions FILE ...`: score planners with RPAS;
+`fleet eval show RUN ID`: one sample, reference and predictions side by side."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import typer
+from typer.core import TyperGroup
+
+
+class _RunByDefault(TyperGroup):
+    """`fleet eval FILE ...` means `fleet eval run FILE ...`; `show` is the other subcommand."""
+
+    def parse_args(self, ctx, args):
+        if args and args[0] not in self.commands and args[0] not in ("--help", "-h"):
+            args = ["run", *args]
+        return super().parse_args(ctx, args)
+
+
+eval_app = typer.Typer(name="eval", cls=_RunByDefault, no_args_is_help=True,
+                       help="Score planners on a MultiPlan+ file (RPAS, MRED, goal-condition success).")
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(eval_app, name="eval")
+
+
+def _progress():
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from ..output import err_console
+
+    return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                    TimeRemainingColumn(), console=err_console, transient=True)
+
+
+def _prediction_planner(spec: str):
+    from fleet_planner.evaluation.predictions import read_predictions
+    from fleet_planner.evaluation.runner import Planner
+
+    label, eq, path = spec.partition("=")
+    if not eq:
+        label, path = Path(spec).stem, spec
+    return Planner(label, predictions=read_predictions(path))
+
+
+@eval_app.command("run")
+def run(
+    data: Path = typer.Argument(..., help="MultiPlan+ JSON-lines file with the reference plans"),
+    backend: list[str] = typer.Option(
+        [], "--backend", "-b", help="planner backend: symbolic, openai,model=M, hf,model_dir=D, or "
+                                    "package.module:Factory; repeat for several"),
+    predictions: list[str] = typer.Option(
+        [], "--predictions", "-p", help="predictions file made elsewhere, FILE or LABEL=FILE; repeatable"),
+    judge: str = typer.Option("rubric", "--judge",
+                              help="expert judge: rubric (offline default) or llm,model=M"),
+    teacher_forced: bool = typer.Option(
+        False, "--teacher-forced", help="also ask backends for each next action given the reference prefix"),
+    retries: int = typer.Option(
+        0, "--retries", min=0, max=10,
+        help="rejected proposals fed back per step (0 scores the raw planner output)"),
+    max_steps: int | None = typer.Option(None, "--max-steps", min=1, help="default: 2 x reference + 5"),
+    limit: int | None = typer.Option(None, "--limit", min=1, help="only the first N records"),
+    out: Path | None = typer.Option(None, "--out",
+                                    help="run folder (default runs/eval-TIME); reuse it to resume"),
+    fresh: bool = typer.Option(False, "--fresh", help="discard what the run folder holds"),
+) -> None:
+    """Run backends free-running (and teacher-forced) or score predictions files; one table for all.
+
+    Samples are written as they are scored: run the same command again to resume."""
+    from fleet_planner.backends import create_backend, create_judge
+    from fleet_planner.evaluation.runner import EvalError, Options, Planner, RunDir, check_unique_ids
+    from fleet_planner.evaluation.scoring import prepare
+    from fleet_planner.multiplan import load
+
+    from ..output import console, err_console
+
+    if not backend and not predictions:
+        raise EvalError("name at least one --backend or --predictions file")
+    loaded = load(data)
+    records = loaded.records[:limit] if limit else loaded.records
+    if not records:
+        raise EvalError(f"{data} holds no readable record")
+    check_unique_ids(records)
+    grader = create_judge(judge)
+    folder = out or Path("runs") / time.strftime("eval-%Y%m%d-%H%M%S")
+    run_dir = RunDir.open(folder, data, grader.label, fresh=fresh)
+    options = Options(teacher_forced, retries, max_steps)
+    planners = [_prediction_planner(p) for p in predictions]
+    for spec in backend:
+        label, instance = create_backend(spec)
+        planners.append(Planner(label, backend=instance))
+    labels = [p.label for p in planners]
+    if len(set(labels)) != len(labels):
+        raise EvalError(f"two planners share a label ({', '.join(labels)}): add label=NAME to a spec")
+    specs = [*predictions, *backend]
+    for planner, spec in zip(planners, specs, strict=True):
+        run_dir.register(planner, spec, options)
+    try:
+        summaries = _evaluate(run_dir, records, planners, grader, options, prepare)
+    finally:
+        for thing in [grader, *(p.backend for p in planners)]:
+            if hasattr(thing, "close"):
+                thing.close()
+    for err in loaded.errors:
+        err_console.print(f"[yellow]skipped[/] {err}", highlight=False)
+    _report(run_dir, summaries, grader.label, planners, records, console)
+
+
+def _evaluate(run_dir, records, planners, grader, options, prepare):
+    from fleet_planner.evaluation.runner import evaluate_planner
+
+    with _progress() as progress:
+        job = progress.add_task("references", total=len(records))
+        refs = []
+        for record in records:
+            refs.append(prepare(record))
+            progress.advance(job)
+        progress.remove_task(job)
+        summaries = []
+        for planner in planners:
+            job = progress.add_task(planner.label, total=len(refs))
+            summaries.append(evaluate_planner(run_dir, refs, planner, grader, options,
+                                              lambda _label, j=job: progress.advance(j)))
+    broken = sum(1 for r in refs if r.goal.violations)
+    return summaries, broken
+
+
+def _report(run_dir, result, judge_label, planners, records, console) -> None:
+    from rich.console import Console
+
+    from fleet_planner.evaluation import charts, tables
+
+    summaries, broken = result
+    # a pipe or a log gets the whole table, not 80 columns of ellipses
+    wide = console if console.is_terminal else Console(width=max(console.width, 150))
+    wide.print(tables.rich_table(summaries, judge_label, f"fleet eval ({len(records)} records)"))
+    if any(s.subtype_rates for s in summaries):
+        wide.print(tables.subtype_table(summaries))
+    ids = {r.id for r in records}
+    for p in planners:
+        if p.predictions is not None:
+            missing = len(ids - set(p.predictions))
+            if missing:
+                console.print(f"[yellow]{p.label}: {missing} record(s) have no prediction and "
+                              f"count as empty plans[/]", highlight=False)
+    if broken:
+        console.print(f"[yellow]{broken} reference plan(s) have steps the world model rejects; "
+                      f"their goal is what the accepted steps reach[/]", highlight=False)
+    extra = {"data": run_dir.meta["data"], "records": len(records), "reference_violations": broken}
+    tables.write_csv(run_dir.path / "table.csv", summaries, judge_label)
+    tables.write_json(run_dir.path / "table.json", summaries, judge_label, extra)
+    written = ["table.csv", "table.json"]
+    try:
+        charts.bar_chart(run_dir.path / "chart.png", summaries, judge_label)
+        written.append("chart.png")
+    except ImportError:
+        console.print("[yellow]matplotlib is not installed: no chart (pip install "
+                      "fleet-controller[report])[/]", highlight=False)
+    console.print(f"run folder {run_dir.path}: {', '.join(written)}, samples/", highlight=False)
+
+
+@eval_app.command("show")
+def show(
+    run_folder: Path = typer.Argument(..., metavar="RUN", help="a run folder of fleet eval"),
+    record_id: str = typer.Argument(..., metavar="ID", help="record id"),
+    planner: list[str] = typer.Option([], "--planner", help="only these planners (labels)"),
+) -> None:
+    """Reference, predictions and world-model verdicts of one sample, side by side."""
+    from rich.console import Console
+
+    from fleet_planner.evaluation.show import sample_view
+
+    from ..output import console
+
+    wide = console if console.is_terminal else Console(width=max(console.width, 150))
+    for renderable in sample_view(run_folder, record_id, planner):
+        wide.print(renderable)

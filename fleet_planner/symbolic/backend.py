@@ -1,0 +1,220 @@
+"""The `symbolic` backend: ground the task, check feasibility, plan with Fast Downward, serve steps.
+
+start() grounds the task text to goals (or takes the mission's structured goals as they are).
+Each propose() then answers, in this order:
+- an impractical signal (LoO/LoA/LoS/LoL, with the reason) when feasibility says so;
+- endPlanning() once the goals hold in the world state;
+- the next step of the current plan, when the world is exactly the state that step was planned
+  for (after a failed execution that is the same step again: a retry);
+- otherwise a fresh plan from the world as it is now (a robot left, a step failed and changed
+  nothing the plan expects, a proposal was rejected), and its first step.
+
+Every emitted action was checked against the world model while the plan was expanded, so the
+loop never has to reject one unless the fleet changed in between.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from protocol import names as N
+from protocol.actions import END, LOA, Action, signal
+
+from ..loop import Environment, Mission, PlanningContext, Proposal
+from ..world import WorldState
+from .compile import compile_problem
+from .embeddings import Embedder
+from .feasibility import Feasibility, assess
+from .goals import GoalSet, from_specs
+from .grounding import Grounding, ground
+from .solve import DEFAULT_TIMEOUT_S, OPTIMAL, Step, solve
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(slots=True)
+class PlannedStep:
+    action: Action
+    before: WorldState  # the state this step was planned for
+
+
+@dataclass(slots=True)
+class PlanStats:
+    """One call of the planner: what it cost and what it gave."""
+
+    compile_ms: float
+    solve_ms: float
+    engine: str
+    status: str
+    steps: int
+    complete: bool  # the expanded plan reaches the goals in the world model
+
+    @property
+    def total_ms(self) -> float:
+        return self.compile_ms + self.solve_ms
+
+
+def step_action(step: Step, state: WorldState, goals: GoalSet) -> Action | None:
+    """The world action for one solver step (None for bookkeeping steps: activate, release...)."""
+    kind, a = step.schema.split("_", 1)[0], step.args
+    if kind == "move":
+        return Action(a["r"], "moveto", (_cargo(state, a["r"], goals), a["b"]))
+    if kind == "pick":
+        return Action(a["r"], "pick", (a["o"],))
+    if kind == "place":
+        return Action(a["r"], "place", (a["p"],))
+    if kind == "skill":
+        kinds = state.robots[a["r"]].skills[a["s"]]
+        args = tuple(a["o"] if k == "object" else state.where(a["o"]) or "" for k in kinds)
+        return Action(a["r"], a["s"], args)
+    return None
+
+
+def _cargo(state: WorldState, robot: str, goals: GoalSet) -> str:
+    """What a move names as carried: what the robot holds, else what rides on it (goal objects
+    first), else none -- MultiPlan+ writes `ro_drone.moveto(obj_x, position#2)`."""
+    held = state.robots[robot].holding
+    if held:
+        return held
+    riding = [o.name for o in state.objects.values() if o.on == robot and o.held_by is None]
+    wanted = [o for o in riding if o in goals.objects]
+    return (wanted or riding or [N.NONE])[0]
+
+
+def _runs(state: WorldState, actions: list[Action]) -> WorldState | None:
+    for act in actions:
+        verdict, state = state.step(act)
+        if not verdict:
+            return None
+    return state
+
+
+def carrier_first(actions: list[Action], state: WorldState) -> list[Action]:
+    """MultiPlan+ order for a hand-off: the carrier sets off before the arm picks. Swaps an empty
+    carrier move ahead of another robot's pick whenever the plan stays valid with the same end."""
+    end = _runs(state, actions)
+    out = list(actions)
+    changed = True
+    while changed:
+        changed = False
+        for i in range(1, len(out)):
+            a, b = out[i - 1], out[i]
+            if (a.skill == "pick" and b.skill == "moveto" and b.args[0] == N.NONE
+                    and a.robot != b.robot and state.robots[b.robot].carrier):  # type: ignore[index]
+                trial = [*out[:i - 1], b, a, *out[i + 1:]]
+                if end is not None and _runs(state, trial) == end:
+                    out, changed = trial, True
+    return out
+
+
+def expand(steps: list[Step], state: WorldState,
+           goals: GoalSet) -> tuple[list[PlannedStep], WorldState, bool]:
+    """Solver steps -> checked world actions, each with the state it applies to.
+
+    Stops at the first action the world model rejects (a planner/world mismatch, logged): the
+    valid prefix is served and the backend replans from where it leads."""
+    actions: list[Action] = []
+    sim = state
+    for step in steps:
+        act = step_action(step, sim, goals)
+        if act is not None:
+            actions.append(act)
+            sim = sim.step(act)[1]
+    out: list[PlannedStep] = []
+    for act in carrier_first(actions, state):
+        verdict, after = state.step(act)
+        if not verdict:
+            log.warning("symbolic plan step %s rejected by the world model (%s: %s); replanning "
+                        "from there", act, verdict.code, verdict.message)
+            return out, state, False
+        out.append(PlannedStep(act, state))
+        state = after
+    return out, state, goals.satisfied(state)
+
+
+@dataclass
+class SymbolicBackend:
+    """loop.Backend that plans with unified-planning + Fast Downward (the offline default)."""
+
+    embedder: Embedder | None = None  # None: the process-wide MiniLM (or its logged fallback)
+    engine: str = OPTIMAL
+    timeout_s: float = DEFAULT_TIMEOUT_S
+    name: str = "symbolic"
+    grounding: Grounding | None = field(default=None, init=False)
+    stats: list[PlanStats] = field(default_factory=list, init=False)
+    _plan: list[PlannedStep] = field(default_factory=list, init=False, repr=False)
+    _cursor: int = field(default=0, init=False, repr=False)
+    _announced: bool = field(default=False, init=False, repr=False)
+
+    @property
+    def goals(self) -> GoalSet:
+        return self.grounding.goals if self.grounding is not None else GoalSet()
+
+    def start(self, mission: Mission, env: Environment) -> None:
+        self.grounding = self._ground(mission, env.state)
+        self.stats = []
+        self._plan, self._cursor, self._announced = [], 0, False
+
+    def _ground(self, mission: Mission, state: WorldState) -> Grounding:
+        if mission.goals:
+            t0 = time.perf_counter()
+            goals = from_specs(mission.goals, state, mission.requester)
+            return Grounding(mission.task, goals, notes=["structured goals given: grounding skipped"],
+                             embedder="none", ms=(time.perf_counter() - t0) * 1e3)
+        return ground(mission.task, state, requester=mission.requester, embedder=self.embedder)
+
+    def propose(self, ctx: PlanningContext) -> Proposal:
+        if self.grounding is None:
+            self.start(ctx.mission, ctx.env)
+        meta: dict[str, Any] = {}
+        if not self._announced:
+            meta["grounding"] = self.grounding.to_dict()  # type: ignore[union-attr]
+            self._announced = True
+        state = ctx.env.state
+        verdict = assess(state, self.goals)
+        if not verdict.ok:
+            return _signal(verdict, meta)
+        if self.goals.satisfied(state):
+            return Proposal(f"{END}()", signal(END), meta)
+        if ctx.rejected:
+            self._plan = []
+        nxt = self._from_plan(state)
+        if nxt is None:
+            nxt = self._replan(state, meta)
+        if nxt is None:
+            return _signal(Feasibility(LOA, "the planner found no plan with the robots alive "
+                                            f"({', '.join(state.robots)})"), meta)
+        meta.update(plan_step=self._cursor, plan_len=len(self._plan))
+        return Proposal(str(nxt), nxt, meta)
+
+    def _from_plan(self, state: WorldState) -> Action | None:
+        for i in range(max(self._cursor - 1, 0), len(self._plan)):
+            if self._plan[i].before == state:
+                self._cursor = i + 1
+                return self._plan[i].action
+        return None
+
+    def _replan(self, state: WorldState, meta: dict[str, Any]) -> Action | None:
+        t0 = time.perf_counter()
+        compiled = compile_problem(state, self.goals)
+        compile_ms = (time.perf_counter() - t0) * 1e3
+        solution = solve(compiled, timeout_s=self.timeout_s, engine=self.engine)
+        if solution.steps is None:
+            self.stats.append(PlanStats(compile_ms, solution.ms, solution.engine, solution.status, 0, False))
+            return None
+        self._plan, _, complete = expand(solution.steps, state, self.goals)
+        self._cursor = 0
+        stats = PlanStats(compile_ms, solution.ms, solution.engine, solution.status, len(self._plan),
+                          complete)
+        self.stats.append(stats)
+        meta.update(replanned=True, plan_ms=round(stats.total_ms, 1), engine=solution.engine,
+                    plan=[str(p.action) for p in self._plan])
+        return self._from_plan(state)
+
+
+def _signal(verdict: Feasibility, meta: dict[str, Any]) -> Proposal:
+    meta["reason"] = verdict.reason
+    return Proposal(f"{verdict.signal}({verdict.reason})", signal(verdict.signal or LOA), meta)

@@ -1,0 +1,108 @@
+"""Word lists for grounding task text: verbs, prepositions, skill words, quantifiers."""
+
+from __future__ import annotations
+
+import re
+
+
+def _w(text: str) -> frozenset[str]:
+    return frozenset(text.split())
+
+
+# Verbs that move an object somewhere.
+TRANSPORT_VERBS = _w("""
+put place set move bring take carry deliver transfer transport send return fetch get grab retrieve
+hand give pass drop leave load unload stack store relocate shift collect gather dump throw toss
+pick lay position ferry haul drag lift remove clear tidy dispose discard bin empty
+""")
+# Transport verbs whose default destination is the requester ("bring it", "fetch me the cup").
+TO_REQUESTER_VERBS = _w("bring fetch get grab hand give pass deliver retrieve return")
+# Verbs whose default destination is a bin-like place ("throw away the can").
+DISPOSE_VERBS = _w("dump throw toss dispose discard bin trash")
+BIN_WORDS = ("bin", "trash", "garbage", "waste", "recycling", "dustbin", "rubbish")
+
+# Object skills by the words that ask for them.
+SKILL_WORDS: dict[str, str] = {
+    "wipe": "wipe", "clean": "wipe", "mop": "wipe", "scrub": "wipe", "dust": "wipe",
+    "polish": "polish", "shine": "polish", "buff": "polish",
+    "unlock": "unlock", "unscrew": "unscrew", "unwrap": "unwrap",
+    "fold": "foldsheet", "foldsheet": "foldsheet",
+    "open": "open", "press": "press",
+}
+# Adjectives that imply a gating skill on the thing they describe ("the locked drawer").
+STATE_SKILLS: dict[str, str] = {"locked": "unlock", "wrapped": "unwrap", "screwed": "unscrew"}
+# What a gating skill's object is usually called, when the text names the container instead.
+SKILL_OBJECT_WORDS: dict[str, tuple[str, ...]] = {
+    "unlock": ("lock", "padlock", "latch"), "unscrew": ("lid", "cap", "screw", "bolt"),
+    "unwrap": ("wrapping", "wrapper", "package", "paper"),
+}
+
+DEST_PREPS = _w("to into onto on in at inside toward towards near beside by next for "
+                "over under onto upon within")
+SOURCE_PREPS = _w("from off behind out")
+PREPS = DEST_PREPS | SOURCE_PREPS
+CLAUSE_BREAKS = frozenset({"then", "afterwards", "after", "finally", "also", "next"})
+
+REQUESTER_WORDS = _w("me us myself ourselves")
+USER_WORDS = _w("user person operator owner customer guest visitor patient him her")
+PRONOUNS = _w("it them those these this that one ones")
+PLURAL_QUANTIFIERS = _w("all each every both any")
+# Nouns that name several things at once.
+COLLECTIVE = _w("trash garbage litter rubbish dishes laundry toys waste clutter")
+DETERMINERS = _w("the a an my your our his her their its some this that these those")
+POLITE = _w("please kindly can could would will you robot robots i we need want like to "
+            "go and help let's lets now just quickly carefully also")
+FILLER = _w("up down away back over again there here please now just too")
+ORDINALS = {"first": "1", "second": "2", "third": "3", "fourth": "4", "fifth": "5", "sixth": "6",
+            "one": "1", "two": "2", "three": "3", "four": "4", "five": "5", "six": "6"}
+OTHER_WORDS = frozenset({"other", "another"})
+
+_POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
+_USER = re.compile(r"\buser\s*#?\s*(\d+)\b")
+_TOKEN = re.compile(r"[a-z0-9_#]+|[,;.]")
+
+
+def tokens(text: str) -> list[str]:
+    """Lower-case words, with `position 3` and `user 2` joined into their names."""
+    text = text.lower().replace("'s ", " ").replace("’s ", " ")
+    text = _POSITION.sub(lambda m: f" position#{m.group(1)} ", text)
+    text = _USER.sub(lambda m: f" user#{m.group(1)} ", text)
+    return _TOKEN.findall(text)
+
+
+def singular(word: str) -> str:
+    if len(word) > 4 and word.endswith("ies"):
+        return word[:-3] + "y"
+    if len(word) > 4 and word.endswith(("ches", "shes", "sses", "xes", "zes")):
+        return word[:-2]
+    if len(word) > 3 and word.endswith("s") and not word.endswith(("ss", "us", "is")):
+        return word[:-1]
+    return word
+
+
+def is_plural_word(word: str) -> bool:
+    return word in COLLECTIVE or singular(word) != word
+
+
+def verb_stem(word: str) -> str:
+    """`wiping`, `wiped`, `wipes` -> `wipe` (good enough for the verb lists above)."""
+    for suffix in ("ing", "ed", "es", "s"):
+        if word.endswith(suffix) and len(word) - len(suffix) >= 3:
+            stem = word[: -len(suffix)]
+            for cand in (stem, stem + "e", stem[:-1] if stem[-1:] == stem[-2:-1] else stem):
+                if cand in TRANSPORT_VERBS or cand in SKILL_WORDS:
+                    return cand
+    return word
+
+
+def words_match(a: str, b: str) -> bool:
+    """Same word up to plural, or a shared stem of at least five letters (shredding ~ shredder)."""
+    a, b = singular(a), singular(b)
+    if a == b:
+        return True
+    n = 0
+    for x, y in zip(a, b, strict=False):
+        if x != y:
+            break
+        n += 1
+    return n >= 5

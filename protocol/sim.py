@@ -1,0 +1,232 @@
+"""Messages between a MuJoCo world process and the sim drivers (keys under NS/sim/...).
+
+The world owns the physics of one site; each robot's driver runs its controllers on the
+observation stream and answers every observation of a tick with a command for that tick
+(lockstep), so a run with a seed is reproducible whatever the machine's speed.
+
+Keys (built with `Keys.sim(...)`):
+- `sim/clock`              publisher   SimClock
+- `sim/spawn`              queryable   SpawnRequest -> SpawnReply (hot-adds a robot)
+- `sim/layout`             queryable   LayoutQuery -> Layout
+- `sim/probe`              queryable   ProbeRequest -> ProbeReply
+- `sim/control`            queryable   SimControl -> Ack
+- `sim/objects`            publisher   ObjectStates
+- `sim/robot/{name}/obs`   publisher   Observation
+- `sim/robot/{name}/cmd`   subscriber  Command
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from .site import ObjectName, PositionName, RobotKind, RobotName, WireModel
+
+Vec2 = tuple[float, float]
+Vec3 = tuple[float, float, float]
+Floats = Annotated[list[float], Field(max_length=64)]
+Names = Annotated[list[ObjectName], Field(max_length=256)]
+
+
+class SimClock(WireModel):
+    t: float = Field(ge=0, description="simulated seconds since the world started")
+    tick: int = Field(ge=0)
+    rtf: float = Field(ge=0, description="simulated over wall seconds, over the last second")
+    fast: bool = False  # stepping as fast as the controllers allow
+    robots: list[RobotName] = Field(default_factory=list, max_length=256)
+
+
+class SpawnRequest(WireModel):
+    robot: RobotName
+    kind: RobotKind
+    workload: int = Field(ge=0, le=10_000_000, description="grams")
+    position: PositionName
+
+
+class ArmSpec(WireModel):
+    """What an arm's controller must know: a robot description, as a URDF would give."""
+
+    mount: Vec3  # shoulder-yaw axis foot: world frame (stationary) or base frame (on a base)
+    mount_yaw: float = 0.0
+    links: tuple[float, float, float, float]  # shoulder height, upper arm, forearm, wrist-to-tcp
+    joint_lo: Floats
+    joint_hi: Floats
+    finger_open: float = Field(gt=0, description="largest opening of one finger, metres")
+    grip_force: float = Field(ge=0, description="newtons per finger")
+    torque: Floats  # actuator force limits of the arm joints
+
+
+class BaseSpec(WireModel):
+    max_speed: float = Field(gt=0)
+    max_yaw_rate: float = Field(gt=0)
+    half_length: float = Field(gt=0)
+    half_width: float = Field(gt=0)
+    tray_z: float | None = None  # world height of the tray's top when unloaded
+    tray_dx: float = 0.0  # tray centre ahead of the base centre
+    tray_stroke: float = 0.0  # how far the tray sinks under a load its lift cannot hold
+
+
+class DroneSpec(WireModel):
+    mass: float = Field(gt=0, description="kg, tray included")
+    inertia: Vec3
+    arm: float = Field(gt=0, description="rotor offset along x and y from the centre")
+    yaw_coef: float = Field(gt=0, description="yaw torque per newton of thrust")
+    max_thrust: float = Field(gt=0, description="newtons per rotor")
+    tray_z: float = Field(description="tray top above the body origin")
+    foot_z: float = Field(description="body origin above the ground when landed")
+
+
+class RobotDescription(WireModel):
+    robot: RobotName
+    kind: RobotKind
+    workload: int = Field(ge=0)
+    start: Vec3
+    start_yaw: float = 0.0
+    actuators: list[str] = Field(default_factory=list, max_length=64)
+    arm: ArmSpec | None = None
+    base: BaseSpec | None = None
+    drone: DroneSpec | None = None
+    control_dt: float = Field(gt=0)
+
+
+class LayoutPosition(WireModel):
+    name: PositionName
+    workspace: str
+    xyz: Vec3  # the position's site: where an object placed there rests (its bottom)
+    surface: Literal["floor", "top"]
+    approach: Vec2  # where a ground robot's centre stands to serve this position
+    facing: float = 0.0  # the yaw it faces there
+
+
+class LayoutFurniture(WireModel):
+    workspace: str
+    kind: str
+    center: Vec2
+    size: Vec3  # full width (x), depth (y), height (z)
+    mount: Vec3 | None = None  # where a stationary arm on this furniture stands
+
+
+class Layout(WireModel):
+    site: str
+    positions: list[LayoutPosition] = Field(max_length=4096)
+    furniture: list[LayoutFurniture] = Field(max_length=1024)
+    aisle_y: float  # a clear lane in front of all furniture
+    bounds: tuple[float, float, float, float]  # x_min, y_min, x_max, y_max
+
+    def position(self, name: str) -> LayoutPosition | None:
+        return next((p for p in self.positions if p.name == name), None)
+
+
+class LayoutQuery(WireModel):
+    pass
+
+
+class SpawnReply(WireModel):
+    description: RobotDescription
+    layout: Layout
+    first: Observation
+
+
+class Observation(WireModel):
+    """One robot's sensors at the start of a tick; answer it with the Command of that tick."""
+
+    robot: RobotName
+    tick: int = Field(ge=0)
+    t: float = Field(ge=0)
+    base: Floats  # x, y, z, qw, qx, qy, qz of the base (the mount, for a stationary arm)
+    base_vel: Floats  # linear (world frame) then angular (body frame)
+    q: Floats = Field(default_factory=list)  # arm joints then the two fingers
+    qd: Floats = Field(default_factory=list)
+    tray: float | None = None  # tray lift joint (0 = up; negative = sunk)
+    effort: Floats = Field(default_factory=list)  # actuator forces, description.actuators order
+    touching: dict[str, Names] = Field(default_factory=dict)  # finger_l/finger_r/tray/body
+    objects: dict[ObjectName, Floats] = Field(default_factory=dict)  # x, y, z, yaw
+    contact: dict[ObjectName, Floats] = Field(default_factory=dict)  # rub m, twist rad, press N
+
+
+class Command(WireModel):
+    robot: RobotName
+    tick: int = Field(ge=0)
+    active: bool = True  # False hands the robot back to the world's hold (lockstep ends)
+    arm: Floats | None = None  # arm joint targets then the two finger targets
+    base_vel: Floats | None = None  # vx, vy (world frame), yaw rate
+    tray: float | None = None
+    rotors: Floats | None = None  # thrust per rotor, newtons
+
+    @model_validator(mode="after")
+    def _sizes(self) -> Command:
+        if self.base_vel is not None and len(self.base_vel) != 3:
+            raise ValueError("base_vel takes 3 numbers: vx, vy, yaw rate")
+        if self.rotors is not None and len(self.rotors) != 4:
+            raise ValueError("rotors takes 4 thrusts")
+        return self
+
+
+class ObjectState(WireModel):
+    name: ObjectName
+    xyz: Vec3
+    quat: tuple[float, float, float, float]
+    support: str | None = None  # what it rests on: a workspace, a robot, 'floor', or None
+    rub: float = 0.0  # metres of tool sliding over it, all robots together
+    twist: float = 0.0
+    press: float = 0.0
+
+
+class ObjectStates(WireModel):
+    t: float = Field(ge=0)
+    tick: int = Field(ge=0)
+    objects: list[ObjectState] = Field(max_length=4096)
+
+
+class ProbeRequest(WireModel):
+    position: PositionName
+    ignore: ObjectName | None = None  # the object the asker holds: not an obstacle there
+
+
+class ProbeReply(WireModel):
+    position: PositionName
+    xyz: Vec3  # where to put an object's bottom: a carrier's tray top if one stands there
+    occupant: RobotName | None = None
+    objects: Names = Field(default_factory=list)  # objects resting within the position's reach
+
+
+class SimControl(WireModel):
+    action: Literal["stop", "frame", "pause", "resume"]
+    path: str | None = Field(default=None, max_length=1024)  # where 'frame' writes its PNG
+
+
+SpawnReply.model_rebuild()
+
+CARWITHARM_REACH = 0.5  # a mobile manipulator stands this far short of a floor spot it serves
+
+
+def stand_point(desc: RobotDescription, pos: LayoutPosition) -> tuple[float, float, float]:
+    """Where a ground robot's centre stands (x, y, yaw) to serve a position.
+
+    A carrier puts its tray centre on the spot (floor) or on the approach point (furniture);
+    a mobile manipulator stands at the approach point, or short of a floor spot by its reach.
+    Shared by the world (where a robot appears) and the sim driver (where it drives).
+    """
+    yaw = pos.facing
+    cx, cy = pos.xyz[:2] if pos.surface == "floor" else pos.approach
+    ahead = 0.0
+    if desc.arm is not None:
+        ahead = CARWITHARM_REACH if pos.surface == "floor" else 0.0
+    elif desc.base is not None:
+        ahead = desc.base.tray_dx
+    return (cx - ahead * math.cos(yaw), cy - ahead * math.sin(yaw), yaw)
+
+MODELS = (SimClock, SpawnRequest, SpawnReply, LayoutQuery, Layout, Observation, Command,
+          ObjectStates, ProbeRequest, ProbeReply, SimControl)
+
+
+def _register() -> None:
+    from .codec import register
+
+    for cls in MODELS:
+        register(cls)
+
+
+_register()

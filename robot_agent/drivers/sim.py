@@ -1,0 +1,144 @@
+"""The sim driver: a robot in a MuJoCo world process (`fleet sim`), driven over NS/sim/... keys.
+
+On open it asks the world to add the robot (hot-add: the world keeps running), then each skill
+runs as a controller on the robot's observation stream, in lockstep with the physics (see
+sim_world/server.py). The agent code above this driver is the code that drives a real robot.
+
+Robot file:
+
+```yaml
+driver: {type: sim, connect: [tcp/127.0.0.1:7447], namespace: fleet/default}
+```
+`connect` defaults to FLEET_ZENOH_CONNECT or the local router; `mode` is client or peer.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Sequence
+
+from protocol import names as N
+from protocol.keys import DEFAULT_NAMESPACE, Keys
+from protocol.messages import SkillErrorCode
+from protocol.sim import SpawnRequest
+from protocol.site import RobotCard, RobotKind
+
+from ..driver import Driver, DriverState, SkillOutcome
+from .sim_control import yaw_of
+from .sim_link import Lockstep, SimLink, SkillAbort, default_connect, zenoh_config
+from .sim_skills import OBJECT_SKILLS, SimSkills
+
+log = logging.getLogger(__name__)
+
+
+class SimDriver(Driver):
+    kind = "sim"
+
+    def __init__(self, connect: Sequence[str] | str | None = None, mode: str = "client",
+                 listen: Sequence[str] | str | None = None,
+                 namespace: str = DEFAULT_NAMESPACE, query_timeout_s: float = 10.0,
+                 robot_kind: str | None = None) -> None:
+        self._connect = _endpoints(connect, "connect") if connect is not None \
+            else default_connect()
+        self._listen = _endpoints(listen, "listen") if listen is not None else []
+        self._mode = mode
+        self._keys = Keys(namespace)
+        if not 0.1 <= float(query_timeout_s) <= 600:
+            raise ValueError(f"query_timeout_s {query_timeout_s!r}: give 0.1 to 600 seconds")
+        self._query_timeout = float(query_timeout_s)
+        self._kind_override = RobotKind(robot_kind) if robot_kind else None
+        self._config = zenoh_config(mode, self._connect, self._listen)  # checks the endpoints
+        self._link: SimLink | None = None
+        self._skills: SimSkills | None = None
+        self._lock = threading.Lock()
+        self._cancel = threading.Event()
+        self._deadline = 0.0
+        self._card: RobotCard | None = None
+
+    # --- lifecycle -----------------------------------------------------------------------------
+    def open(self, card: RobotCard) -> None:
+        kind = self._kind_override or card.kind
+        if kind is RobotKind.OTHER:
+            kind = RobotKind.CAR if "moveto" in card.skill_names else RobotKind.ARM
+        self._card = card
+        link = SimLink(self._keys, self._config, self._query_timeout)
+        try:
+            reply = link.open(SpawnRequest(robot=card.name, kind=kind, workload=card.workload,
+                                           position=card.position))
+        except SkillAbort as exc:
+            link.close()
+            raise RuntimeError(f"{card.name}: cannot join the simulated world: {exc}") from None
+        except Exception:
+            link.close()
+            raise
+        self._link = link
+        self._skills = SimSkills(reply.description, reply.layout, self._session, card.position)
+        self._skills.probe = link.probe
+        self._skills.holding = _held(reply.first, card.name)
+        log.info("%s joined world %s as a %s", card.name, reply.layout.site, kind)
+
+    def close(self) -> None:
+        if self._link is not None:
+            self._link.close()
+            self._link = None
+
+    def _session(self) -> Lockstep:
+        return Lockstep(self._link, self._cancel, self._deadline, self._skills.desc)
+
+    # --- the Driver interface ------------------------------------------------------------------
+    def execute(self, skill: str, args: list[str], cancel: threading.Event,
+                timeout_s: float) -> SkillOutcome:
+        if self._skills is None:
+            return SkillOutcome.failure(SkillErrorCode.DRIVER_ERROR, "the sim driver is not open")
+        with self._lock:
+            self._cancel = cancel
+            self._deadline = time.monotonic() + timeout_s
+            try:
+                return self._dispatch(skill, args)
+            except SkillAbort as exc:
+                return SkillOutcome.failure(exc.code, str(exc))
+
+    def _dispatch(self, skill: str, args: list[str]) -> SkillOutcome:
+        s = self._skills
+        arity = {"moveto": 2, "pick": 1, "place": 1}.get(skill, 1)
+        if len(args) != arity:
+            return SkillOutcome.failure(SkillErrorCode.BAD_ARGS,
+                                        f"{skill} takes {arity} argument(s), got {len(args)}")
+        if skill == "moveto":
+            if args[0] != N.NONE and not N.is_object(args[0]) or not N.is_position(args[1]):
+                return SkillOutcome.failure(SkillErrorCode.BAD_ARGS,
+                                            "moveto takes an object or none, and a position")
+            return s.moveto(args[0], args[1])
+        if skill == "pick":
+            return s.pick(args[0])
+        if skill == "place":
+            return s.place(args[0])
+        if skill in OBJECT_SKILLS:
+            return s.object_skill(skill, args[0])
+        return SkillOutcome.failure(SkillErrorCode.UNKNOWN_SKILL,
+                                    f"the sim driver has no controller for {skill!r}")
+
+    def state(self) -> DriverState:
+        s = self._skills
+        if s is None or self._link is None:
+            return DriverState(position=self._card.position if self._card else "position#0")
+        obs = self._link.latest()
+        pose = None
+        if obs is not None and len(obs.base) >= 7:
+            pose = [*obs.base[:3], yaw_of(obs.base[3:7])]
+        return DriverState(position=s.position, holding=s.holding, pose=pose)
+
+
+def _held(obs, robot: str) -> str | None:
+    both = set(obs.touching.get("finger_l", [])) & set(obs.touching.get("finger_r", []))
+    return sorted(both)[0] if both else None
+
+
+def _endpoints(value: Sequence[str] | str, what: str) -> list[str]:
+    if isinstance(value, str):
+        value = [v.strip() for v in value.split(",") if v.strip()]
+    if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
+        raise ValueError(f"{what}: give an endpoint or a list of endpoints")
+    return list(value)

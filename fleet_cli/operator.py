@@ -12,6 +12,7 @@ from pathlib import Path
 
 from pydantic import ValidationError
 from rich.live import Live
+from rich.markup import escape
 from rich.table import Table
 
 from fleet_planner.client import FleetClient
@@ -33,7 +34,7 @@ def _clock(stamp: float | None) -> str:
 
 def robots_table(robots: dict[str, RobotEntry], namespace: str) -> Table:
     table = Table(title=f"robots in {namespace} ({len(robots)})")
-    for col in ("robot", "kind", "position", "holding", "busy", "workload g", "skills", "since"):
+    for col in ("robot", "kind", "position", "holding", "busy", "load g", "skills", "since"):
         table.add_column(col)
     for name, e in sorted(robots.items()):
         card, state = e.card_now(), e.state
@@ -89,7 +90,7 @@ def submit_mission(settings: ZenohSettings, namespace: str, *, task: str, goals:
 def _follow(client: FleetClient, feed, mission_id: str) -> int:
     """Print the mission's events as they come; 0 if it succeeded, 1 otherwise."""
     seen: set[int] = set()
-    t0 = time.time()
+    t0: list[float] = []  # the first event's stamp, once seen
     last_heard = time.monotonic()
     with console.status(f"mission {mission_id} running..."):
         while True:
@@ -107,16 +108,19 @@ def _follow(client: FleetClient, feed, mission_id: str) -> int:
                     return 0 if status.state == M.MissionState.SUCCEEDED else 1
 
 
-def _show(event: M.MissionEvent, seen: set[int], t0: float) -> bool:
-    """Print an event once; True if it ends the mission."""
+def _show(event: M.MissionEvent, seen: set[int], t0: list[float]) -> bool:
+    """Print an event once (times from the first one); True if it ends the mission."""
     if event.seq in seen:
         return False
     seen.add(event.seq)
+    if not t0:
+        t0.append(event.stamp)
     style = {"result": "green" if getattr(event.event, "result", None) and event.event.result.ok
              else "red", "rejected": "yellow", "ended": "bold"}.get(event.event.type, "")
     text = describe(event.event)
-    console.print(f"{event.stamp - t0:7.2f}s  [{style}]{text}[/]" if style else
-                  f"{event.stamp - t0:7.2f}s  {text}", highlight=False)
+    clock = f"{event.stamp - t0[0]:7.2f}s"
+    console.print(f"{clock}  [{style}]{escape(text)}[/]" if style else f"{clock}  {escape(text)}",
+                  highlight=False)
     return isinstance(event.event, M.Ended)
 
 
@@ -145,13 +149,13 @@ def print_report(db: Path, mission_id: str, out: Path | None) -> None:
         if mission is None:
             fail("NotFound", f"no mission {mission_id} in {db}")
         events, steps, env = store.events(mission_id), store.steps(mission_id), store.env(mission_id)
-    console.print(f"[bold]mission {mission.id}[/]: {mission.state} - {mission.task or '(goals)'}",
-                  highlight=False)
+    console.print(f"[bold]mission {mission.id}[/]: {mission.state} - "
+                  f"{escape(mission.task or '(goals)')}", highlight=False)
     table = Table(show_header=True)
     for col in ("t (s)", "seq", "event"):
         table.add_column(col)
     for line in timeline(events):
-        table.add_row(f"{line.t:.2f}", str(line.seq), line.text)
+        table.add_row(f"{line.t:.2f}", str(line.seq), escape(line.text))
     console.print(table)
     png = gantt_png(mission, steps, out or Path(f"{mission_id}-gantt.png"))
     console.print(f"Gantt chart: {png}" if png else "no step was dispatched: no Gantt chart")
@@ -160,6 +164,6 @@ def print_report(db: Path, mission_id: str, out: Path | None) -> None:
         console.print(f"RPAS: not computed ({figures})", highlight=False)
         return
     note = "" if figures.exact_env else " (environment captured late: approximate)"
-    console.print(f"RPAS {figures.rpas:.2f} = mean(ASR {figures.asr:.2f}, expert "
-                  f"{figures.expert:.2f} [{figures.expert_label}]); goal reached: "
-                  f"{figures.goal_reached}{note}", highlight=False)
+    console.print(escape(f"RPAS {figures.rpas:.2f} = mean(ASR {figures.asr:.2f}, expert "
+                         f"{figures.expert:.2f} by the {figures.expert_label} judge); goal "
+                         f"reached: {figures.goal_reached}{note}"), highlight=False)

@@ -37,6 +37,7 @@ log = logging.getLogger(__name__)
 REPLY_MARGIN_S = 2.0  # on top of the call's own timeout: the agent's TIMEOUT reply comes first
 CANCEL_GRACE_S = 3.0  # after a cancel, how long the robot has to confirm
 _POLL_S = 0.05  # how often a waiting call looks at the mission's cancel flag
+LOST_GRACE_S = 1.0  # a query that ends unanswered waits this long for the token's withdrawal
 
 _REFUSALS = {
     ErrorCode.BUSY: SkillErrorCode.BUSY,
@@ -90,6 +91,7 @@ class ZenohExecutor:
 
     def _await(self, call: ToolCall, inbox: queue.SimpleQueue,
                cancel: threading.Event) -> ExecResult:
+        started = time.monotonic()
         cancelled_at: float | None = None
         while True:
             try:
@@ -105,23 +107,36 @@ class ZenohExecutor:
             if kind == "reply":
                 return self._read_reply(call, rep)
             if kind == "lost":
-                return _fail(SkillErrorCode.ROBOT_LOST, f"{call.robot}'s liveliness token "
-                             f"vanished during {call.skill}")
-            return self._no_reply(call, inbox)
+                return self._lost(call)
+            return self._no_reply(call, inbox, started)
 
-    def _no_reply(self, call: ToolCall, inbox: queue.SimpleQueue) -> ExecResult:
-        """The query finished without an answer: lost robot, or a timeout."""
-        try:  # a reply and the end of the query can race through the callback thread
-            kind, rep = inbox.get_nowait()
+    def _no_reply(self, call: ToolCall, inbox: queue.SimpleQueue, started: float) -> ExecResult:
+        """The query finished without an answer: a lost robot, or a timeout."""
+        deadline = started + call.timeout_s + self._margin
+        # Ended early: the robot's queryable went away. Its token's withdrawal is on its way
+        # (the same link carried both), so give the registry a moment to say so.
+        wait = LOST_GRACE_S if time.monotonic() < deadline - _POLL_S else 0.0
+        try:
+            kind, rep = inbox.get(timeout=wait) if wait else inbox.get_nowait()
             if kind == "reply":
                 return self._read_reply(call, rep)
+            if kind == "lost":
+                return self._lost(call)
         except queue.Empty:
             pass
         if not self.registry.alive(call.robot):
-            return _fail(SkillErrorCode.ROBOT_LOST, f"{call.robot} left during {call.skill}")
+            return self._lost(call)
+        if time.monotonic() < deadline - _POLL_S:
+            return _fail(SkillErrorCode.INTERNAL, f"{call.robot} dropped the call to "
+                         f"{call.skill} without an answer")
         self.cancel_on_robot(call, "no reply in time")
         return _fail(SkillErrorCode.TIMEOUT, f"no reply from {call.robot} within "
                      f"{call.timeout_s + self._margin:.1f} s")
+
+    @staticmethod
+    def _lost(call: ToolCall) -> ExecResult:
+        return _fail(SkillErrorCode.ROBOT_LOST, f"{call.robot}'s liveliness token vanished "
+                     f"during {call.skill}")
 
     def _read_reply(self, call: ToolCall, rep: zenoh.Reply) -> ExecResult:
         try:

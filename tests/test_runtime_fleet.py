@@ -6,12 +6,19 @@ import threading
 import time
 
 import pytest
+import yaml
 from fleetproc import Fleet, robot, wait_until
 
+from fleet_planner.client import FleetClient
 from fleet_planner.zenoh_config import DEFAULT_LEASE_S
-from protocol.codec import decode, encode
+from protocol import messages as M
+from protocol.codec import encode
 from protocol.keys import Keys
-from protocol.messages import SkillResult, ToolCall
+from protocol.messages import ToolCall
+
+SITE = {"workspaces": [{"name": "ws_ground", "positions": ["position#1", "position#2"]},
+                       {"name": "ws_table", "positions": ["position#3"]}],
+        "objects": [{"name": "obj_cup", "position": "position#3", "weight": 200}]}
 
 
 @pytest.fixture
@@ -66,8 +73,12 @@ def _busy(reg, name: str) -> bool:
 
 def test_router_restart_everyone_reconnects(fleet):
     router = fleet.router()
-    fleet.agents(robot("ro_dog1", "position#1"), robot("ro_car1", "position#2"))
-    fleet.agents(robot("ro_arm1", "position#3"))
+    site = fleet.tmp / "site.yaml"
+    site.write_text(yaml.safe_dump(SITE))
+    planner = fleet.planner(site)
+    fleet.agents(robot("ro_dog1", "position#1", skills=["moveto(name, position#x)"]),
+                 robot("ro_car1", "position#2", skills=["moveto(name, position#x)"]))
+    fleet.agents(robot("ro_arm1", "position#3", skills=["pick(name)", "place(position#x)"]))
     reg = fleet.registry()
     assert reg.wait_for(lambda r: len(r) == 3, 10)
     router.stop()
@@ -76,11 +87,13 @@ def test_router_restart_everyone_reconnects(fleet):
     fleet.router()
     assert reg.wait_for(lambda r: len(r) == 3, 15), reg.robots()
     print(f"\nregistry whole again {time.monotonic() - t0:.2f} s after the router restarted")
-    session = fleet.session()
-    call = ToolCall(call_id="after", robot="ro_arm1", skill="pick", args=["obj_x"])
-    [rep] = list(session.get(Keys(fleet.namespace).robot_skill("ro_arm1", "pick"),
-                             payload=encode(call), timeout=5))
-    assert decode(rep.ok.payload.to_bytes(), SkillResult).ok
+    assert wait_until(lambda: planner.log().count("ro_arm1 joined") == 2, 10), planner.log()
+    print(f"planner's registry whole again {time.monotonic() - t0:.2f} s after the restart")
+    client = FleetClient(fleet.session(), Keys(fleet.namespace))  # a mission across them all
+    accepted = client.submit(M.MissionRequest(goals=[M.GoalSpec.parse("obj_cup@position#2")]))
+    assert wait_until(lambda: client.status(accepted.mission_id).state.finished, 30)
+    status = client.status(accepted.mission_id)
+    assert status.state == "succeeded", status
 
 
 def test_agent_stops_cleanly_on_sigterm(fleet):

@@ -156,3 +156,14 @@ def test_summary_aggregates_by_hand():
     assert s.rates["PoE"] == 0.0 and s.subtype_rates["UE_robot"] == pytest.approx(100 / 3)
     assert s.rpas == pytest.approx(100 / 3) and s.gcs == pytest.approx(100 / 3)
     assert s.tf_accuracy is None
+
+
+def test_an_object_still_in_hand_is_not_placed():
+    mobile = ["ro_carwitharm.moveto(none, position#3)", "ro_carwitharm.pick(obj_cup)",
+              "ro_carwitharm.moveto(obj_cup, position#5)", "ro_carwitharm.place(position#5)"]
+    s, _ = run(mobile[:3], plan=mobile)  # at position#5, but held: stopped before the goal
+    assert (s.asr, s.gcs, s.ending) == (0.75, False, "stopped before the goal")
+    full, _ = run(mobile, plan=mobile)
+    assert full.gcs and full.types == ()
+    other_route, _ = run(REF, plan=mobile)  # the hand-off reaches the same placements
+    assert other_route.gcs and other_route.asr == 0.0 and other_route.types == ()

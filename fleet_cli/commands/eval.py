@@ -70,6 +70,15 @@ def run(
     """Run backends free-running (and teacher-forced) or score predictions files; one table for all.
 
     Samples are written as they are scored: run the same command again to resume."""
+    from fleet_planner.evaluation.runner import EvalError, quiet_gc
+
+    if not backend and not predictions:
+        raise EvalError("name at least one --backend or --predictions file")
+    with quiet_gc():
+        _run(data, backend, predictions, judge, teacher_forced, retries, max_steps, limit, out, fresh)
+
+
+def _run(data, backend, predictions, judge, teacher_forced, retries, max_steps, limit, out, fresh):
     from fleet_planner.backends import create_backend, create_judge
     from fleet_planner.evaluation.runner import EvalError, Options, Planner, RunDir, check_unique_ids
     from fleet_planner.evaluation.scoring import prepare
@@ -77,8 +86,6 @@ def run(
 
     from ..output import console, err_console
 
-    if not backend and not predictions:
-        raise EvalError("name at least one --backend or --predictions file")
     loaded = load(data)
     records = loaded.records[:limit] if limit else loaded.records
     if not records:
@@ -110,7 +117,7 @@ def run(
 
 
 def _evaluate(run_dir, records, planners, grader, options, prepare):
-    from fleet_planner.evaluation.runner import evaluate_planner
+    from fleet_planner.evaluation.runner import evaluate_planner, settle
 
     with _progress() as progress:
         job = progress.add_task("references", total=len(records))
@@ -119,6 +126,7 @@ def _evaluate(run_dir, records, planners, grader, options, prepare):
             refs.append(prepare(record))
             progress.advance(job)
         progress.remove_task(job)
+        settle()
         summaries = []
         for planner in planners:
             job = progress.add_task(planner.label, total=len(refs))

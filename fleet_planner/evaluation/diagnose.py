@@ -22,10 +22,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from protocol.actions import Action, ParseError, parse_action
-
 from ..world import WorldState
-from .metrics import MRED_TYPES
+from .metrics import MRED_TYPES, parsed
 
 PARSE = "SE_parse"
 
@@ -68,13 +66,6 @@ class Diagnosis:
     signal: str | None  # the first signal given, if any
 
 
-def _parse(text: object) -> Action | None:
-    try:
-        return parse_action(text)
-    except ParseError:
-        return None
-
-
 def _type_of(code: str) -> str:
     return "UE" if code.startswith("UE") else "SE" if code == PARSE else code
 
@@ -100,7 +91,7 @@ def reference_goal(state: WorldState, plan: Sequence[str]) -> Goal:
     steps = violations = 0
     final = state
     for text in plan:
-        action = _parse(text)
+        action = parsed(text)
         if action is None:
             violations += 1
             continue
@@ -133,7 +124,7 @@ def diagnose(state: WorldState, plan: Sequence[str], goal: Goal) -> Diagnosis:
             after_signal = True
             verdicts.append(StepVerdict(str(text), "EE", f"after {signal}()"))
             continue
-        action = _parse(text)
+        action = parsed(text)
         if action is None:
             codes.append(PARSE)
             verdicts.append(StepVerdict(str(text), PARSE, "not an action"))

@@ -28,15 +28,31 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from protocol.actions import END, ParseError, parse_action
+from protocol.actions import END, Action, ParseError, parse_action
 
 Canon = str | None  # None: the step did not parse
 
 END_CANON = f"{END}()"
 _CACHE: dict[str, Canon] = {}
+_ACTIONS: dict[str, Action | None] = {}
 _CACHE_LIMIT = 500_000
 MRED_TYPES = ("UE", "PoE", "PlE", "SE", "EE")
 UE_SUBTYPES = ("UE_robot", "UE_skill", "UE_obj", "UE_pos")
+
+
+def parsed(text: object) -> Action | None:
+    """The action a step names, or None when it does not parse (memoised; Actions are frozen)."""
+    if not isinstance(text, str):
+        return None
+    if text in _ACTIONS:
+        return _ACTIONS[text]
+    try:
+        value: Action | None = parse_action(text)
+    except ParseError:
+        value = None
+    if len(_ACTIONS) < _CACHE_LIMIT:
+        _ACTIONS[text] = value
+    return value
 
 
 def canon(text: object) -> Canon:
@@ -46,10 +62,8 @@ def canon(text: object) -> Canon:
     hit = _CACHE.get(text, "")
     if hit != "":
         return hit
-    try:
-        value: Canon = parse_action(text).canonical()
-    except ParseError:
-        value = None
+    action = parsed(text)
+    value = None if action is None else action.canonical()
     if len(_CACHE) < _CACHE_LIMIT:
         _CACHE[text] = value
     return value

@@ -12,6 +12,7 @@ files made elsewhere (see predictions.py).
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import json
 import re
@@ -293,6 +294,28 @@ def _score_one(run: RunDir, planner: Planner, ref: Reference, judge: Judge, opti
     out.write(json.dumps(sample_line(result, played)) + "\n")
     out.flush()
     return result
+
+
+@contextmanager
+def quiet_gc() -> Iterator[None]:
+    """Bulk loading and scoring keep tens of thousands of objects alive that the cyclic GC
+    would otherwise rescan again and again (it doubled the time to load 20,000 records): the
+    collector waits while this runs, and what exists is frozen out of later collections."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+        if enabled:
+            gc.enable()
+
+
+def settle() -> None:
+    """Inside quiet_gc: move what is loaded out of the collector's way, then let it run again for
+    the short-lived objects of scoring."""
+    gc.freeze()
+    gc.enable()
 
 
 def check_unique_ids(records: Sequence[Record]) -> None:

@@ -34,7 +34,9 @@ def _clock(stamp: float | None) -> str:
 
 def robots_table(robots: dict[str, RobotEntry], namespace: str) -> Table:
     table = Table(title=f"robots in {namespace} ({len(robots)})")
-    for col in ("robot", "kind", "position", "holding", "busy", "load g", "skills", "since"):
+    for col in ("robot", "kind", "position", "holding"):
+        table.add_column(col, no_wrap=True)
+    for col in ("busy", "load g", "skills", "since"):
         table.add_column(col)
     for name, e in sorted(robots.items()):
         card, state = e.card_now(), e.state

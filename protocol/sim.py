@@ -10,7 +10,7 @@ Keys (built with `Keys.sim(...)`):
 - `sim/layout`             queryable   LayoutQuery -> Layout
 - `sim/probe`              queryable   ProbeRequest -> ProbeReply
 - `sim/control`            queryable   SimControl -> Ack
-- `sim/objects`            publisher   ObjectStates
+- `sim/objects`            publisher   ObjectStates (also a queryable: the current states)
 - `sim/robot/{name}/obs`   publisher   Observation
 - `sim/robot/{name}/cmd`   subscriber  Command
 """
@@ -144,6 +144,7 @@ class Observation(WireModel):
     touching: dict[str, Names] = Field(default_factory=dict)  # finger_l/finger_r/tray/body
     objects: dict[ObjectName, Floats] = Field(default_factory=dict)  # x, y, z, yaw
     contact: dict[ObjectName, Floats] = Field(default_factory=dict)  # rub m, twist rad, press N
+    bumped: list[str] = Field(default_factory=list, max_length=64)  # robots/furniture its base hit
 
 
 class Command(WireModel):

@@ -56,7 +56,8 @@ BASES: dict[RobotKind, BaseShape] = {
 }
 TRAY_HALF = (0.15, 0.12)
 TRAY_STROKE = 0.04
-ARM_ON_BASE = (0.12, 0.0)  # arm mount on a carwitharm, base frame (x, y); z = chassis top
+ARM_ON_BASE = (0.12, 0.0)  # arm mount on a carwitharm, base frame (x, y)
+ARM_COLUMN = 0.25  # the carwitharm's arm stands on a column this tall above the chassis
 
 
 @dataclass(frozen=True, slots=True)
@@ -122,9 +123,12 @@ def arm_xml(workload_g: int, *, z0: float = 0.0) -> tuple[str, str, ArmSpec]:
         f'<position name="{j}" joint="{j}" kp="{kp}" dampratio="1" '
         f'forcerange="{-t:.4f} {t:.4f}"/>\n'
         for j, kp, t in zip(ARM_JOINTS[:5], gains, torque, strict=True))
+    # stiff enough that a closed grip on any graspable object is force-limited, not spring-limited
+    finger_kp = max(300.0, grip / 0.008)
     acts += "".join(
-        f'<position name="{f}" joint="{f}" kp="600" dampratio="1" ctrlrange="0 {FINGER_OPEN}" '
-        f'forcerange="{-grip:.4f} {grip:.4f}"/>\n' for f in ARM_JOINTS[5:])
+        f'<position name="{f}" joint="{f}" kp="{finger_kp:.1f}" dampratio="1" '
+        f'ctrlrange="0 {FINGER_OPEN}" forcerange="{-grip:.4f} {grip:.4f}"/>\n'
+        for f in ARM_JOINTS[5:])
     spec = ArmSpec(mount=(0.0, 0.0, z0), links=ARM_LINKS, joint_lo=list(ARM_LO),
                    joint_hi=list(ARM_HI), finger_open=FINGER_OPEN, grip_force=grip, torque=torque)
     return body, acts, spec
@@ -219,9 +223,11 @@ def build_base(robot: str, kind: RobotKind, workload_g: int, start: tuple[float,
     inner = _chassis(kind, shape)
     arm = None
     if kind is RobotKind.CARWITHARM:
-        top = shape.z + shape.half[2]
+        top = shape.z + shape.half[2] + ARM_COLUMN
         body, arm_acts, arm = arm_xml(workload_g)
-        inner += f'<frame pos="{ARM_ON_BASE[0]} {ARM_ON_BASE[1]} {top}">{body}</frame>'
+        inner += (f'<geom type="cylinder" size="0.05 {ARM_COLUMN / 2}" pos="{ARM_ON_BASE[0]} '
+                  f'{ARM_ON_BASE[1]} {top - ARM_COLUMN / 2}" rgba="0.3 0.3 0.35 1" {NO_COLLIDE}/>'
+                  f'<frame pos="{ARM_ON_BASE[0]} {ARM_ON_BASE[1]} {top}">{body}</frame>')
         arm = arm.model_copy(update={"mount": (ARM_ON_BASE[0], ARM_ON_BASE[1], top)})
         acts += arm_acts
         names += list(ARM_JOINTS)

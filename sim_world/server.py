@@ -117,7 +117,7 @@ class WorldServer:
         self._clock = s.declare_publisher(k.sim("clock"))
         self._objects = s.declare_publisher(k.sim("objects"))
         self._entities += [self._clock, self._objects]
-        for leaf in ("spawn", "layout", "probe", "control"):
+        for leaf in ("spawn", "layout", "probe", "control", "objects"):
             self._entities.append(s.declare_queryable(
                 k.sim(leaf), lambda q, leaf=leaf: self._inbox.put((leaf, q)), complete=True))
         if self.options.record is not None:
@@ -291,6 +291,8 @@ class WorldServer:
             if data:
                 decode(data, LayoutQuery)
             return w.layout
+        if kind == "objects":  # late joiners (observers, tests) ask for the current states
+            return w.object_states()
         if kind == "probe":
             req = decode(data, ProbeRequest)
             return w.probe(req.position, req.ignore)

@@ -73,6 +73,7 @@ class Contacts:
     support: dict[str, str] = field(default_factory=dict)
     press: dict[tuple[str, str], float] = field(default_factory=dict)
     tools: dict[tuple[str, str], int] = field(default_factory=dict)  # (robot, obj) -> tool body
+    bumps: dict[str, set[str]] = field(default_factory=lambda: defaultdict(set))  # base -> what
 
 
 class World:
@@ -304,6 +305,8 @@ class World:
             pairs.append((i, g1, g2))
             self._classify(c, i, g1, g2)
             self._classify(c, i, g2, g1)
+            self._bump(c, g1, g2)
+            self._bump(c, g2, g1)
         held = {r: {o for o in parts.get("finger_l", set()) & parts.get("finger_r", set())
                     if self._between_fingers(r, o)}
                 for r, parts in c.touching.items() if self._opening(r) > MIN_GRIP_OPENING}
@@ -329,6 +332,15 @@ class World:
         """Its centre is above the fingertips (not a spill the closed tips rest on)."""
         tcp = self.data.site_xpos[self.robots[robot].tcp_site]
         return bool(self.data.xpos[self.obj_body[obj]][2] > tcp[2] - FINGERTIP_BELOW_TCP)
+
+    def _bump(self, c: Contacts, g: int, other: int) -> None:
+        """A base touching furniture or another robot (its bumpers)."""
+        robot = self._geom_robot[g]
+        if robot is None or self.robots[robot].desc.base is None:
+            return
+        hit = self._geom_robot[other] or self._geom_scenery[other]
+        if hit is not None and hit not in (robot, "floor"):
+            c.bumps[robot].add(hit)
 
     def _classify(self, c: Contacts, i: int, g: int, other: int) -> None:
         robot, obj = self._geom_robot[g], self._geom_obj[other]
@@ -399,7 +411,8 @@ class World:
         if "tray" in r.qadr:
             obs.tray = float(d.qpos[r.qadr["tray"]])
         touching = self.contacts.touching.get(robot, {})
-        obs.touching = {part: sorted(objs) for part, objs in touching.items()}
+        obs.touching = {part: sorted(objs) for part, objs in touching.items() if objs}
+        obs.bumped = sorted(self.contacts.bumps.get(robot, ()))
         obs.contact = {o: [*self.measures[(robot, o)], self.contacts.press.get((robot, o), 0.0)]
                        for (rb, o) in list(self.measures) if rb == robot}
         for (rb, o), f in self.contacts.press.items():

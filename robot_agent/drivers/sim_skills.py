@@ -238,10 +238,14 @@ class SimSkills:
             self._hold(ls, 0.3)
             ox, oy, oz = ls.obs.objects[obj][:3]
             err = math.hypot(ox - x, oy - y)
-            if err > 0.06 or abs(oz - hh - z) > 0.03:
+            drop = z - (oz - hh)  # how far below the probed surface its bottom came to rest
+            give = 0.07 if spot.occupant else 0.03  # a carrier's tray may sink under a load
+            if err > 0.06 or not -0.03 < drop < give:
                 raise fail(E.GRASP_FAILED, f"{obj} did not come to rest at {position}: it is at "
                                            f"{_xyz(ls.obs.objects[obj])}, {err * 100:.0f} cm off")
             on = f" on {spot.occupant}'s tray" if spot.occupant else ""
+            if spot.occupant and drop > 0.015:
+                on += f", which sank {drop * 100:.0f} cm under it"
             return SkillOutcome.success(f"placed {obj} at {position}{on}", error_m=err,
                                         sim_s=ls.elapsed)
 
@@ -284,6 +288,12 @@ class SimSkills:
             speed = math.hypot(*ls.obs.base_vel[:2])
             if dist < tol and (not final or (speed < 0.03 and abs(_wrap(yaw - heading)) < 0.05)):
                 break
+            if ls.obs.bumped:
+                law.vx = law.vy = 0.0
+                ls.step(base_vel=[0.0, 0.0, 0.0])
+                raise fail(E.UNREACHABLE, f"{self.desc.robot} is blocked by "
+                                          f"{', '.join(ls.obs.bumped)} at ({pos[0]:.2f}, "
+                                          f"{pos[1]:.2f}), {dist:.2f} m short of {position}")
             if dist < best - 0.02:
                 best, since = dist, ls.obs.t
             elif ls.obs.t - since > 3.0:

@@ -121,3 +121,11 @@ def test_specs_and_registry():
                        ("eval_backends:Missing", "has no Missing"), ("eval_backends:Wrong,x=1", "x")]:
         with pytest.raises(SpecError, match=words):
             create_backend(bad)
+
+
+def test_on_error_fail_scores_the_record_as_failed_and_goes_on(tmp_path, data, refs):
+    planner = Planner("p", backend=Oracle(str(data), crash_at=20))
+    run_dir, s = run(tmp_path, data, refs, planner, Options(on_error="fail"))
+    assert s.n == 24 and planner.errors == 5 and s.gcs == pytest.approx(100 * 19 / 24)
+    ends = [json.loads(x)["end"] for x in (run_dir.path / "samples" / "p.jsonl").read_text().splitlines()]
+    assert ends[19:] == ["error: RuntimeError: the oracle's server went away"] * 5

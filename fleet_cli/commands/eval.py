@@ -66,21 +66,27 @@ def run(
     out: Path | None = typer.Option(None, "--out",
                                     help="run folder (default runs/eval-TIME); reuse it to resume"),
     fresh: bool = typer.Option(False, "--fresh", help="discard what the run folder holds"),
+    on_error: str = typer.Option("stop", "--on-error",
+                                 help="a backend that raises: stop (resume later) or fail (score the "
+                                      "record as an empty plan and go on)"),
 ) -> None:
     """Run backends free-running (and teacher-forced) or score predictions files; one table for all.
 
     Samples are written as they are scored: run the same command again to resume."""
-    from fleet_planner.evaluation.runner import EvalError, quiet_gc
+    from fleet_planner.evaluation.runner import EvalError, Options, quiet_gc
 
     if not backend and not predictions:
         raise EvalError("name at least one --backend or --predictions file")
+    if on_error not in ("stop", "fail"):
+        raise EvalError(f"--on-error is stop or fail, not {on_error!r}")
+    options = Options(teacher_forced, retries, max_steps, on_error)
     with quiet_gc():
-        _run(data, backend, predictions, judge, teacher_forced, retries, max_steps, limit, out, fresh)
+        _run(data, backend, predictions, judge, options, limit, out, fresh)
 
 
-def _run(data, backend, predictions, judge, teacher_forced, retries, max_steps, limit, out, fresh):
+def _run(data, backend, predictions, judge, options, limit, out, fresh):
     from fleet_planner.backends import create_backend, create_judge
-    from fleet_planner.evaluation.runner import EvalError, Options, Planner, RunDir, check_unique_ids
+    from fleet_planner.evaluation.runner import EvalError, Planner, RunDir, check_unique_ids
     from fleet_planner.evaluation.scoring import prepare
     from fleet_planner.multiplan import load
 
@@ -94,7 +100,6 @@ def _run(data, backend, predictions, judge, teacher_forced, retries, max_steps, 
     grader = create_judge(judge)
     folder = out or Path("runs") / time.strftime("eval-%Y%m%d-%H%M%S")
     run_dir = RunDir.open(folder, data, grader.label, fresh=fresh)
-    options = Options(teacher_forced, retries, max_steps)
     planners = [_prediction_planner(p) for p in predictions]
     for spec in backend:
         label, instance = create_backend(spec)
@@ -149,6 +154,9 @@ def _report(run_dir, result, judge_label, planners, records, console) -> None:
         wide.print(tables.subtype_table(summaries))
     ids = {r.id for r in records}
     for p in planners:
+        if p.errors:
+            console.print(f"[yellow]{p.label}: the backend raised on {p.errors} record(s), scored as "
+                          f"empty plans (end 'error: ...' in samples/)[/]", highlight=False)
         if p.predictions is not None:
             missing = len(ids - set(p.predictions))
             if missing:
@@ -157,7 +165,8 @@ def _report(run_dir, result, judge_label, planners, records, console) -> None:
     if broken:
         console.print(f"[yellow]{broken} reference plan(s) have steps the world model rejects; "
                       f"their goal is what the accepted steps reach[/]", highlight=False)
-    extra = {"data": run_dir.meta["data"], "records": len(records), "reference_violations": broken}
+    extra = {"data": run_dir.meta["data"], "records": len(records), "reference_violations": broken,
+             "backend_errors": {p.label: p.errors for p in planners if p.backend is not None}}
     tables.write_csv(run_dir.path / "table.csv", summaries, judge_label)
     tables.write_json(run_dir.path / "table.json", summaries, judge_label, extra)
     written = ["table.csv", "table.json"]

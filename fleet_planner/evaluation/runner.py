@@ -55,6 +55,7 @@ class Planner:
     label: str
     backend: Backend | None = None
     predictions: dict[str, Prediction] | None = None  # a record without a line: empty plan
+    errors: int = 0  # records scored as failed because the backend raised (on_error="fail")
 
     @property
     def source(self) -> str:
@@ -66,6 +67,8 @@ class Options:
     teacher_forced: bool = False
     retries: int = 0  # rejected proposals fed back per step (0: the raw planner output is scored)
     max_steps: int | None = None  # None: 2 x reference length + 5
+    on_error: str = "stop"  # "stop": a backend that raises stops the run (resume later);
+    # "fail": that record is scored as an empty plan, marked end="error: ...", and the run goes on
 
 
 @dataclass(slots=True)
@@ -270,6 +273,7 @@ def evaluate_planner(run: RunDir, refs: Sequence[Reference], planner: Planner, j
     lines = [d for d in run.load_samples(planner.label) if d["id"] in wanted]
     done = {d["id"] for d in lines}
     scores = [sample_score(d) for d in lines]
+    planner.errors = sum(1 for d in lines if str(d.get("end", "")).startswith("error"))
     with run.appender(planner.label) as out:
         for ref in refs:
             if ref.record.id not in done:
@@ -283,14 +287,15 @@ def _score_one(run: RunDir, planner: Planner, ref: Reference, judge: Judge, opti
                out: IO[str], kept: int) -> m.SampleScore:
     try:
         played = play(planner, ref, options)
+    except Exception as exc:  # a backend's failure or bug must not lose what was scored so far
+        if options.on_error != "fail":
+            raise _stopped(run, planner, ref, kept, exc) from exc
+        planner.errors += 1
+        played = Played([], None, end=f"error: {type(exc).__name__}: {exc}"[:1000])
+    try:
         result, _ = score(ref, played.plan, played.next, judge)
-    except FleetError as exc:
-        raise EvalError(f"{planner.label} on record {ref.record.id}: {exc}; {run.path} keeps "
-                        f"{kept} scored sample(s): run the same command again to resume") from exc
-    except Exception as exc:  # a backend's bug must not lose the samples scored so far
-        raise EvalError(f"{planner.label} on record {ref.record.id}: {type(exc).__name__}: {exc}; "
-                        f"{run.path} keeps {kept} scored sample(s): run the same command again "
-                        f"to resume") from exc
+    except Exception as exc:
+        raise _stopped(run, planner, ref, kept, exc) from exc
     out.write(json.dumps(sample_line(result, played)) + "\n")
     out.flush()
     return result
@@ -316,6 +321,12 @@ def settle() -> None:
     the short-lived objects of scoring."""
     gc.freeze()
     gc.enable()
+
+
+def _stopped(run: RunDir, planner: Planner, ref: Reference, kept: int, exc: BaseException) -> EvalError:
+    what = str(exc) if isinstance(exc, FleetError) else f"{type(exc).__name__}: {exc}"
+    return EvalError(f"{planner.label} on record {ref.record.id}: {what}; {run.path} keeps {kept} "
+                     f"scored sample(s): run the same command again to resume (or --on-error fail)")
 
 
 def check_unique_ids(records: Sequence[Record]) -> None:

@@ -21,6 +21,7 @@ from typing import Any
 from protocol.actions import Action
 from protocol.errors import FleetError
 from protocol.site import RobotCard
+from protocol.skills import signature_from_schema
 
 from ..evaluation.diagnose import reference_goal
 from ..multiplan import Record, record_from_dict, record_to_dict
@@ -28,7 +29,16 @@ from ..validate import check_record
 from ..world import WorldState
 from . import plans
 from .catalogue import Scenario, catalogue
-from .intents import BUILDERS, INTENT_WEIGHTS, SKILL_INTENTS, Spec, add_distractors, extra_users, possible
+from .intents import (
+    BUILDERS,
+    INTENT_WEIGHTS,
+    SKILL_INTENTS,
+    Spec,
+    add_distractors,
+    deliver,
+    extra_users,
+    possible,
+)
 from .layout import GROUND, Draft, jitter, lay_out
 from .robots import card, draw_workload
 from .team import draw_team
@@ -119,8 +129,6 @@ def _loo(scenario: Scenario, rng: random.Random) -> Built | None:
 def _lol(scenario: Scenario, rng: random.Random) -> Built | None:
     heavy, grams = rng.choice(list(scenario.heavy.items()))
     grams = jitter(rng, grams)
-    from .intents import deliver
-
     built = practical(scenario, rng, builder=lambda d, r: deliver(d, r, heavy, grams), at_least=grams)
     if built is None:
         return None
@@ -138,8 +146,6 @@ def _with_workload(c: RobotCard, workload: int) -> RobotCard:
 
 
 def _signatures(c: RobotCard, drop: str | None = None) -> list[str]:
-    from protocol.skills import signature_from_schema
-
     return [signature_from_schema(s.model_dump()) for s in c.skills if s.name != drop]
 
 

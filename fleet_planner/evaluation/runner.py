@@ -102,10 +102,10 @@ def play_free(backend: Backend, record: Record, *, retries: int = 0,
     return Played(plan, None, rejected, str(result.state), time.perf_counter() - t0)
 
 
-def prefix_context(record: Record, ref: Reference, prefix: Sequence[str]) -> tuple[Mission, PlanningContext]:
+def prefix_context(ref: Reference, prefix: Sequence[str]) -> tuple[Mission, PlanningContext]:
     """The loop's context after executing a reference prefix (rejected steps change nothing
     and are remembered as failed)."""
-    state = ref.state
+    record, state = ref.record, ref.state
     memory: list[StepRecord] = []
     for i, text in enumerate(prefix):
         try:
@@ -126,7 +126,7 @@ def play_teacher(backend: Backend, ref: Reference) -> list[str | None]:
     """One proposal per next-action sample, from the world state after the reference prefix."""
     out: list[str | None] = []
     for sample in ref.samples:
-        mission, ctx = prefix_context(ref.record, ref, sample.prefix)
+        mission, ctx = prefix_context(ref, sample.prefix)
         backend.start(mission, ctx.env)
         proposal = backend.propose(ctx)
         out.append(str(proposal.action) if proposal.action is not None else proposal.raw)

@@ -35,10 +35,10 @@ class Camera:
 
     def __init__(self, bounds: tuple[float, float, float, float]) -> None:
         x0, y0, x1, y1 = bounds
-        self.lookat = np.array([(x0 + x1) / 2, (y0 + y1) / 2 + 0.3, 0.4])
-        self.distance = max(3.0, 0.85 * max(x1 - x0, (y1 - y0) * 1.6))
-        self.azimuth = 90.0 + 25.0
-        self.elevation = -35.0
+        self.lookat = np.array([(x0 + x1) / 2, (y0 + y1) / 2 + 0.2, 0.3])
+        self.distance = max(2.5, 0.62 * max(x1 - x0, (y1 - y0) * 1.4))
+        self.azimuth = 90.0 + 15.0
+        self.elevation = -32.0
 
     def apply(self, cam) -> None:  # a mujoco.MjvCamera
         import mujoco

@@ -155,7 +155,7 @@ def scene_xml(site: Site, layout: Layout, seed: int = 0) -> str:
 <asset>
  <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.8" rgb2="0.74 0.74 0.72"
           width="512" height="512"/>
- <material name="floor" texture="grid" texrepeat="8 8" reflectance="0.05"/>
+ <material name="floor" texture="grid" texrepeat="8 8" reflectance="0"/>
  <texture name="sky" type="skybox" builtin="gradient" rgb1="0.9 0.93 0.97" rgb2="0.6 0.7 0.8"
           width="256" height="256"/>
 </asset>

@@ -235,3 +235,29 @@ def test_bad_requests_get_error_replies_and_the_world_keeps_serving(world):
     assert err.code == "bad_request" and "position#99" in err.message
     session.put(keys.sim("robot", "ro_dog1", "cmd"), b"not a command")
     assert layout(world).site == "simtest"
+
+
+def test_a_seed_reproduces_a_lockstep_run_over_the_bus(tmp_path):
+    """Two world processes with one seed, the same calls: the same physics to the last bit."""
+    site = tmp_path / "simtest.yaml"
+    site.write_text(yaml.safe_dump(SITE))
+    finals = []
+    with Fleet(tmp_path) as fleet:
+        fleet.router()
+        for run_no in range(2):
+            ns = f"{fleet.namespace}-{run_no}"
+            proc = fleet.spawn("sim", "sim", "--site", str(site), "--fast", "--seed", "7",
+                               "-e", fleet.endpoint, "-n", ns)
+            assert proc.wait_log("up:", 30), proc.log()
+            d = SimDriver(connect=[fleet.endpoint], namespace=ns)
+            d.open(RobotCard(name="ro_arm1", kind="arm", position="position#15",
+                             workload=1000, skills=ARM))
+            try:
+                _ok(run(d, "pick", "obj_cube"))
+                _ok(run(d, "place", "position#14"))
+            finally:
+                d.close()
+            replies = list(fleet.session().get(Keys(ns).sim("objects"), timeout=10))
+            finals.append(decode(replies[0].ok.payload.to_bytes(), ObjectStates))
+    assert finals[0].tick == finals[1].tick > 0
+    assert [o.xyz for o in finals[0].objects] == [o.xyz for o in finals[1].objects]

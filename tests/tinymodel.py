@@ -9,6 +9,7 @@ through the real from_pretrained path.
 from __future__ import annotations
 
 import random
+from contextlib import contextmanager
 from pathlib import Path
 
 from protocol.site import RobotCard, Site
@@ -60,7 +61,7 @@ def corpus(n: int = 60, seed: int = 0) -> list[str]:
     return texts
 
 
-def build_tokenizer(vocab_size: int = 600):
+def build_tokenizer(vocab_size: int = 1000):
     from tokenizers import Tokenizer, decoders, models, pre_tokenizers, trainers
     from transformers import PreTrainedTokenizerFast
 
@@ -85,7 +86,7 @@ def build_tiny_model(path: str | Path, *, seed: int = 0, hidden: int = 32, layer
     path = Path(path)
     tokenizer = build_tokenizer()
     config = LlamaConfig(vocab_size=len(tokenizer), hidden_size=hidden, intermediate_size=hidden * 2,
-                         num_hidden_layers=layers, num_attention_heads=4, num_key_value_heads=2,
+                         num_hidden_layers=layers, num_attention_heads=2, num_key_value_heads=1,
                          max_position_embeddings=4096, bos_token_id=tokenizer.bos_token_id,
                          eos_token_id=tokenizer.eos_token_id, pad_token_id=tokenizer.pad_token_id,
                          tie_word_embeddings=True)
@@ -96,3 +97,24 @@ def build_tiny_model(path: str | Path, *, seed: int = 0, hidden: int = 32, layer
     model.save_pretrained(path)
     tokenizer.save_pretrained(path)
     return path
+
+
+def tiny_model_dir(tmp_path_factory) -> Path:
+    """One tiny model per test session, shared by the test modules that need it."""
+    path = tmp_path_factory.getbasetemp() / "tiny-llama"
+    if not (path / "config.json").is_file():
+        build_tiny_model(path)
+    return path
+
+
+@contextmanager
+def one_thread():
+    """Tiny tensors run far faster on one thread than on two contended ones (busy CI cores)."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)

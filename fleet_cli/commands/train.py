@@ -36,6 +36,8 @@ def sft(
     dtype: str = typer.Option("auto", "--dtype", help="auto, float32, bfloat16, float16"),
     gradient_checkpointing: bool = typer.Option(False, "--gradient-checkpointing"),
     resume: bool = typer.Option(True, "--resume/--no-resume", help="continue from OUT/checkpoint"),
+    stop_at: int | None = typer.Option(None, "--stop-at", min=1,
+                                       help="end this run at step N, checkpointed; rerun to continue"),
 ) -> None:
     """Train a LoRA adapter; the held-out share is scored before and after (loss, exact answers).
 
@@ -49,11 +51,11 @@ def sft(
                       lora_r=lora_r, lora_alpha=lora_alpha, target_modules=target_modules,
                       max_length=max_length, eval_fraction=eval_fraction, save_every=save_every,
                       seed=seed, device=device, dtype=dtype,
-                      gradient_checkpointing=gradient_checkpointing, resume=resume)
+                      gradient_checkpointing=gradient_checkpointing, resume=resume, stop_at=stop_at)
     result = train_sft(cfg)
     if result.resumed_from:
         console.print(f"resumed from step {result.resumed_from}")
-    console.print(f"steps {result.steps}; {result.train_samples} training samples, "
+    console.print(f"steps {result.steps} of {result.total}; {result.train_samples} training samples, "
                   f"{result.eval_samples} held out, {result.skipped_long} skipped as too long")
     for name, stats in (("held-out before", result.eval_before), ("held-out after", result.eval_after)):
         if stats is not None:

@@ -4,8 +4,9 @@ Data: JSON lines, each `{"messages": [..., {"role": "assistant", "content": ACTI
 prompting.sft_example writes) or `{"prompt": TEXT, "completion": ACTION}`; the loss is on the
 answer tokens only. A held-out share, split by record so that steps of one mission never sit
 on both sides, is scored before and after training (loss, and the share of answers predicted
-exactly token by token under teacher forcing). Checkpoints (adapter, optimizer, scheduler, step)
-go to OUT/checkpoint every `save_every` steps; a new run on the same OUT resumes from there.
+exactly token by token under teacher forcing). Checkpoints (adapter, optimizer, scheduler, RNG,
+step) go to OUT/checkpoint every `save_every` steps; a new run on the same OUT resumes from there
+and sees the batches an uninterrupted run would have (`stop_at` ends a run early on purpose).
 The result is OUT/adapter (load it with the hf backend: model_dir=OUT/adapter) and
 OUT/metrics.json.
 """
@@ -65,6 +66,7 @@ class TrainConfig:
     gradient_checkpointing: bool = False
     resume: bool = True
     progress: bool = True
+    stop_at: int | None = None  # end this run at that step, checkpointed (a rerun continues)
 
     def check(self) -> None:
         if not Path(self.data).is_file():
@@ -90,6 +92,7 @@ class EvalStats:
 @dataclass
 class TrainResult:
     steps: int
+    total: int = 0  # the steps the schedule runs to (more than `steps` after --stop-at)
     losses: list[float] = field(default_factory=list)  # per optimizer step, this run only
     eval_before: EvalStats | None = None
     eval_after: EvalStats | None = None
@@ -312,7 +315,7 @@ def train_sft(cfg: TrainConfig) -> TrainResult:
         scheduler.load_state_dict(saved["scheduler"])
         torch.set_rng_state(saved["torch_rng"])
     pad = tokenizer.pad_token_id if tokenizer.pad_token_id is not None else tokenizer.eos_token_id
-    result = TrainResult(steps=start, resumed_from=start, train_samples=len(train_rows),
+    result = TrainResult(steps=start, total=total, resumed_from=start, train_samples=len(train_rows),
                          eval_samples=len(eval_rows), skipped_long=skipped)
     before = state.get("eval_before")
     result.eval_before = EvalStats(**before) if before else (
@@ -338,7 +341,7 @@ def _run(model: Any, optimizer: Any, scheduler: Any, rows: list[tuple[list[int],
     step, micro, running = start, 0, 0.0
     with _progress(cfg.progress) as bar:
         task = bar.add_task("sft", total=total, completed=start, loss="-")
-        for indices in _micro_batches(len(rows), cfg, start, total):
+        for indices in _micro_batches(len(rows), cfg, start, min(total, cfg.stop_at or total)):
             batch = _batch([rows[i] for i in indices], pad, model.device)
             loss = model(**batch).loss / cfg.grad_accum
             loss.backward()
@@ -354,6 +357,6 @@ def _run(model: Any, optimizer: Any, scheduler: Any, rows: list[tuple[list[int],
             run_state["losses"].append(running)
             bar.update(task, advance=1, loss=f"{running:.4f}")
             running = 0.0
-            if step % cfg.save_every == 0 or step == total:
+            if step % cfg.save_every == 0 or step in (total, cfg.stop_at):
                 _save_checkpoint(model, optimizer, scheduler, Path(cfg.out), {**run_state, "step": step})
     result.steps = step

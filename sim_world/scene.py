@@ -148,8 +148,7 @@ def scene_xml(site: Site, layout: Layout, seed: int = 0) -> str:
     floor = max(x1 - x0, y1 - y0) / 2 + 2
     return f"""<mujoco model={quoteattr(site.name)}>
 <compiler angle="radian"/>
-<option timestep="{TIMESTEP}" integrator="implicitfast" cone="elliptic" impratio="10"
-        noslip_iterations="3"/>
+<option timestep="{TIMESTEP}" integrator="implicitfast" cone="elliptic" impratio="10"/>
 <visual><global offwidth="1280" offheight="720"/><quality shadowsize="2048"/>
  <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/></visual>
 <asset>

@@ -124,7 +124,7 @@ class WorldServer:
             from .render import Recorder
 
             self._recorder = Recorder(self.world, *self.options.size)
-        log.info("world %s up: %d objects, rtf %s", self.world.site.name,
+        log.info("sim world ready: site %s, %d objects, rtf %s", self.world.site.name,
                  len(self.world.objects), self.options.rtf or "as fast as possible")
         return self
 

@@ -10,7 +10,6 @@ force the robot presses with (press). Object skills are judged on these measures
 from __future__ import annotations
 
 import math
-from collections import defaultdict
 from dataclasses import dataclass, field
 
 import mujoco
@@ -32,6 +31,7 @@ from protocol.sim import (
 from protocol.site import RobotKind, Site
 
 from . import robots as R
+from .contacts import ContactBook, Contacts, Measures, yaw_of
 from .layout import build_layout
 from .scene import CONTROL_DT, TIMESTEP, is_liquid, object_shape, scene_xml
 
@@ -64,18 +64,6 @@ class RobotSim:
         return self.desc.robot
 
 
-@dataclass(slots=True)
-class Contacts:
-    """What one tick's contacts mean; rebuilt after every tick."""
-
-    touching: dict[str, dict[str, set[str]]] = field(
-        default_factory=lambda: defaultdict(lambda: defaultdict(set)))
-    support: dict[str, str] = field(default_factory=dict)
-    press: dict[tuple[str, str], float] = field(default_factory=dict)
-    tools: dict[tuple[str, str], int] = field(default_factory=dict)  # (robot, obj) -> tool body
-    bumps: dict[str, set[str]] = field(default_factory=lambda: defaultdict(set))  # base -> what
-
-
 class World:
     def __init__(self, site: Site, *, seed: int = 0, timestep: float = TIMESTEP,
                  control_dt: float = CONTROL_DT) -> None:
@@ -92,12 +80,10 @@ class World:
         self.version = 0  # bumped on every recompile, so renderers know to rebuild
         self.robots: dict[str, RobotSim] = {}
         self.objects = [o.name for o in site.objects]
-        self.measures: dict[tuple[str, str], list[float]] = defaultdict(lambda: [0.0, 0.0])
-        self.rubbed: dict[str, float] = defaultdict(float)
-        self.twisted: dict[str, float] = defaultdict(float)
+        self.measures = Measures()
         self.contacts = Contacts()
+        self._liquids = [o for o in self.objects if is_liquid(o)]
         self._index()
-        self._yaw_prev = self._object_yaws()
         for _ in range(round(SETTLE_S / timestep)):
             mujoco.mj_step(self.model, self.data)
         self._read_contacts()
@@ -112,28 +98,8 @@ class World:
         self.obj_body = {o: m.body(o).id for o in self.objects}
         self.obj_qadr = {o: int(m.jnt_qposadr[m.body_jntadr[b]]) for o, b in self.obj_body.items()}
         self.obj_geom = {o: int(m.body_geomadr[b]) for o, b in self.obj_body.items()}
-        body_names = [m.body(i).name for i in range(m.nbody)]
-        self._geom_robot: list[str | None] = [None] * m.ngeom
-        self._geom_part: list[str] = ["body"] * m.ngeom
-        self._geom_obj: list[str | None] = [None] * m.ngeom
-        self._geom_scenery: list[str | None] = [None] * m.ngeom
-        by_body = {b: o for o, b in self.obj_body.items()}
-        for g in range(m.ngeom):
-            b = int(m.geom_bodyid[g])
-            name = body_names[b]
-            if b in by_body:
-                self._geom_obj[g] = by_body[b]
-            elif "/" in name and name.split("/", 1)[0] in self.robots:
-                robot, local = name.split("/", 1)
-                self._geom_robot[g] = robot
-                gname = m.geom(g).name.split("/", 1)[-1]
-                self._geom_part[g] = (local if local in ("finger_l", "finger_r", "tray") else
-                                      "tray" if gname == "tray" else
-                                      "hand" if local == "hand" else "body")
-            elif name.startswith("furniture/"):
-                self._geom_scenery[g] = name.split("/", 1)[1]
-            elif b == 0:
-                self._geom_scenery[g] = "floor"
+        bases = {n for n, r in self.robots.items() if r.desc.base is not None}
+        self.book = ContactBook(m, set(self.robots), self.obj_body, bases)
         for r in self.robots.values():
             self._index_robot(r)
 
@@ -297,105 +263,28 @@ class World:
 
     # --- contacts ------------------------------------------------------------------------------
     def _read_contacts(self) -> None:
-        _m, d = self.model, self.data
-        c = Contacts()
-        pairs: list[tuple[int, int, int]] = []
-        for i in range(d.ncon):
-            g1, g2 = int(d.contact.geom1[i]), int(d.contact.geom2[i])
-            pairs.append((i, g1, g2))
-            self._classify(c, i, g1, g2)
-            self._classify(c, i, g2, g1)
-            self._bump(c, g1, g2)
-            self._bump(c, g2, g1)
-        held = {r: {o for o in parts.get("finger_l", set()) & parts.get("finger_r", set())
-                    if self._between_fingers(r, o)}
-                for r, parts in c.touching.items() if self._opening(r) > MIN_GRIP_OPENING}
-        for _i, g1, g2 in pairs:  # a held object is the robot's tool too
-            for a, b in ((g1, g2), (g2, g1)):
-                oa, ob = self._geom_obj[a], self._geom_obj[b]
-                if oa is None or ob is None:
-                    continue
-                for r, objs in held.items():
-                    if oa in objs and ob not in objs:
-                        c.tools[(r, ob)] = self.obj_body[oa]
-        self._measure(c, held)
-        self.contacts = c
+        self.contacts = self.book.read(self.model, self.data, self._gripping)
+        rubbed = self.measures.update(self.model, self.data, self.contacts, self.book,
+                                      self.control_dt)
+        if rubbed & set(self._liquids):
+            self._refade()
 
-    def _opening(self, robot: str) -> float:
-        """Finger gap of a robot's gripper (0 when closed on nothing, or no gripper)."""
+    def _gripping(self, robot: str, obj: str) -> bool:
+        """Between the fingers, not a spill the closed fingertips rest on: the fingers are apart
+        and the object's centre is above the fingertips."""
         r = self.robots[robot]
         if "finger_l" not in r.qadr:
-            return 0.0
-        return float(self.data.qpos[r.qadr["finger_l"]] + self.data.qpos[r.qadr["finger_r"]])
-
-    def _between_fingers(self, robot: str, obj: str) -> bool:
-        """Its centre is above the fingertips (not a spill the closed tips rest on)."""
-        tcp = self.data.site_xpos[self.robots[robot].tcp_site]
+            return False
+        q = self.data.qpos
+        if q[r.qadr["finger_l"]] + q[r.qadr["finger_r"]] <= MIN_GRIP_OPENING:
+            return False
+        tcp = self.data.site_xpos[r.tcp_site]
         return bool(self.data.xpos[self.obj_body[obj]][2] > tcp[2] - FINGERTIP_BELOW_TCP)
 
-    def _bump(self, c: Contacts, g: int, other: int) -> None:
-        """A base touching furniture or another robot (its bumpers)."""
-        robot = self._geom_robot[g]
-        if robot is None or self.robots[robot].desc.base is None:
-            return
-        hit = self._geom_robot[other] or self._geom_scenery[other]
-        if hit is not None and hit not in (robot, "floor"):
-            c.bumps[robot].add(hit)
-
-    def _classify(self, c: Contacts, i: int, g: int, other: int) -> None:
-        robot, obj = self._geom_robot[g], self._geom_obj[other]
-        if obj is None:
-            return
-        if robot is not None:
-            part = self._geom_part[g]
-            c.touching[robot][part].add(obj)
-            if part in ("tray",):
-                c.support.setdefault(obj, robot)
-                return
-            f = np.zeros(6)
-            mujoco.mj_contactForce(self.model, self.data, i, f)
-            key = (robot, obj)
-            c.press[key] = max(c.press.get(key, 0.0), abs(float(f[0])))
-            c.tools.setdefault(key, int(self.model.geom_bodyid[g]))
-        elif self._geom_scenery[g] is not None:
-            c.support[obj] = self._geom_scenery[g]
-        elif self._geom_obj[g] is not None and self.data.xpos[self.model.geom_bodyid[g]][2] < \
-                self.data.xpos[self.obj_body[obj]][2]:
-            c.support.setdefault(obj, self._geom_obj[g])
-
-    def _measure(self, c: Contacts, held: dict[str, set[str]]) -> None:
-        yaws = self._object_yaws()
-        dt = self.control_dt
-        v = np.zeros(6)
-        w = np.zeros(6)
-        for (robot, obj), body in c.tools.items():
-            if obj in held.get(robot, set()):
-                continue
-            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, body, v, 0)
-            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY,
-                                     self.obj_body[obj], w, 0)
-            slide = math.hypot(v[3] - w[3], v[4] - w[4]) * dt
-            self.measures[(robot, obj)][0] += slide
-            self.rubbed[obj] += slide
-        for robot, objs in held.items():
-            for obj in objs:
-                if c.support.get(obj) in (None, robot):
-                    continue  # carried through the air: turning it is no work on it
-                turn = abs(_wrap(yaws[obj] - self._yaw_prev.get(obj, yaws[obj])))
-                self.measures[(robot, obj)][1] += turn
-                self.twisted[obj] += turn
-        self._yaw_prev = yaws
-        self._refade()
-
     def _refade(self) -> None:
-        for o in self.objects:
-            if is_liquid(o):
-                self.model.geom_rgba[self.obj_geom[o], 3] = max(
-                    0.08, 1.0 - self.rubbed.get(o, 0.0) / WIPED_RUB)
-
-    def _object_yaws(self) -> dict[str, float]:
-        q = self.data.xquat
-        return {o: _yaw_of(q[b]) for o, b in self.obj_body.items()}
+        for o in self._liquids:  # a spill fades as it is wiped
+            self.model.geom_rgba[self.obj_geom[o], 3] = max(
+                0.08, 1.0 - self.measures.rubbed.get(o, 0.0) / WIPED_RUB)
 
     # --- read-outs -----------------------------------------------------------------------------
     def observe(self, robot: str) -> Observation:
@@ -413,8 +302,9 @@ class World:
         touching = self.contacts.touching.get(robot, {})
         obs.touching = {part: sorted(objs) for part, objs in touching.items() if objs}
         obs.bumped = sorted(self.contacts.bumps.get(robot, ()))
-        obs.contact = {o: [*self.measures[(robot, o)], self.contacts.press.get((robot, o), 0.0)]
-                       for (rb, o) in list(self.measures) if rb == robot}
+        pairs = self.measures.per_pair
+        obs.contact = {o: [*pairs[(robot, o)], self.contacts.press.get((robot, o), 0.0)]
+                       for (rb, o) in list(pairs) if rb == robot}
         for (rb, o), f in self.contacts.press.items():
             if rb == robot and o not in obs.contact:
                 obs.contact[o] = [0.0, 0.0, f]
@@ -435,15 +325,16 @@ class World:
         out = {}
         for o, b in self.obj_body.items():
             s = object_shape(o)
-            out[o] = [*map(float, d.xpos[b]), _yaw_of(d.xquat[b]), s.half_height, s.half_width]
+            out[o] = [*map(float, d.xpos[b]), yaw_of(d.xquat[b]), s.half_height, s.half_width]
         return out
 
     def object_states(self) -> ObjectStates:
         d = self.data
+        support = self.book.support(d)
+        m = self.measures
         states = [ObjectState(name=o, xyz=tuple(map(float, d.xpos[b])),
-                              quat=tuple(map(float, d.xquat[b])),
-                              support=self.contacts.support.get(o),
-                              rub=self.rubbed.get(o, 0.0), twist=self.twisted.get(o, 0.0),
+                              quat=tuple(map(float, d.xquat[b])), support=support.get(o),
+                              rub=m.rubbed.get(o, 0.0), twist=m.twisted.get(o, 0.0),
                               press=max((f for (_, ob), f in self.contacts.press.items()
                                          if ob == o), default=0.0))
                   for o, b in self.obj_body.items()]
@@ -494,12 +385,3 @@ def _near(a: tuple[float, ...], b: tuple[float, ...], tol: float) -> bool:
 
 def _yaw_quat(yaw: float) -> list[float]:
     return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
-
-
-def _yaw_of(q: np.ndarray) -> float:
-    w, x, y, z = (float(v) for v in q)
-    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi

@@ -42,7 +42,8 @@ def test_every_example_site_builds_with_objects_at_their_positions(name):
             max(obj.weight, 1) / 1000)
         if pos.surface == "top":
             assert pos.xyz[2] == pytest.approx(tops[pos.workspace])
-            assert world.contacts.support.get(obj.name) in (pos.workspace, *site_objects(site))
+            support = world.book.support(world.data).get(obj.name)
+            assert support in (pos.workspace, *site_objects(site))
 
 
 def site_objects(site: Site) -> list[str]:
@@ -91,7 +92,7 @@ def test_robots_of_every_kind_join_a_running_world_without_disturbing_it():
         assert world.time == t and world.tick == tick  # joining does not step the world
     assert np.array_equal(world.data.qpos[:len(before_q)], before_q)  # the world is untouched
     assert np.array_equal(world.data.qvel[:len(before_v)], before_v)
-    assert world.contacts.support["obj_tape"] == "ro_dog0"
+    assert world.book.support(world.data)["obj_tape"] == "ro_dog0"
     assert world.observe("ro_dog0").touching["tray"] == ["obj_tape"]
     assert world.data.qpos[moving + 2] > 0.3  # on the tray, not on the floor
     assert spawn(world, "ro_dog0", "dog", "position#9").robot == "ro_dog0"  # idempotent

@@ -57,7 +57,7 @@ def world(tmp_path_factory):
         fleet.router()
         proc = fleet.spawn("sim", "sim", "--site", str(site), "--fast", "--seed", "3",
                            "-e", fleet.endpoint, "-n", fleet.namespace)
-        assert proc.wait_log("up:", 30), proc.log()
+        assert proc.wait_log("sim world ready", 30), proc.log()
         drivers: list[SimDriver] = []
         yield fleet, drivers
         for d in drivers:
@@ -248,7 +248,7 @@ def test_a_seed_reproduces_a_lockstep_run_over_the_bus(tmp_path):
             ns = f"{fleet.namespace}-{run_no}"
             proc = fleet.spawn("sim", "sim", "--site", str(site), "--fast", "--seed", "7",
                                "-e", fleet.endpoint, "-n", ns)
-            assert proc.wait_log("up:", 30), proc.log()
+            assert proc.wait_log("sim world ready", 30), proc.log()
             d = SimDriver(connect=[fleet.endpoint], namespace=ns)
             d.open(RobotCard(name="ro_arm1", kind="arm", position="position#15",
                              workload=1000, skills=ARM))

@@ -1,0 +1,291 @@
+"""Simulation benchmark: skill success rates over seeds, real-time factors, the demo's wall time.
+
+1. Success rates: for each seed a fresh `fleet sim --fast --seed S` world process (router and
+   sim drivers over loopback zenoh, as in production) runs the same calls: pick, place, a
+   hand-off onto a dog's tray and delivery, a drone flight with cargo, wipe, unscrew, press; and
+   the calls that must fail: an overweight pick (too_heavy), a pick on another workspace
+   (unreachable), an overloaded drone (too_heavy). A row's rate counts the expected outcome.
+2. Real-time factor of a 4-robot site (arm, dog, drone, car with arm) on one core: the physics
+   alone, in this process pinned to one CPU, against the same site without robots (the ratio);
+   then the whole lockstep loop, a world process pinned to one CPU with the four controllers
+   running concurrently in this process over zenoh (ratio to the physics alone).
+3. `--demo`: the wall time of `fleet demo`, against its two-minute budget.
+
+    .venv/bin/python bench/bench_sim.py [--seeds 8] [--demo]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections import defaultdict
+from datetime import date
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+
+import yaml  # noqa: E402
+from fleetproc import Fleet, child_env  # noqa: E402
+from rich.progress import track  # noqa: E402
+
+import sim_world  # noqa: E402,F401  (picks the GL backend before MuJoCo loads)
+from protocol.codec import decode  # noqa: E402
+from protocol.keys import Keys  # noqa: E402
+from protocol.messages import SkillErrorCode as E  # noqa: E402
+from protocol.sim import Command, ObjectStates, SpawnRequest  # noqa: E402
+from protocol.site import RobotCard, Site  # noqa: E402
+from robot_agent.drivers.sim import SimDriver  # noqa: E402
+from sim_world.world import World  # noqa: E402
+
+SITE = {
+    "name": "bench",
+    "workspaces": [
+        {"name": "ws_ground", "positions": [f"position#{i}" for i in range(1, 10)]},
+        {"name": "ws_table", "furniture": "table",
+         "positions": [f"position#{i}" for i in range(10, 16)]},
+        {"name": "ws_desk", "furniture": "desk",
+         "positions": [f"position#{i}" for i in range(20, 24)]},
+        {"name": "ws_shelf", "furniture": "shelf", "positions": ["position#30", "position#31"]},
+    ],
+    "objects": [
+        {"name": "obj_box", "position": "position#10", "weight": 200},
+        {"name": "obj_heavy", "position": "position#11", "weight": 5000},
+        {"name": "obj_cube", "position": "position#13", "weight": 150},
+        {"name": "obj_crate", "position": "position#30", "weight": 300},
+        {"name": "obj_spill", "position": "position#20", "weight": 80},
+        {"name": "obj_jar", "position": "position#21", "weight": 300},
+        {"name": "obj_button", "position": "position#22", "weight": 200},
+        {"name": "obj_letter", "position": "position#3", "weight": 50},
+        {"name": "obj_brick", "position": "position#4", "weight": 2000},
+        {"name": "obj_tissue", "position": "position#23", "weight": 60},
+    ],
+}
+MOVE = ["moveto(name, position#x)"]
+ARM = ["pick(name)", "place(position#x)", "wipe(name)", "unscrew(name)", "press(name)"]
+ONE_CPU = {0}
+
+
+def _run(d: SimDriver, skill: str, *args: str):
+    t = time.monotonic()
+    out = d.execute(skill, list(args), threading.Event(), 120.0)
+    return out, time.monotonic() - t
+
+
+def _objects(fleet: Fleet, ns: str) -> ObjectStates:
+    reply = list(fleet.session().get(Keys(ns).sim("objects"), timeout=10))[0]
+    return decode(reply.ok.payload.to_bytes(), ObjectStates)
+
+
+def one_seed(fleet: Fleet, site_file: Path, seed: int, tally, walls) -> None:
+    ns = f"{fleet.namespace}-s{seed}"
+    proc = fleet.spawn(f"sim-{seed}", "sim", "--site", str(site_file), "--fast", "--seed",
+                       str(seed), "-e", fleet.endpoint, "-n", ns)
+    assert proc.wait_log("sim world ready", 30), proc.log()
+    drivers = []
+
+    def join(name, kind, pos, workload, skills):
+        d = SimDriver(connect=[fleet.endpoint], namespace=ns)
+        d.open(RobotCard(name=name, kind=kind, position=pos, workload=workload, skills=skills))
+        drivers.append(d)
+        return d
+
+    def check(row: str, out, wall: float, expect: E | None = None) -> bool:
+        good = out.ok if expect is None else (not out.ok and out.code is expect)
+        tally[row].append(good)
+        walls[row].append((wall, out.measured.get("sim_s", 0.0)))
+        return out.ok
+
+    try:
+        arm = join("ro_arm1", "arm", "position#15", 2000, ARM)
+        desk = join("ro_arm2", "arm", "position#23", 1000, ARM)
+        dog = join("ro_dog1", "dog", "position#1", 1000, MOVE)
+        drone = join("ro_drone1", "drone", "position#3", 300, MOVE)
+        heavy = join("ro_drone2", "drone", "position#4", 300, MOVE)
+        if check("pick (reachable)", *_run(arm, "pick", "obj_cube")):
+            check("place (table)", *_run(arm, "place", "position#14"))
+        check("pick overweight -> too_heavy", *_run(arm, "pick", "obj_heavy"), E.TOO_HEAVY)
+        check("pick other workspace -> unreachable", *_run(arm, "pick", "obj_crate"),
+              E.UNREACHABLE)
+        moved = check("moveto (dog to the table)", *_run(dog, "moveto", "none", "position#15"))
+        if moved and check("pick for hand-off", *_run(arm, "pick", "obj_box")):
+            if check("place onto the dog's tray", *_run(arm, "place", "position#15")):
+                out, wall = _run(dog, "moveto", "obj_box", "position#6")
+                box = next(o for o in _objects(fleet, ns).objects if o.name == "obj_box")
+                if out.ok and box.support != "ro_dog1":
+                    out.ok, out.code = False, E.GRASP_FAILED
+                check("hand-off delivered (object at destination)", out, wall)
+        check("drone flight with cargo", *_run(drone, "moveto", "obj_letter", "position#31"))
+        check("overloaded drone -> too_heavy", *_run(heavy, "moveto", "obj_brick", "position#5"),
+              E.TOO_HEAVY)
+        check("wipe", *_run(desk, "wipe", "obj_spill"))
+        check("unscrew", *_run(desk, "unscrew", "obj_jar"))
+        check("press", *_run(desk, "press", "obj_button"))
+    finally:
+        for d in drivers:
+            d.close()
+        proc.stop()
+
+
+def success_rates(seeds: int) -> list[str]:
+    tally: dict[str, list[bool]] = defaultdict(list)
+    walls: dict[str, list[tuple[float, float]]] = defaultdict(list)
+    with tempfile.TemporaryDirectory() as tmp, Fleet(Path(tmp)) as fleet:
+        site_file = Path(tmp) / "bench.yaml"
+        site_file.write_text(yaml.safe_dump(SITE))
+        fleet.router()
+        for seed in track(range(seeds), description="seeds"):
+            one_seed(fleet, site_file, seed, tally, walls)
+    lines = []
+    print(f"\nsuccess over {seeds} seeds (expected outcome; mean wall s / simulated s per call)")
+    for row, goods in tally.items():
+        w = sum(x for x, _ in walls[row]) / len(walls[row])
+        s = sum(y for _, y in walls[row]) / len(walls[row])
+        line = f"{row}: {sum(goods)}/{len(goods)}"
+        print(f"  {line:<56} wall {w:5.2f}  sim {s:5.2f}")
+        lines.append(line)
+    return lines
+
+
+def four_robot_world(robots: bool) -> World:
+    world = World(Site.model_validate(SITE), seed=0)
+    if robots:
+        for name, kind, pos in (("ro_arm1", "arm", "position#15"), ("ro_dog1", "dog", "position#1"),
+                                ("ro_drone1", "drone", "position#3"),
+                                ("ro_carwitharm1", "carwitharm", "position#2")):
+            world.add_robot(SpawnRequest(robot=name, kind=kind, workload=1000, position=pos))
+    return world
+
+
+def physics_rtf(robots: bool, sim_s: float) -> float:
+    """Simulated over wall seconds stepping the world, robots moving (open loop)."""
+    world = four_robot_world(robots)
+    hover = [world.robots["ro_drone1"].desc.drone.mass * 9.81 / 4] * 4 if robots else None
+    ticks = round(sim_s / world.control_dt)
+    t0 = time.perf_counter()
+    for k in range(ticks):
+        if robots:
+            wave = 0.3 if (k // 100) % 2 == 0 else -0.3
+            world.apply(Command(robot="ro_dog1", tick=k, base_vel=[wave, 0.0, 0.0]))
+            world.apply(Command(robot="ro_carwitharm1", tick=k, base_vel=[0.0, wave, 0.0]))
+            world.apply(Command(robot="ro_drone1", tick=k, rotors=hover))
+            world.apply(Command(robot="ro_arm1", tick=k,
+                                arm=[wave, 1.6, -1.6, -1.57, 0.0, 0.02, 0.02]))
+        world.step()
+    return ticks * world.control_dt / (time.perf_counter() - t0)
+
+
+def lockstep_rtf(seconds: float) -> float:
+    """The world process on one CPU, four controllers busy at once over zenoh."""
+    with tempfile.TemporaryDirectory() as tmp, Fleet(Path(tmp)) as fleet:
+        site_file = Path(tmp) / "bench.yaml"
+        site_file.write_text(yaml.safe_dump(SITE))
+        fleet.router()
+        log = Path(tmp) / "sim.log"
+        with log.open("wb") as fh:
+            world = subprocess.Popen(
+                [sys.executable, "-m", "fleet_cli", "sim", "--site", str(site_file), "--fast",
+                 "-e", fleet.endpoint, "-n", fleet.namespace], cwd=ROOT, env=child_env(),
+                stdout=fh, stderr=subprocess.STDOUT, preexec_fn=lambda: os.sched_setaffinity(
+                    0, ONE_CPU))
+        try:
+            deadline = time.monotonic() + 30
+            while "sim world ready" not in log.read_text() and time.monotonic() < deadline:
+                time.sleep(0.1)
+            return _four_busy(fleet, seconds)
+        finally:
+            world.terminate()
+            world.wait(10)
+
+
+def _four_busy(fleet: Fleet, seconds: float) -> float:
+    plans = {
+        ("ro_arm1", "arm", "position#15", ARM): [("pick", "obj_cube"), ("place", "position#14"),
+                                                 ("pick", "obj_cube"), ("place", "position#13")],
+        ("ro_dog1", "dog", "position#1", MOVE): [("moveto", "none", "position#6"),
+                                                  ("moveto", "none", "position#1")],
+        ("ro_drone1", "drone", "position#3", MOVE): [("moveto", "obj_letter", "position#8"),
+                                                      ("moveto", "obj_letter", "position#3")],
+        ("ro_carwitharm1", "carwitharm", "position#2", MOVE + ARM[:2]): [
+            ("moveto", "none", "position#7"), ("moveto", "none", "position#2")],
+    }
+    drivers = {}
+    for (name, kind, pos, skills) in plans:
+        d = SimDriver(connect=[fleet.endpoint], namespace=fleet.namespace)
+        d.open(RobotCard(name=name, kind=kind, position=pos, workload=1000, skills=skills))
+        drivers[name] = d
+    stop = time.monotonic() + seconds
+
+    def loop(name: str, steps) -> None:
+        k = 0
+        while time.monotonic() < stop:
+            skill, *args = steps[k % len(steps)]
+            drivers[name].execute(skill, args, threading.Event(), 120.0)
+            k += 1
+
+    t_sim0 = _objects(fleet, fleet.namespace).t
+    t0 = time.monotonic()
+    workers = [threading.Thread(target=loop, args=(key[0], steps)) for key, steps in plans.items()]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    wall = time.monotonic() - t0
+    sim = _objects(fleet, fleet.namespace).t - t_sim0
+    for d in drivers.values():
+        d.close()
+    return sim / wall
+
+
+def demo_wall() -> float:
+    t0 = time.monotonic()
+    subprocess.run([sys.executable, "-m", "fleet_cli", "demo"], cwd=ROOT, env=child_env(),
+                   check=True)
+    return time.monotonic() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--sim-s", type=float, default=30.0, help="simulated seconds per RTF run")
+    ap.add_argument("--busy-s", type=float, default=12.0, help="wall seconds of lockstep load")
+    ap.add_argument("--demo", action="store_true", help="also time `fleet demo`")
+    ap.add_argument("--no-append", action="store_true", help="do not append to RESULTS.md")
+    args = ap.parse_args()
+    figures = []
+    if args.seeds > 0:
+        rates = success_rates(args.seeds)
+        figures.append(f"`bench/bench_sim.py --seeds {args.seeds}`: success over {args.seeds} "
+                       f"seeds: " + "; ".join(rates))
+    os.sched_setaffinity(0, ONE_CPU)
+    empty, four = physics_rtf(False, args.sim_s), physics_rtf(True, args.sim_s)
+    os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
+    print(f"\nphysics on one core: 4-robot site RTF {four:.1f} vs the same site without robots "
+          f"{empty:.1f} (ratio {four / empty:.2f})")
+    figures.append(f"`bench/bench_sim.py`: physics of a 4-robot site on one core: real-time "
+                   f"factor **{four:.1f}** (site without robots {empty:.1f}; ratio "
+                   f"{four / empty:.2f})")
+    lock = lockstep_rtf(args.busy_s)
+    print(f"lockstep over zenoh, world on one core, 4 controllers busy: RTF {lock:.1f} "
+          f"(ratio to physics alone {lock / four:.3f})")
+    figures.append(f"`bench/bench_sim.py`: lockstep loop (world process on one core, 4 sim "
+                   f"drivers busy at once over zenoh): real-time factor **{lock:.1f}** "
+                   f"(ratio to the physics alone {lock / four:.3f})")
+    if args.demo:
+        wall = demo_wall()
+        print(f"fleet demo: {wall:.1f} s wall (budget 120 s: ratio {wall / 120:.2f})")
+        figures.append(f"`fleet demo`: wall time **{wall:.1f} s** (budget 120 s; ratio "
+                       f"{wall / 120:.2f})")
+    if not args.no_append:
+        with (ROOT / "bench" / "RESULTS.md").open("a", encoding="utf-8") as fh:
+            for fig in figures:
+                fh.write(f"- {date.today().isoformat()} {fig}\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -74,6 +74,15 @@ def test_100_constrained_generations_name_only_registered_things(backend):
     assert meta["constrained"] and meta["batch_size"] == 25 and meta["tokens"]["completion"] > 0
 
 
+def test_a_small_token_budget_cannot_cut_a_call_short(model_dir):
+    short = HFBackend(model_dir, temperature=1.0, max_new_tokens=1)
+    torch.manual_seed(1)
+    ctxs = contexts(10, seed=3)
+    proposals = short.propose_batch(ctxs)
+    assert all(p.action is not None for p in proposals)
+    assert all(c.env.state.check(p.action).code not in NAMING for c, p in zip(ctxs, proposals, strict=True))
+
+
 def test_without_the_grammar_the_same_model_writes_garbage(model_dir):
     free = HFBackend(model_dir, constrained=False, temperature=1.0, max_new_tokens=24)
     torch.manual_seed(0)

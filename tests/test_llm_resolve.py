@@ -3,7 +3,7 @@
 import pytest
 import xgrammar as xgr
 
-from fleet_planner.llm.grammar import action_ebnf
+from fleet_planner.llm.grammar import action_ebnf, longest_action
 from fleet_planner.llm.live import LiveNames
 from fleet_planner.llm.resolve import resolve_message, resolve_text, resolve_tool_call
 from fleet_planner.llm.tools import build_tools
@@ -109,7 +109,7 @@ def accepts(ebnf, text):
     "endPlanning()", "LoSError()", f"{LONG}.wipe(obj_cup)",
 ])
 def test_the_grammar_takes_every_registered_call(text):
-    assert accepts(action_ebnf(names()), text)
+    assert accepts(action_ebnf(names()), text) and len(text) <= longest_action(names())
 
 
 @pytest.mark.parametrize("text", [

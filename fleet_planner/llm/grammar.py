@@ -57,5 +57,19 @@ def action_ebnf(names: LiveNames) -> str:
     return "\n".join([f"root ::= {' | '.join(roots)}", *rules]) + "\n"
 
 
+def longest_action(names: LiveNames) -> int:
+    """Characters of the longest string the grammar takes: a token budget at least this large
+    (every token but the stop token is one character or more) always lets a call complete."""
+    longest = max(len(f"{s}()") for s in (END, *IMPRACTICAL))
+    for card in names.robots:
+        for skill in card.skills:
+            params = names.params(skill)
+            if params is None:
+                continue
+            widths = [max(map(len, names.values(k) or ("x" * 32,))) for _, k in params]
+            longest = max(longest, len(card.name) + len(skill.name) + 3 + sum(widths) + 2 * len(widths))
+    return longest
+
+
 def grammar_key(ebnf: str) -> str:
     return hashlib.sha256(ebnf.encode()).hexdigest()[:16]

@@ -21,7 +21,7 @@ from typing import Any
 from ..loop import Environment, Mission, PlanningContext, Proposal
 from ..prompting import chat_messages, describe_context, system_prompt
 from .client import LLMConfigError
-from .grammar import action_ebnf, grammar_key
+from .grammar import action_ebnf, grammar_key, longest_action
 from .live import LiveNames
 from .resolve import resolve_text
 
@@ -119,10 +119,13 @@ class HFBackend:
 
     def propose_batch(self, contexts: Sequence[PlanningContext]) -> list[Proposal]:
         prompts = [chat_messages(describe_context(c), self.system) for c in contexts]
-        grammars = [action_ebnf(LiveNames.from_env(c.env)) if self.constrained else None
-                    for c in contexts]
+        names = [LiveNames.from_env(c.env) for c in contexts]
+        grammars = [action_ebnf(n) if self.constrained else None for n in names]
+        budget = self.max_new_tokens
+        if self.constrained:  # never cut a constrained call short
+            budget = max(budget, 1 + max(longest_action(n) for n in names))
         t0 = time.perf_counter()
-        outputs = self.generate(prompts, grammars)
+        outputs = self.generate(prompts, grammars, max_new_tokens=budget)
         batch_ms = (time.perf_counter() - t0) * 1e3
         proposals = []
         for (text, prompt_n, completion_n), grammar in zip(outputs, grammars, strict=True):
@@ -143,8 +146,8 @@ class HFBackend:
     def render(self, messages: list[dict[str, str]]) -> str:
         return render_prompt(self.tokenizer, messages)
 
-    def generate(self, prompts: list[list[dict[str, str]]],
-                 grammars: Sequence[str | None]) -> list[tuple[str, int, int]]:
+    def generate(self, prompts: list[list[dict[str, str]]], grammars: Sequence[str | None], *,
+                 max_new_tokens: int | None = None) -> list[tuple[str, int, int]]:
         """(text, prompt tokens, completion tokens) per prompt; a grammar of None is free."""
         import torch
         from transformers import LogitsProcessorList
@@ -159,7 +162,7 @@ class HFBackend:
         sampling = ({"do_sample": True, "temperature": self.temperature} if self.temperature > 0
                     else {"do_sample": False})
         with torch.no_grad():
-            out = self.model.generate(**enc, max_new_tokens=self.max_new_tokens,
+            out = self.model.generate(**enc, max_new_tokens=max_new_tokens or self.max_new_tokens,
                                       logits_processor=processors, eos_token_id=self._stop_ids,
                                       pad_token_id=self.tokenizer.pad_token_id, **sampling)
         new = out[:, enc["input_ids"].shape[1]:]

@@ -61,7 +61,9 @@ class OpenAIBackend:
         self.mode = mode
         self.strict = strict
         self.tool_choice = tool_choice
-        self.params = {"temperature": temperature, "max_tokens": max_tokens, **(extra_body or {})}
+        # A negative temperature or a max_tokens of 0 leaves the field out (models that refuse it).
+        self.params = {"temperature": temperature if temperature is None or temperature >= 0 else None,
+                       "max_tokens": max_tokens or None, **(extra_body or {})}
         self.resolve_retries = max(0, resolve_retries)
         self.system = system if system is not None else system_prompt()
         self.degraded = False  # the server refused strict/tool_choice once: stop sending them

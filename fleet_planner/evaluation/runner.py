@@ -19,7 +19,7 @@ import re
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
@@ -78,7 +78,6 @@ class Played:
     rejected: int = 0
     end: str = ""
     seconds: float = 0.0
-    meta: dict[str, Any] = field(default_factory=dict)
 
 
 # --- playing a backend -----------------------------------------------------------------------

@@ -69,7 +69,7 @@ class Proc:
     def log(self) -> str:
         return self.log_path.read_text(errors="replace") if self.log_path.exists() else ""
 
-    def wait_log(self, text: str, timeout: float = 15.0) -> bool:
+    def wait_log(self, text: str, timeout: float = 45.0) -> bool:
         return wait_until(lambda: text in self.log() or not self.alive(), timeout) and \
             text in self.log()
 

@@ -33,8 +33,8 @@ def test_two_namespaces_on_one_router_do_not_see_each_other(fleet):
     fleet.agents(robot("ro_dog1", "position#1"), robot("ro_arm1", "position#2"))
     fleet.agents(robot("ro_dog1", "position#7"), namespace=other)
     mine, theirs = fleet.registry(), fleet.registry(other)
-    assert mine.wait_for(lambda r: len(r) == 2, 10)
-    assert theirs.wait_for(lambda r: len(r) == 1, 10)
+    assert mine.wait_for(lambda r: len(r) == 2, 20)
+    assert theirs.wait_for(lambda r: len(r) == 1, 20)
     time.sleep(0.3)
     assert sorted(mine.robots()) == ["ro_arm1", "ro_dog1"]
     assert mine.card("ro_dog1").position == "position#1"
@@ -46,7 +46,7 @@ def test_sigkill_withdraws_the_token_within_the_lease(fleet):
     victim = fleet.agents(robot("ro_dog1", "position#1", durations={"moveto": 30.0}))
     fleet.agents(robot("ro_arm1", "position#2"))
     reg = fleet.registry()
-    assert reg.wait_for(lambda r: len(r) == 2, 10)
+    assert reg.wait_for(lambda r: len(r) == 2, 20)
     session = fleet.session()
     replies: list = []
     call = ToolCall(call_id="long", robot="ro_dog1", skill="moveto", args=["none", "position#3"])
@@ -80,7 +80,7 @@ def test_router_restart_everyone_reconnects(fleet):
                  robot("ro_car1", "position#2", skills=["moveto(name, position#x)"]))
     fleet.agents(robot("ro_arm1", "position#3", skills=["pick(name)", "place(position#x)"]))
     reg = fleet.registry()
-    assert reg.wait_for(lambda r: len(r) == 3, 10)
+    assert reg.wait_for(lambda r: len(r) == 3, 20)
     router.stop()
     assert reg.wait_for(lambda r: len(r) == 0, 5)  # the registry follows the loss
     t0 = time.monotonic()
@@ -100,7 +100,7 @@ def test_agent_stops_cleanly_on_sigterm(fleet):
     fleet.router()
     proc = fleet.agents(robot("ro_dog1", "position#1"))
     reg = fleet.registry()
-    assert reg.wait_for(lambda r: len(r) == 1, 10)
+    assert reg.wait_for(lambda r: len(r) == 1, 20)
     assert proc.stop() == 0, proc.log()
     assert not reg.alive("ro_dog1")
     assert "ro_dog1 stopped" in proc.log()

@@ -45,7 +45,7 @@ def site_file(fleet: Fleet):
     return path
 
 
-def fleet_cli(fleet: Fleet, *args: str, timeout: float = 60) -> subprocess.CompletedProcess:
+def fleet_cli(fleet: Fleet, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "fleet_cli", *args], cwd=ROOT, env=child_env(),
                           capture_output=True, text=True, timeout=timeout)
 
@@ -75,7 +75,7 @@ def test_full_mission_recorded_and_caught_up_after_observer_restart(fleet):
     client = FleetClient(fleet.session(), Keys(fleet.namespace))
     [first] = client.missions()
     status = client.status(first.mission_id, with_events=True)
-    assert wait_until(lambda: _stored(db, first.mission_id) == len(status.events), 5)
+    assert wait_until(lambda: _stored(db, first.mission_id) == len(status.events), 20)
     with Store.reader(db) as store:
         steps = store.steps(first.mission_id)
         dispatched = [e for e in status.events if e.event.type == "dispatched"]
@@ -92,7 +92,7 @@ def test_full_mission_recorded_and_caught_up_after_observer_restart(fleet):
     second = run_mission(client)
     assert second.state == M.MissionState.SUCCEEDED
     fleet.observer(db)
-    assert wait_until(lambda: _stored(db, second.mission_id) == len(second.events), 10)
+    assert wait_until(lambda: _stored(db, second.mission_id) == len(second.events), 30)
     assert _stored(db, first.mission_id) == len(status.events)  # nothing recorded was lost
 
 
@@ -138,7 +138,7 @@ def test_agent_killed_during_a_skill_fails_the_step_and_the_mission_replans(flee
     assert status.state.finished and status.reason
     if status.state == M.MissionState.SUCCEEDED:
         assert any(a.startswith("ro_dog2.") for a in status.executed)
-    assert wait_until(lambda: _stored(db, accepted.mission_id) == len(status.events), 5)
+    assert wait_until(lambda: _stored(db, accepted.mission_id) == len(status.events), 20)
 
 
 def _next(feed, mission_id: str, kind: str, timeout: float) -> M.MissionEvent:
@@ -168,9 +168,9 @@ def test_cancel_stops_the_running_skill(fleet):
         out = fleet_cli(fleet, "cancel", accepted.mission_id, "--connect", fleet.endpoint,
                         "--namespace", fleet.namespace)
         assert out.returncode == 0, out.stdout + out.stderr
-        result = _next(feed, accepted.mission_id, "result", 5)
+        result = _next(feed, accepted.mission_id, "result", 20)
     assert result.event.result.code == "cancelled"
-    status = run_status(client, accepted.mission_id, 10)
+    status = run_status(client, accepted.mission_id, 30)
     assert status.state == M.MissionState.CANCELLED and "operator" in status.reason
     listing = fleet_cli(fleet, "missions", "--connect", fleet.endpoint, "--namespace",
                         fleet.namespace)

@@ -113,13 +113,13 @@ def one_seed(fleet: Fleet, site_file: Path, seed: int, tally, walls) -> None:
         check("pick other workspace -> unreachable", *_run(arm, "pick", "obj_crate"),
               E.UNREACHABLE)
         moved = check("moveto (dog to the table)", *_run(dog, "moveto", "none", "position#15"))
-        if moved and check("pick for hand-off", *_run(arm, "pick", "obj_box")):
-            if check("place onto the dog's tray", *_run(arm, "place", "position#15")):
-                out, wall = _run(dog, "moveto", "obj_box", "position#6")
-                box = next(o for o in _objects(fleet, ns).objects if o.name == "obj_box")
-                if out.ok and box.support != "ro_dog1":
-                    out.ok, out.code = False, E.GRASP_FAILED
-                check("hand-off delivered (object at destination)", out, wall)
+        if moved and check("pick for hand-off", *_run(arm, "pick", "obj_box")) and \
+                check("place onto the dog's tray", *_run(arm, "place", "position#15")):
+            out, wall = _run(dog, "moveto", "obj_box", "position#6")
+            box = next(o for o in _objects(fleet, ns).objects if o.name == "obj_box")
+            if out.ok and box.support != "ro_dog1":
+                out.ok, out.code = False, E.GRASP_FAILED
+            check("hand-off delivered (object at destination)", out, wall)
         check("drone flight with cargo", *_run(drone, "moveto", "obj_letter", "position#31"))
         check("overloaded drone -> too_heavy", *_run(heavy, "moveto", "obj_brick", "position#5"),
               E.TOO_HEAVY)
@@ -204,18 +204,18 @@ def lockstep_rtf(seconds: float) -> float:
 
 
 def _four_busy(fleet: Fleet, seconds: float) -> float:
-    plans = {
-        ("ro_arm1", "arm", "position#15", ARM): [("pick", "obj_cube"), ("place", "position#14"),
-                                                 ("pick", "obj_cube"), ("place", "position#13")],
-        ("ro_dog1", "dog", "position#1", MOVE): [("moveto", "none", "position#6"),
-                                                  ("moveto", "none", "position#1")],
-        ("ro_drone1", "drone", "position#3", MOVE): [("moveto", "obj_letter", "position#8"),
-                                                      ("moveto", "obj_letter", "position#3")],
-        ("ro_carwitharm1", "carwitharm", "position#2", MOVE + ARM[:2]): [
-            ("moveto", "none", "position#7"), ("moveto", "none", "position#2")],
-    }
+    plans = [
+        ("ro_arm1", "arm", "position#15", ARM, [("pick", "obj_cube"), ("place", "position#14"),
+                                                 ("pick", "obj_cube"), ("place", "position#13")]),
+        ("ro_dog1", "dog", "position#1", MOVE, [("moveto", "none", "position#6"),
+                                                 ("moveto", "none", "position#1")]),
+        ("ro_drone1", "drone", "position#3", MOVE, [("moveto", "obj_letter", "position#8"),
+                                                     ("moveto", "obj_letter", "position#3")]),
+        ("ro_carwitharm1", "carwitharm", "position#2", MOVE + ARM[:2],
+         [("moveto", "none", "position#7"), ("moveto", "none", "position#2")]),
+    ]
     drivers = {}
-    for (name, kind, pos, skills) in plans:
+    for name, kind, pos, skills, _ in plans:
         d = SimDriver(connect=[fleet.endpoint], namespace=fleet.namespace)
         d.open(RobotCard(name=name, kind=kind, position=pos, workload=1000, skills=skills))
         drivers[name] = d
@@ -230,7 +230,7 @@ def _four_busy(fleet: Fleet, seconds: float) -> float:
 
     t_sim0 = _objects(fleet, fleet.namespace).t
     t0 = time.monotonic()
-    workers = [threading.Thread(target=loop, args=(key[0], steps)) for key, steps in plans.items()]
+    workers = [threading.Thread(target=loop, args=(p[0], p[4])) for p in plans]
     for w in workers:
         w.start()
     for w in workers:

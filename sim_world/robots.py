@@ -28,9 +28,12 @@ ARM_LO = (-math.pi, -1.9, -2.8, -3.3, -math.pi)
 ARM_HI = (math.pi, 1.9, 0.3, 1.6, math.pi)
 ROTORS = ("rotor0", "rotor1", "rotor2", "rotor3")
 
-ARM_COLLIDE = 'contype="4" conaffinity="2"'
-BODY_COLLIDE = 'contype="8" conaffinity="11"'
-NO_COLLIDE = 'contype="0" conaffinity="0"'
+ARM_COLLIDE = 'contype="4" conaffinity="2" group="1"'
+BODY_COLLIDE = 'contype="8" conaffinity="11" group="1"'
+NO_COLLIDE = 'contype="0" conaffinity="0" group="1"'
+# Finger pads: stiff contacts (their parameters win the pair) so a held object does not creep
+# along the pads under sustained sideways load, as soft default contacts let it.
+PAD = 'solref="0.008 1" solimp="0.95 0.99 0.001" priority="1"'
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,13 +107,13 @@ def arm_xml(workload_g: int, *, z0: float = 0.0) -> tuple[str, str, ArmSpec]:
      <body name="finger_l" pos="0.06 0 0" gravcomp="1">
       <joint name="finger_l" type="slide" axis="0 1 0" range="0 {FINGER_OPEN}" damping="5"/>
       <geom name="finger_l" type="box" pos="0.03 0.007 0" size="0.035 0.006 0.015" mass="0.05"
-            rgba="0.15 0.15 0.15 1" friction="{FRICTION} 0.02 0.001" condim="4"
+            rgba="0.15 0.15 0.15 1" friction="{FRICTION} 0.02 0.001" condim="4" {PAD}
             {ARM_COLLIDE}/>
      </body>
      <body name="finger_r" pos="0.06 0 0" gravcomp="1">
       <joint name="finger_r" type="slide" axis="0 -1 0" range="0 {FINGER_OPEN}" damping="5"/>
       <geom name="finger_r" type="box" pos="0.03 -0.007 0" size="0.035 0.006 0.015" mass="0.05"
-            rgba="0.15 0.15 0.15 1" friction="{FRICTION} 0.02 0.001" condim="4"
+            rgba="0.15 0.15 0.15 1" friction="{FRICTION} 0.02 0.001" condim="4" {PAD}
             {ARM_COLLIDE}/>
      </body>
     </body>

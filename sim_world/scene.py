@@ -114,10 +114,10 @@ def _object(name: str, xyz: tuple[float, float, float], yaw: float, mass_kg: flo
 
 
 def _user(name: str, x: float, y: float) -> str:
-    skin = 'rgba="0.35 0.45 0.75 1"'
+    skin = 'rgba="0.35 0.45 0.75 1" group="1"'
     return (f'<body name={quoteattr("user/" + name)} pos="{x} {y} 0">'
             f'<geom type="capsule" fromto="0 0 0.2 0 0 1.3" size="0.16" {skin} {NO_COLLIDE}/>'
-            f'<geom type="sphere" size="0.11" pos="0 0 1.55" rgba="0.9 0.75 0.6 1" '
+            f'<geom type="sphere" size="0.11" pos="0 0 1.55" rgba="0.9 0.75 0.6 1" group="1" '
             f'{NO_COLLIDE}/></body>')
 
 

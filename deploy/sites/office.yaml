@@ -1,5 +1,6 @@
-# The office service scenario (the paper's demo): coffee was spilled on the desk. The dog docks at
-# position#1 with a pack of tissues on its tray; the arm on the desk moves the cup away and wipes.
+# The office service scenario (the paper's demo): coffee was spilled on the desk. A quadruped
+# fetches the tissues from the cabinet (its arm loads them onto the dog's back) and brings them to
+# the desk; the desk arm lifts the cup to hand it to the user, then wipes the coffee with a tissue.
 name: office
 workspaces:
   - name: ws_ground
@@ -11,9 +12,9 @@ workspaces:
     furniture: cabinet
     positions: [position#7, position#8]
 objects:
-  - {name: obj_tissue, position: position#1, weight: 60}
   - {name: obj_cup, position: position#3, weight: 250}
   - {name: obj_coffee, position: position#4, weight: 80}
+  - {name: obj_tissue, position: position#8, weight: 60}
   - {name: obj_stapler, position: position#7, weight: 300}
 users:
   - {name: user#1, position: position#5}

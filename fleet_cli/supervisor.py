@@ -34,7 +34,7 @@ from protocol.errors import FleetError
 from .output import console
 
 READY = {"router": "listening on", "observer": "observer ready", "planner": "planner ready",
-         "agent": "agent(s) running"}
+         "agent": "agent(s) running", "sim": "sim world ready"}
 
 
 class FleetFileError(FleetError, ValueError):

@@ -84,7 +84,7 @@ def _goals(texts: list[str], fail) -> list:
             msg = err["msg"].removeprefix("Value error, ")
             fail("GoalError", f"--goal {text!r}: {where + ': ' if where else ''}{msg}")
         except ValueError as exc:
-            fail("GoalError", str(exc))
+            fail("GoalError", f"--goal: {exc}")
     return out
 
 

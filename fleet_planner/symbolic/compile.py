@@ -114,6 +114,8 @@ class _Builder:
         self.lift = self._fluent("lift", r=R, o=Ob)
         self.carry = self._fluent("carry", c=R, o=Ob)
         self.finished = self._fluent("finished")
+        self.spot_free = self._fluent("spot_free", p=P)  # no carrier stands there
+        self.crowded = self._fluent("crowded", p=P)  # static: several carriers stood there at start
         if self.skills:
             self.done = self._fluent("done", s=S, o=Ob)
             self.has = self._fluent("has", r=R, s=S)
@@ -129,6 +131,7 @@ class _Builder:
         occupied |= {o.position for o in self.state.objects.values() if o.position}
         for p in occupied & set(self.P):
             self.problem.set_initial_value(self.movecost(self.P[p]), MOVE_COST + OCCUPIED_EXTRA)
+        self._init_spots()
         gated = {o for g in self.goals.skills for o in g.gates}
         for name, obj in self.O.items():
             self._init_object(name, obj, ready=name not in gated)
@@ -137,6 +140,19 @@ class _Builder:
             spots = place.targets if g.at_goal and place is not None else self.P
             for p in spots:
                 self._true(self.skill_ok(self.S[g.skill], self.O[g.object], self.P[p]))
+
+    def _init_spots(self) -> None:
+        """Where carriers stand. A position several carriers share at the start stays taken for
+        the whole plan (boolean fluents cannot count them leaving), which is conservative."""
+        count: dict[str, int] = {}
+        for r in self.state.robots.values():
+            if r.carrier:
+                count[r.position] = count.get(r.position, 0) + 1
+        for p, obj in self.P.items():
+            if count.get(p, 0) == 0:
+                self._true(self.spot_free(obj))
+            elif count[p] > 1:
+                self._true(self.crowded(obj))
 
     def _true(self, fnode) -> None:
         self.problem.set_initial_value(fnode, True)
@@ -188,10 +204,6 @@ class _Builder:
         self.costs[a] = cost if not isinstance(cost, int) else self.up.Int(cost)
         return a
 
-    def _no_carrier_at(self, p) -> object:
-        return self.up.And(*[self.up.Not(self.r_at(c, p)) for c in self.carriers]) \
-            if self.carriers else self.up.TRUE()
-
     def actions(self) -> None:
         up = self.up
         act = self._action("activate", ROBOT_COST, r=self.Robot)
@@ -206,20 +218,29 @@ class _Builder:
         self._finish()
 
     def _moves(self) -> None:
-        up = self.up
-        for role, name in ((self.carrier, "move_carrier"), (self.mm, "move_mm"),
-                           (self.mobile_other, "move_other")):
+        for role, name in ((self.carrier, "move_carrier"), (self.carrier, "move_carrier_crowded"),
+                           (self.mm, "move_mm"), (self.mobile_other, "move_other")):
             a = self._action(name, MOVE_COST, r=self.Robot, a=self.Pos, b=self.Pos)
             self.costs[a] = self.movecost(a.b)
-            a.add_precondition(self.active(a.r))
-            a.add_precondition(role(a.r))
-            a.add_precondition(self.r_at(a.r, a.a))
-            a.add_precondition(self.allowed(a.r, a.b))
-            a.add_precondition(up.Not(up.Equals(a.a, a.b)))
+            for cond in (self.active(a.r), role(a.r), self.r_at(a.r, a.a), self.allowed(a.r, a.b),
+                         self.up.Not(self.up.Equals(a.a, a.b))):
+                a.add_precondition(cond)
             if role is self.carrier:
-                a.add_precondition(self._no_carrier_at(a.b))
+                self._carrier_spots(a, crowded=name.endswith("crowded"))
             a.add_effect(self.r_at(a.r, a.a), False)
             a.add_effect(self.r_at(a.r, a.b), True)
+
+    def _carrier_spots(self, a, *, crowded: bool) -> None:
+        """Carriers keep to free spots. A positive fluent, not `no carrier r_at b`: negated
+        multi-valued facts make Fast Downward's translator multiply operators out (300 000 for
+        four carriers). Leaving a crowded spot does not free it (no counting): conservative."""
+        a.add_precondition(self.spot_free(a.b))
+        a.add_effect(self.spot_free(a.b), False)
+        if crowded:
+            a.add_precondition(self.crowded(a.a))
+        else:
+            a.add_precondition(self.up.Not(self.crowded(a.a)))
+            a.add_effect(self.spot_free(a.a), True)
 
     def _reach(self, fixed: bool, r, p):
         return (self.fixed_manip(r), self.reach(r, p)) if fixed else (self.mm(r), self.r_at(r, p))
@@ -250,12 +271,13 @@ class _Builder:
             tag = "fixed" if fixed else "mm"
             a = self._action(f"place_{tag}", PLACE_COST, r=self.Robot, o=self.Obj, p=self.Pos)
             self._place_common(a, fixed)
-            a.add_precondition(self._no_carrier_at(a.p))
+            a.add_precondition(self.spot_free(a.p))
             a.add_effect(self.o_at(a.o, a.p), True)
             b = self._action(f"place_{tag}_on", PLACE_COST, r=self.Robot, o=self.Obj, p=self.Pos,
                              c=self.Robot)
             self._place_common(b, fixed)
-            for cond in (self.carrier(b.c), self.r_at(b.c, b.p), self.carry(b.c, b.o)):
+            for cond in (self.carrier(b.c), self.r_at(b.c, b.p), self.carry(b.c, b.o),
+                         self.up.Not(self.crowded(b.p))):
                 b.add_precondition(cond)
             b.add_effect(self.on(b.o, b.c), True)
 

@@ -137,14 +137,16 @@ def from_specs(specs: Sequence[GoalSpec], state: WorldState,
 
 def build(places: Iterable[PlaceGoal], skills: Iterable[SkillGoal], state: WorldState,
           missing: Iterable[str] = ()) -> GoalSet:
-    """Assemble a goal set: one placement per object (the first wins), gates filled in."""
+    """Assemble a goal set: one placement per object (the last said wins: "retrieve the tablet
+    and bring it to the desk"), gates filled in."""
     by_obj: dict[str, PlaceGoal] = {}
     for g in places:
-        by_obj.setdefault(g.object, g)
+        by_obj.pop(g.object, None)
+        by_obj[g.object] = g
     moved = list(by_obj)
     out_skills: dict[tuple[str, str], SkillGoal] = {}
     for g in skills:
-        if g.skill in GATING_SKILLS and not g.gates:
+        if g.skill in GATING_SKILLS and not g.gates and not g.at_goal:
             g = SkillGoal(g.object, g.skill, default_gates(state, g.object, moved), g.at_goal)
         out_skills.setdefault((g.skill, g.object), g)
     return GoalSet(tuple(by_obj.values()), tuple(out_skills.values()),

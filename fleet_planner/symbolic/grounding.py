@@ -1,16 +1,20 @@
 """Grounding: from a task text and the environment to goals.
 
-Which objects (lexical matching of name words, plus MiniLM sentence similarity for paraphrases;
-every mention keeps its score and the runner-up candidates), where they must end (a position, a
-workspace, an object's place, a user; "me" is the requester, or the only user, or the ground),
-which object skills are needed (unlock before the pick, fold or wipe at the destination when the
-task says so afterwards), and several objects for plurals ("the cups", "each seat", "the trash").
-
-The parser is deliberately shallow: a task is split into clauses at verbs ("collect the bottle and
-put it in the bin"), a clause into its verb, its object phrases (up to the first preposition,
-split at "and"), and prepositional phrases; the last destination phrase ("to", "into", "on"...) is
-where things go, "from"/"off" phrases say where they are. A phrase that matches no object present
-is reported in `GoalSet.missing` (the planner answers LoOError) -- a name is never invented.
+- Which objects: each object phrase is scored against every object present by shared name words
+  (plural- and stem-tolerant) and by MiniLM sentence similarity, whichever is higher (digits are
+  decisive: "the second unit" is not ws_unit_1). The best candidate at or above MATCH wins; the
+  score and the runner-ups stay in the record. Plurals ("the cups", "each seat", "the trash")
+  take every candidate within PLURAL_MARGIN of the best.
+- Where they end: the clause's last destination phrase, resolved to a position, a workspace, an
+  object's place or a user; "me" is the requester, else the only (first) user, else ws_ground;
+  "them"/"him"/"her" is the user named last. Without a destination: fetch-like verbs mean the
+  requester, throw-away verbs a bin-like workspace.
+- Which object skills: skill verbs ("wipe", "unscrew", "fold"...), participles ("needs to be
+  unlocked"), states ("from the locked drawer", "from behind the lock": unlock what guards the
+  thing before picking it). A skill named after the delivery in time ("bring it and wipe it
+  there", "polish it after carrying it to me") is done at the destination.
+- A phrase that matches nothing present goes to `GoalSet.missing`, and the planner answers
+  LoOError() naming it: a name is never invented.
 """
 
 from __future__ import annotations
@@ -26,10 +30,15 @@ from ..world import WorldState
 from . import lexicon as L
 from .embeddings import Embedder, default_embedder
 from .goals import GATING_SKILLS, GoalSet, PlaceGoal, SkillGoal, build
+from .parse import SEQUENCE, Clause, Phrase, parse
 
-MATCH = 0.55  # the lowest score that counts as naming a thing
+MATCH = 0.6  # the lowest score that counts as naming a thing
 PLURAL_MARGIN = 0.1  # plurals take every candidate this close to the best
 SOURCE_BONUS = 0.05  # "the cup from the shelf": prefer the cup standing there
+GUARD_PREPS = frozenset({"behind", "with", "in", "inside"})  # "from behind the lock"
+LOCK_WORDS = frozenset({"lock", "padlock", "latch", "locked", "safe", "locker"})
+_NAME_STOP = frozenset({"to", "of", "the", "and", "for", "with", "a", "an", "in", "on"})
+Place = tuple[frozenset[str], str]  # target positions, and the name asked for
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,103 +84,13 @@ class Grounding:
                 "notes": self.notes, "embedder": self.embedder, "ms": round(self.ms, 1)}
 
 
-@dataclass(slots=True)
-class Phrase:
-    prep: str | None
-    words: list[str]
-
-    @property
-    def text(self) -> str:
-        return " ".join(self.words)
-
-
-@dataclass(slots=True)
-class Clause:
-    verb: str | None = None
-    to_requester: bool = False
-    dispose: bool = False
-    objects: list[Phrase] = field(default_factory=list)
-    segments: list[Phrase] = field(default_factory=list)
-
-    @property
-    def skill(self) -> str | None:
-        return L.SKILL_WORDS.get(self.verb or "") if not self.dispose else None
-
-    def destination(self) -> Phrase | None:
-        dests = [s for s in self.segments if s.prep in L.DEST_PREPS]
-        firm = [s for s in dests if s.prep != "for"]
-        return (firm or dests or [None])[-1]
-
-    def sources(self) -> list[Phrase]:
-        dest = self.destination()
-        return [s for s in self.segments if s is not dest]
-
-
-# --- parsing ---------------------------------------------------------------------------------
-def _is_verb(word: str) -> bool:
-    stem = L.verb_stem(word)
-    return stem in L.TRANSPORT_VERBS or stem in L.SKILL_WORDS
-
-
-def split_clauses(toks: list[str]) -> list[list[str]]:
-    clauses: list[list[str]] = [[]]
-    for i, tok in enumerate(toks):
-        nxt = next((t for t in toks[i + 1:] if t not in L.CLAUSE_BREAKS and t != "and"), "")
-        breaks = tok in (".", ";") or (tok in (",", "and", *L.CLAUSE_BREAKS) and _is_verb(nxt))
-        if breaks:
-            clauses.append([])
-        elif tok not in L.CLAUSE_BREAKS or clauses[-1]:
-            clauses[-1].append(tok)
-    return [c for c in clauses if c]
-
-
-def parse_clause(toks: list[str]) -> Clause:
-    clause = Clause()
-    i = 0
-    while i < len(toks) and toks[i] in L.POLITE and not _is_verb(toks[i]):
-        i += 1
-    if i < len(toks) and _is_verb(toks[i]):
-        clause.verb = L.verb_stem(toks[i])
-        i += 1
-    while i < len(toks) and (toks[i] in L.FILLER or toks[i] in L.REQUESTER_WORDS):
-        if toks[i] in L.REQUESTER_WORDS:
-            clause.to_requester = True
-        elif toks[i] == "up" and clause.verb in ("clean", "tidy", "clear", "pick"):
-            clause.dispose = clause.verb != "pick"
-        elif toks[i] == "away" and clause.verb in ("throw", "put", "clear"):
-            clause.dispose = True
-        i += 1
-    clause.dispose = clause.dispose or clause.verb in L.DISPOSE_VERBS
-    current: Phrase | None = None
-    words: list[str] = []
-    for tok in toks[i:]:
-        if tok in L.PREPS:
-            _close(clause, current, words)
-            current, words = Phrase(tok, []), []
-        elif tok != "of":  # "out of the box", "in front of the couch"
-            words.append(tok)
-    _close(clause, current, words)
-    return clause
-
-
-def _close(clause: Clause, current: Phrase | None, words: list[str]) -> None:
-    if current is not None:
-        current.words = [w for w in words if w not in (",", "the", "a", "an")]
-        if current.words:
-            clause.segments.append(current)
-        return
-    for part in " ".join(words).replace(",", " and ").split(" and "):
-        if part.split():
-            clause.objects.append(Phrase(None, part.split()))
-
-
 # --- scoring ---------------------------------------------------------------------------------
 def name_words(name: str) -> list[str]:
     """`obj_remote_control` -> remote, control; `ws_unit_2` -> unit, 2; `obj_beaker1` -> beaker, 1."""
     stem = re.sub(r"^(obj|ws|ro)_", "", name)
     out = []
     for part in re.split(r"[_\-.#\s]+", stem):
-        out += [w for w in re.split(r"(\d+)", part) if w]
+        out += [w for w in re.split(r"(\d+)", part) if w and w not in _NAME_STOP]
     return out
 
 
@@ -180,9 +99,8 @@ def display(name: str) -> str:
 
 
 def content(words: list[str]) -> list[str]:
-    return [L.ORDINALS.get(w, w) for w in words
-            if w not in L.DETERMINERS and w not in L.PLURAL_QUANTIFIERS and w not in L.FILLER
-            and w not in L.OTHER_WORDS and w not in (",", "and")]
+    skip = L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.OTHER_WORDS | SEQUENCE | _NAME_STOP | {","}
+    return [L.ORDINALS.get(w, w) for w in words if w not in skip]
 
 
 def lexical(phrase: list[str], name: list[str]) -> float:
@@ -202,6 +120,14 @@ def _digits_clash(phrase: list[str], name: list[str]) -> bool:
     return bool(want and have and not want & have)
 
 
+def _merge(*lists: list[Candidate]) -> list[Candidate]:
+    best: dict[str, Candidate] = {}
+    for c in (c for lst in lists for c in lst):
+        if c.name not in best or c.score > best[c.name].score:
+            best[c.name] = c
+    return sorted(best.values(), key=lambda c: -c.score)
+
+
 class Grounder:
     def __init__(self, state: WorldState, embedder: Embedder, requester: str | None = None) -> None:
         self.state = state
@@ -210,6 +136,7 @@ class Grounder:
         self.mentions: list[Mention] = []
         self.notes: list[str] = []
         self.missing: list[str] = []
+        self.last_user: str | None = None
 
     def rank(self, phrase: list[str], names: list[str], *, bonus: dict[str, float] | None = None
              ) -> list[Candidate]:
@@ -226,33 +153,44 @@ class Grounder:
         return sorted(out, key=lambda c: -c.score)
 
     # --- objects -----------------------------------------------------------------------------
-    def objects_for(self, phrase: Phrase, role: str, previous: list[str],
-                    sources: list[Phrase], exclude: frozenset[str] = frozenset()) -> list[str]:
-        words = [w for w in phrase.words if w not in L.PRONOUNS] if previous else phrase.words
+    def objects_for(self, phrase: Phrase, previous: list[str], clause: Clause) -> list[str]:
+        words = [w for w in phrase.words if w not in L.PRONOUNS]
         if not content(words):
-            if any(w in L.PRONOUNS for w in phrase.words) and previous:
-                return list(previous)
-            return []
+            return list(previous) if any(w in L.PRONOUNS for w in phrase.words) else []
         explicit = [w for w in words if N.is_object(w)]
         if explicit:
             found = [w for w in explicit if w in self.state.objects]
             self.missing += [w for w in explicit if w not in self.state.objects]
-            self.mentions.append(Mention(phrase.text, role, found, 1.0 if found else 0.0))
+            self.mentions.append(Mention(phrase.text, "object", found, 1.0 if found else 0.0))
             return found
-        names = [n for n in self.state.objects if n not in exclude]
-        ranked = self.rank(words, names, bonus=self._source_bonus(sources))
-        return self._choose(phrase, role, ranked, plural=self._plural(phrase.words))
+        names = list(self.state.objects)
+        bonus = self._source_bonus(clause.sources())
+        ranked = self.rank(words, names, bonus=bonus)
+        longer = self._extended(words, clause, names, bonus)
+        if longer is not None and (not ranked or longer[1][0].score > ranked[0].score):
+            clause.segments.remove(longer[0])  # "the phone to repair" is one name
+            words, ranked = words + [longer[0].prep or "", *longer[0].words], longer[1]
+        return self._choose(Phrase(None, words), ranked, plural=self._plural(phrase.words))
+
+    def _extended(self, words, clause: Clause, names, bonus):
+        nxt = clause.segments[0] if clause.segments else None
+        if nxt is None or nxt is clause.destination() and len(clause.segments) == 1:
+            return None
+        ranked = self.rank([*words, *nxt.words], names, bonus=bonus)
+        return (nxt, ranked) if ranked else None
 
     @staticmethod
     def _plural(words: list[str]) -> bool:
-        nouns = content(words)
-        return any(w in L.PLURAL_QUANTIFIERS for w in words) or bool(nouns) and L.is_plural_word(nouns[-1])
+        nouns = content([w for w in words if w not in L.PRONOUNS])
+        return any(w in L.PLURAL_QUANTIFIERS for w in words) or (bool(nouns) and L.is_plural_word(nouns[-1]))
 
-    def _choose(self, phrase: Phrase, role: str, ranked: list[Candidate], *, plural: bool) -> list[str]:
+    def _choose(self, phrase: Phrase, ranked: list[Candidate], *, plural: bool,
+                role: str = "object", record_missing: bool = True) -> list[str]:
         best = ranked[0].score if ranked else 0.0
         if best < MATCH:
-            self.missing.append(" ".join(content(phrase.words)))
-            self.mentions.append(Mention(phrase.text, role, [], best, ranked[:3]))
+            if record_missing:
+                self.missing.append(" ".join(content(phrase.words)) or phrase.text)
+                self.mentions.append(Mention(phrase.text, role, [], best, ranked[:3]))
             return []
         cut = max(MATCH, best - PLURAL_MARGIN) if plural else best
         chosen = [c.name for c in ranked if c.score >= cut] if plural else [ranked[0].name]
@@ -263,12 +201,13 @@ class Grounder:
     def _source_bonus(self, sources: list[Phrase]) -> dict[str, float]:
         spots: set[str] = set()
         for s in sources:
-            if s.prep in ("from", "off", "out", "on", "in", "at", "behind"):
-                spots |= self.place_targets(s, record=False) or set()
+            if s.prep in ("from", "off", "out", "on", "in", "at"):
+                found = self.place(s, record=False)
+                spots |= set(found[0]) if found else set()
         return {n: SOURCE_BONUS for n in self.state.objects if self.state.where(n) in spots}
 
     # --- places ------------------------------------------------------------------------------
-    def requester_place(self) -> tuple[frozenset[str], str] | None:
+    def requester_place(self) -> Place | None:
         users = [u.name for u in self.state.site.users]
         who = self.requester if self.requester in users else (users[0] if users else None)
         if who is not None:
@@ -279,16 +218,19 @@ class Grounder:
             return frozenset(ground.position_names), ground.name
         return None
 
-    def place_targets(self, phrase: Phrase, *, record: bool = True, moving: list[str] = ()
-                      ) -> set[str] | None:
-        found = self.place(phrase, record=record, moving=moving)
-        return set(found[0]) if found else None
+    def user_place(self, user: str) -> Place | None:
+        pos = self.state.user_position(user)
+        if pos is None:
+            return None
+        self.last_user = user
+        return frozenset({pos}), user
 
-    def place(self, phrase: Phrase, *, record: bool = True, moving: list[str] = ()
-              ) -> tuple[frozenset[str], str] | None:
+    def place(self, phrase: Phrase, *, record: bool = True, moving: list[str] = ()) -> Place | None:
         words = phrase.words
         if any(w in L.REQUESTER_WORDS for w in words):
             return self.requester_place()
+        if set(words) <= {"them", "him", "her"} and self.last_user is not None:
+            return self.user_place(self.last_user)
         if explicit := [w for w in words if N.is_position(w) or N.is_user(w) or N.is_workspace(w)]:
             return self._explicit_place(explicit[0], phrase, record)
         ranked = self._rank_places(words, moving)
@@ -301,23 +243,24 @@ class Grounder:
         best = ranked[0]
         if record:
             self.mentions.append(Mention(phrase.text, "place", [best.name], best.score, ranked[1:4]))
+        if N.is_user(best.name):
+            return self.user_place(best.name)
         return self._targets_of(best.name), best.name
 
-    def _explicit_place(self, name: str, phrase: Phrase, record: bool):
+    def _explicit_place(self, name: str, phrase: Phrase, record: bool) -> Place | None:
         if N.is_user(name):
-            pos = self.state.user_position(name)
-            targets = frozenset({pos}) if pos else None
+            found = self.user_place(name)
         elif N.is_position(name):
-            targets = frozenset({name}) if self.state.workspace_of(name) else None
+            found = (frozenset({name}), name) if self.state.workspace_of(name) else None
         else:
             ws = next((w for w in self.state.site.workspaces if w.name == name), None)
-            targets = frozenset(ws.position_names) if ws else None
+            found = (frozenset(ws.position_names), name) if ws else None
         if record:
-            self.mentions.append(Mention(phrase.text, "place", [name] if targets else [],
-                                         1.0 if targets else 0.0))
-            if targets is None:
+            self.mentions.append(Mention(phrase.text, "place", [name] if found else [],
+                                         1.0 if found else 0.0))
+            if found is None:
                 self.missing.append(name)
-        return (targets, name) if targets else None
+        return found
 
     def _rank_places(self, words: list[str], moving: list[str]) -> list[Candidate]:
         users = [u.name for u in self.state.site.users]
@@ -327,19 +270,16 @@ class Grounder:
         other = any(w in L.OTHER_WORDS for w in words)
         spaces = [w.name for w in self.state.site.workspaces if not (other and w.name in here)]
         things = [o for o in self.state.objects if o not in moving]
-        return sorted(self.rank(words, spaces) + self.rank(words, things), key=lambda c: -c.score)
+        return _merge(self.rank(words, spaces), self.rank(words, things))
 
     def _targets_of(self, name: str) -> frozenset[str]:
         if N.is_workspace(name):
             ws = next(w for w in self.state.site.workspaces if w.name == name)
             return frozenset(ws.position_names)
-        if N.is_user(name):
-            return frozenset({self.state.user_position(name)})  # type: ignore[arg-type]
         return frozenset({self.state.where(name)})  # type: ignore[arg-type]
 
-    def bin_place(self) -> tuple[frozenset[str], str] | None:
-        spaces = [w.name for w in self.state.site.workspaces]
-        ranked = self.rank(["trash", "bin"], spaces)
+    def bin_place(self) -> Place | None:
+        ranked = self.rank(list(L.BIN_WORDS[:2]), [w.name for w in self.state.site.workspaces])
         if ranked and ranked[0].score >= MATCH:
             return self._targets_of(ranked[0].name), ranked[0].name
         return None
@@ -348,39 +288,53 @@ class Grounder:
 # --- putting it together ---------------------------------------------------------------------
 @dataclass(slots=True)
 class _Acc:
-    places: list[PlaceGoal] = field(default_factory=list)
-    skills: list[SkillGoal] = field(default_factory=list)
+    places: list[tuple[float, PlaceGoal]] = field(default_factory=list)
+    skills: list[tuple[float, SkillGoal]] = field(default_factory=list)
     previous: list[str] = field(default_factory=list)
+    last_place: Place | None = None
+    locked: bool = False  # the task says something is locked: "open" means unlock
 
 
 def _clause_goals(g: Grounder, clause: Clause, acc: _Acc) -> None:
-    sources = clause.sources()
     objs: list[str] = []
-    for phrase in clause.objects:
-        objs += g.objects_for(phrase, "object", acc.previous, sources)
-    if not clause.objects and acc.previous:
+    for phrase in list(clause.objects):
+        objs += g.objects_for(phrase, acc.previous, clause)
+    if not clause.objects and acc.previous and (clause.skill or clause.destination()):
         objs = list(acc.previous)
     objs = list(dict.fromkeys(objs))
-    _state_skills(g, clause, objs, acc)
-    if clause.skill and objs:
-        skill = clause.skill
-        placed = {p.object for p in acc.places}
-        acc.skills += [SkillGoal(o, skill, at_goal=o in placed and skill not in GATING_SKILLS)
-                       for o in objs]
-    elif objs and (target := _destination(g, clause, objs)) is not None:
-        acc.places += [PlaceGoal(o, target[0], target[1]) for o in objs]
+    _guards(g, clause, objs, acc)
+    skill = clause.skill
+    if skill == "open" and (acc.locked or any(w in LOCK_WORDS for o in objs for w in name_words(o))):
+        skill = "unlock"
+    if skill and objs:
+        _skill_goals(clause, skill, objs, acc)
+    elif objs and (target := _destination(g, clause, objs, acc)) is not None:
+        acc.places += [(clause.order, PlaceGoal(o, target[0], target[1])) for o in objs]
+        acc.last_place = target
     elif objs and clause.verb not in (None, "collect", "pick", "gather", "grab", "lift"):
         g.notes.append(f"no destination for {', '.join(objs)} (verb {clause.verb!r})")
     if objs:
         acc.previous = objs
 
 
-def _destination(g: Grounder, clause: Clause, objs: list[str]) -> tuple[frozenset[str], str] | None:
+def _skill_goals(clause: Clause, skill: str, objs: list[str], acc: _Acc) -> None:
+    by_pronoun = all(not content([w for w in p.words if w not in L.PRONOUNS]) for p in clause.objects)
+    if skill in GATING_SKILLS and by_pronoun and any(s.skill == skill for _, s in acc.skills):
+        return  # "... locked in with the lock: unlock it": already asked for
+    for o in objs:
+        acc.skills.append((clause.order, SkillGoal(o, skill, at_goal=clause.there)))
+
+
+def _destination(g: Grounder, clause: Clause, objs: list[str], acc: _Acc) -> Place | None:
     dest = clause.destination()
     if dest is not None:
         found = g.place(dest, moving=objs)
         if found is not None or dest.prep != "for":
             return found
+    if clause.to_user is not None:
+        return g.user_place(clause.to_user)
+    if clause.there and acc.last_place is not None:
+        return acc.last_place
     if clause.dispose:
         return g.bin_place()
     if clause.to_requester or clause.verb in L.TO_REQUESTER_VERBS:
@@ -388,25 +342,51 @@ def _destination(g: Grounder, clause: Clause, objs: list[str]) -> tuple[frozense
     return None
 
 
-def _state_skills(g: Grounder, clause: Clause, objs: list[str], acc: _Acc) -> None:
-    """"from the locked drawer": unlock what locks it (the drawer, or a lock) before the pick."""
-    for seg in [*clause.segments, *clause.objects]:
-        for word in seg.words:
-            skill = L.STATE_SKILLS.get(word)
-            if skill is None:
-                continue
-            rest = Phrase(seg.prep, [w for w in seg.words if w != word])
-            names = [n for n in g.state.objects if n not in objs]
-            ranked = g.rank(rest.words, names) if content(rest.words) else []
-            ranked += g.rank(list(L.SKILL_OBJECT_WORDS.get(skill, ())), names)
-            ranked.sort(key=lambda c: -c.score)
-            if ranked and ranked[0].score >= MATCH:
-                target = ranked[0].name
-                g.mentions.append(Mention(f"{word} {rest.text}".strip(), "skill_object", [target],
-                                          ranked[0].score, ranked[1:4]))
-                acc.skills.append(SkillGoal(target, skill, gates=tuple(objs) or (target,)))
-            else:
-                g.notes.append(f"'{word} {rest.text}': nothing here to {skill}; ignored")
+def _guards(g: Grounder, clause: Clause, objs: list[str], acc: _Acc) -> None:
+    """"from the locked drawer", "from behind the lock", "is locked in with the key box":
+    unlock what guards the objects before they are picked."""
+    acc.locked = acc.locked or bool(clause.states)
+    skill = next((L.STATE_SKILLS[s] for s in clause.states), "unlock")
+    segs = [s for s in clause.sources() if s.prep in GUARD_PREPS or clause.states]
+    for seg in segs:
+        others = [n for n in g.state.objects if n not in objs]
+        ranked = g.rank(seg.words, others)
+        if not ranked or ranked[0].score < MATCH:
+            continue
+        target = ranked[0].name
+        if not clause.states and seg.prep != "behind" and not LOCK_WORDS & set(name_words(target)):
+            continue  # "with the tongs", "in the box": not a guard
+        g.mentions.append(Mention(seg.text, "skill_object", [target], ranked[0].score, ranked[1:4]))
+        acc.skills.append((clause.order - 0.25, SkillGoal(target, skill, gates=tuple(objs) or (target,))))
+        return
+    if clause.states:
+        _guard_by_name(g, skill, objs, acc, clause.order)
+
+
+def _guard_by_name(g: Grounder, skill: str, objs: list[str], acc: _Acc, order: float) -> None:
+    words = list(L.SKILL_OBJECT_WORDS.get(skill, ()))
+    others = [n for n in g.state.objects if n not in objs]
+    ranked = g.rank(words, others) if words else []
+    if ranked and ranked[0].score >= MATCH:
+        target = ranked[0].name
+        g.mentions.append(Mention(f"({skill} target)", "skill_object", [target], ranked[0].score,
+                                  ranked[1:4]))
+        acc.skills.append((order - 0.25, SkillGoal(target, skill, gates=tuple(objs) or (target,))))
+    elif objs:
+        acc.skills.append((order - 0.25, SkillGoal(objs[0], skill, gates=(objs[0],))))
+
+
+def _ordered(acc: _Acc) -> tuple[list[PlaceGoal], list[SkillGoal]]:
+    """A skill that comes after its object's delivery is done at the destination (and then it
+    gates nothing: "move the carton to the dock; once it is there, open it")."""
+    placed = {}
+    for order, p in acc.places:
+        placed.setdefault(p.object, order)
+    skills = []
+    for order, s in acc.skills:
+        after = s.object in placed and placed[s.object] < order
+        skills.append(SkillGoal(s.object, s.skill, () if after else s.gates, s.at_goal or after))
+    return [p for _, p in acc.places], skills
 
 
 def ground(task: str, state: WorldState, *, requester: str | None = None,
@@ -414,12 +394,13 @@ def ground(task: str, state: WorldState, *, requester: str | None = None,
     """Goals for `task` in `state`; phrases naming nothing present go to `goals.missing`."""
     t0 = time.perf_counter()
     g = Grounder(state, embedder or default_embedder(), requester)
-    acc = _Acc()
-    for toks in split_clauses(L.tokens(task)):
-        _clause_goals(g, parse_clause(toks), acc)
-    if not acc.places and not acc.skills and not g.missing:
+    acc = _Acc(locked=bool(re.search(r"\b(locked|unlock)", task.lower())))
+    for clause in parse(L.tokens(task)):
+        _clause_goals(g, clause, acc)
+    places, skills = _ordered(acc)
+    if not places and not skills and not g.missing:
         g.missing.append(task.strip()[:80])
         g.notes.append("the task names no object present here")
-    goals = build(acc.places, acc.skills, state, g.missing)
+    goals = build(places, skills, state, g.missing)
     return Grounding(task, goals, g.mentions, g.notes, g.embedder.name,
                      (time.perf_counter() - t0) * 1e3)

@@ -39,7 +39,7 @@ SKILL_OBJECT_WORDS: dict[str, tuple[str, ...]] = {
 
 DEST_PREPS = _w("to into onto on in at inside toward towards near beside by next for "
                 "over under onto upon within")
-SOURCE_PREPS = _w("from off behind out")
+SOURCE_PREPS = _w("from off behind out with")
 PREPS = DEST_PREPS | SOURCE_PREPS
 CLAUSE_BREAKS = frozenset({"then", "afterwards", "after", "finally", "also", "next"})
 
@@ -59,7 +59,7 @@ OTHER_WORDS = frozenset({"other", "another"})
 
 _POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
 _USER = re.compile(r"\buser\s*#?\s*(\d+)\b")
-_TOKEN = re.compile(r"[a-z0-9_#]+|[,;.]")
+_TOKEN = re.compile(r"[a-z0-9_#]+|[,;.:()!?]")
 
 
 def tokens(text: str) -> list[str]:

@@ -1,17 +1,23 @@
-"""Solve a compiled problem with Fast Downward through unified-planning.
+"""Solve a compiled problem with Fast Downward (up-fast-downward) through unified-planning.
 
-The default engine is `fast-downward-opt` (A* with LM-cut): the tasks are small, the optimal plan
-is the one the action costs ask for (fewest robots, fewest moves), and most of the time is Fast
-Downward's two processes (driver + translator), not the search. If the optimal search runs out of
-its time budget, the satisficing `fast-downward` (LAMA-first) answers instead, without the cost
-guarantee. There is no pure-Python fallback: without `up-fast-downward` installed, solving raises
-PlannerUnavailable with the install hint.
+Engines: `fast-downward-opt` (the default: A* with LM-cut, optimal for the action costs, which
+ask for the fewest robots and moves) and `fast-downward` (LAMA-first, satisficing, no cost
+guarantee; the fallback when the optimal search runs out of time). Both run up-fast-downward's
+engine class with one change: the translator's intermediate file goes to the call's temporary
+directory instead of the working directory (see Engine). Most of a call's time is Fast
+Downward's two Python processes (driver, translator) starting; the search itself takes
+milliseconds on MultiPlan+-sized tasks.
+
+There is no pure-Python fallback: without up-fast-downward, solving raises PlannerUnavailable
+with the install hint.
 """
 
 from __future__ import annotations
 
+import os
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from protocol.errors import FleetError
@@ -48,27 +54,46 @@ class Solution:
     timings: dict[str, float] = field(default_factory=dict)
 
 
-_planners: dict[str, object] = {}
+def _engine_classes() -> dict[str, type]:
+    try:
+        from up_fast_downward import FastDownwardPDDLPlanner
+    except ImportError as exc:
+        raise PlannerUnavailable(
+            "the symbolic planner needs unified-planning and up-fast-downward: "
+            "pip install 'fleet-controller[planning]'") from exc
+
+    class Engine(FastDownwardPDDLPlanner):
+        """Fast Downward with its translator output in the call's own temporary directory.
+        By default it writes `output.sas` in the working directory, so two planners running at
+        once (missions in parallel, or two processes in one directory) overwrite each other's
+        task and fail with "Unexpected end of task"."""
+
+        def _base_cmd(self, plan_filename: str) -> list[str]:
+            sas = os.path.join(os.path.dirname(plan_filename), "output.sas")
+            return [*super()._base_cmd(plan_filename), "--sas-file", sas]
+
+    # The optimal configuration runs on the same class: our problems already have an atomic
+    # goal (`finished`, set by the `finish` action), so the artificial goal action that UP's
+    # optimal engine adds (a copy of the whole problem per call) is not needed.
+    return {OPTIMAL: lambda: Engine(fast_downward_search_config="astar(lmcut())"),
+            SATISFICING: Engine}
+
+
+_classes: dict[str, Callable[[], object]] = {}
 _lock = threading.Lock()
 
 
 def _planner(name: str):
-    """One engine instance per name and process (creating it checks the installation)."""
+    """A fresh engine per call: UP's PDDL engines keep per-call state (writer, process), so one
+    instance must not serve two threads."""
     with _lock:
-        if name not in _planners:
-            try:
-                from unified_planning.shortcuts import OneshotPlanner, get_environment
-            except ImportError as exc:
-                raise PlannerUnavailable(
-                    "the symbolic planner needs unified-planning and up-fast-downward: "
-                    "pip install 'fleet-controller[planning]'") from exc
-            get_environment().credits_stream = None
-            try:
-                _planners[name] = OneshotPlanner(name=name)
-            except Exception as exc:  # UP raises its own hierarchy for a missing engine
-                raise PlannerUnavailable(f"engine {name} is not available: {exc} "
-                                         "(pip install up-fast-downward)") from exc
-        return _planners[name]
+        if not _classes:
+            _classes.update(_engine_classes())
+    if name not in _classes:
+        raise PlannerUnavailable(f"unknown engine {name!r}; known: {', '.join(_classes)}")
+    engine = _classes[name]()
+    engine.skip_checks = True  # the compiler only builds what Fast Downward supports
+    return engine
 
 
 def available() -> bool:
@@ -94,7 +119,8 @@ def _run(compiled: Compiled, engine: str, timeout_s: float):
     result = _planner(engine).solve(compiled.problem, timeout=timeout_s)
     status = result.status
     if status in (S.SOLVED_OPTIMALLY, S.SOLVED_SATISFICING):
-        return _decode(compiled, result.plan), status.name
+        # A* with LM-cut is optimal for the action costs even though the class reports satisficing
+        return _decode(compiled, result.plan), "SOLVED_OPTIMALLY" if engine == OPTIMAL else status.name
     if status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY):
         return None, status.name
     if status == S.TIMEOUT:

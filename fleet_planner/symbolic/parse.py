@@ -1,0 +1,184 @@
+"""A shallow parse of task text into clauses: verb, object phrases, prepositional phrases.
+
+Good enough for imperative robot tasks, on purpose without a tagger:
+- clauses break at `.;:()!?`, at `and`/`,`/`then` before a verb, and at subordinators
+  (`once`, `when`, `after`, `before`); "X once it has been unwrapped" puts the subordinate event
+  first (`order`), so grounding knows what happens before what;
+- an active clause starts with its verb ("bring the cup to me"); a subject clause names the thing
+  first ("the lock needs to be unlocked", "both the cup and the plate should go to me", "user#1
+  needs the stapler");
+- the object phrases run up to the first preposition and split at `and`; each preposition opens
+  a phrase; participles like "locked" are kept as states of the clause.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from protocol import names as N
+
+from . import lexicon as L
+
+HARD_BREAKS = frozenset(".;:()!?")
+SUBORDINATORS = frozenset({"once", "when", "after", "before", "until"})
+SEQUENCE = frozenset({"first", "then", "next", "finally", "afterwards", "also", "lastly", "and"})
+AUX = L._w("needs need is are was were be been being should must has have had will would can "
+           "could to gets get got want wants")
+AUX_STRIP = L._w("needs need is are was were be been being should must has have had to")  # never nouns
+_DISPOSING = frozenset({("up", "clean"), ("up", "tidy"), ("up", "clear"), ("away", "throw"),
+                        ("away", "put"), ("away", "clear")})
+SUBJECT_VERBS = frozenset({"go", "belong", "end", "stay"})  # "the cup should go to the shelf"
+
+
+@dataclass(slots=True)
+class Phrase:
+    prep: str | None
+    words: list[str]
+
+    @property
+    def text(self) -> str:
+        return " ".join(self.words)
+
+
+@dataclass(slots=True)
+class Clause:
+    verb: str | None = None
+    order: float = 0.0  # when it happens relative to the other clauses
+    to_requester: bool = False
+    to_user: str | None = None  # "user#1 needs the stapler"
+    dispose: bool = False
+    there: bool = False  # "... it there": at the place named before
+    objects: list[Phrase] = field(default_factory=list)
+    segments: list[Phrase] = field(default_factory=list)
+    states: list[str] = field(default_factory=list)  # locked, wrapped...
+
+    @property
+    def skill(self) -> str | None:
+        return None if self.dispose else L.SKILL_WORDS.get(self.verb or "")
+
+    def destination(self) -> Phrase | None:
+        """The last destination phrase; one naming a position or user outranks a place ("at
+        position#4 on the loading dock"), and "for shredding" counts only when nothing else."""
+        dests = [s for s in self.segments if s.prep in L.DEST_PREPS]
+        exact = [s for s in dests if any(N.is_position(w) or N.is_user(w) for w in s.words)]
+        firm = [s for s in dests if s.prep != "for"]
+        return (exact or firm or dests or [None])[-1]
+
+    def sources(self) -> list[Phrase]:
+        dest = self.destination()
+        return [s for s in self.segments if s is not dest]
+
+
+def is_verb(word: str) -> bool:
+    stem = L.verb_stem(word)
+    return stem in L.TRANSPORT_VERBS or stem in L.SKILL_WORDS
+
+
+def split_clauses(toks: list[str]) -> list[tuple[str | None, list[str]]]:
+    """(subordinator or None, tokens) per clause, in text order."""
+    out: list[tuple[str | None, list[str]]] = [(None, [])]
+    for i, tok in enumerate(toks):
+        nxt = next((t for t in toks[i + 1:] if t not in SEQUENCE and t != ","), "")
+        after_that = tok == "after" and toks[i + 1:i + 2] in (["that"], ["this"])
+        if tok in HARD_BREAKS or (tok in (",", "and", "then") and is_verb(nxt)):
+            out.append((None, []))
+        elif tok in SUBORDINATORS and not after_that:
+            out.append((tok, []))
+        elif not (after_that or (tok in ("that", "this") and toks[i - 1:i] == ["after"])):
+            out[-1][1].append(tok)
+    return [(sub, [t for t in c if t != ","] if not _listing(c) else c) for sub, c in out if c]
+
+
+def _listing(toks: list[str]) -> bool:
+    return "," in toks  # keep commas of "the cup, the plate and the fork" for the object split
+
+
+def parse(task_tokens: list[str]) -> list[Clause]:
+    clauses = []
+    for index, (sub, toks) in enumerate(split_clauses(task_tokens)):
+        clause = parse_clause(toks)
+        clause.order = float(index)
+        if sub in ("once", "when", "after", "until") and clauses:
+            clause.order = clauses[-1].order - 0.5  # it happens before the clause it qualifies
+        clauses.append(clause)
+    return clauses
+
+
+def _skip(toks: list[str], i: int, words: frozenset[str]) -> int:
+    while i < len(toks) and toks[i] in words and not is_verb(toks[i]):
+        i += 1
+    return i
+
+
+def parse_clause(toks: list[str]) -> Clause:
+    clause = Clause()
+    i = _skip(toks, 0, L.POLITE | SEQUENCE | {"someone", "somebody", "anyone"})
+    if i < len(toks) and is_verb(toks[i]):
+        clause.verb = L.verb_stem(toks[i])
+        i = _after_verb(clause, toks, i + 1)
+        _segments(clause, toks[i:])
+        return clause
+    return _subject_clause(clause, toks[i:])
+
+
+def _after_verb(clause: Clause, toks: list[str], i: int) -> int:
+    """Particles and indirect objects: "throw away", "clean up", "hand me"."""
+    while i < len(toks) and (toks[i] in L.FILLER or toks[i] in L.REQUESTER_WORDS):
+        tok = toks[i]
+        if tok in L.REQUESTER_WORDS:
+            clause.to_requester = True
+        elif (tok, clause.verb) in _DISPOSING:
+            clause.dispose = True
+        i += 1
+    clause.dispose = clause.dispose or clause.verb in L.DISPOSE_VERBS
+    return i
+
+
+def _subject_clause(clause: Clause, toks: list[str]) -> Clause:
+    j = next((k for k, t in enumerate(toks) if t in AUX or is_verb(t) or t in SUBJECT_VERBS), len(toks))
+    subject, rest = toks[:j], toks[j:]
+    k = 0
+    while k < len(rest) and rest[k] in AUX:
+        k += 1
+    users = [w for w in subject if N.is_user(w) or w in L.REQUESTER_WORDS or w in L.USER_WORDS]
+    if users and j < len(toks) and toks[j] in ("needs", "need", "wants", "want"):
+        clause.verb = "bring"  # "user#1 needs the stapler"
+        clause.to_user = users[0] if N.is_user(users[0]) else None
+        clause.to_requester = clause.to_user is None
+        _segments(clause, rest[k:])
+        return clause
+    if k < len(rest) and (is_verb(rest[k]) or rest[k] in SUBJECT_VERBS):
+        verb = L.verb_stem(rest[k])
+        clause.verb = "move" if verb in SUBJECT_VERBS else verb
+        k += 1
+    _segments(clause, subject)
+    _segments(clause, rest[k:], objects=False)
+    return clause
+
+
+def _segments(clause: Clause, toks: list[str], *, objects: bool = True) -> None:
+    """Object phrases up to the first preposition (when `objects`), then prepositional phrases."""
+    current: Phrase | None = None if objects else Phrase(None, [])
+    words: list[str] = []
+    for tok in toks:
+        if tok in L.STATE_SKILLS:
+            clause.states.append(tok)
+        elif tok == "there":
+            clause.there = True
+        elif tok in L.PREPS:
+            _close(clause, current, words)
+            current, words = Phrase(tok, []), []
+        elif tok != "of":  # "out of the box", "in front of the couch"
+            words.append(tok)
+    _close(clause, current, words)
+
+
+def _close(clause: Clause, current: Phrase | None, words: list[str]) -> None:
+    words = [w for w in words if w not in AUX_STRIP and not (current is not None and w in ("the", "a", "an"))]
+    if current is not None:
+        if current.prep is not None and words:
+            clause.segments.append(Phrase(current.prep, words))
+        return
+    for part in " ".join(words).replace(",", " and ").split(" and "):
+        if part.split():
+            clause.objects.append(Phrase(None, part.split()))

@@ -60,11 +60,21 @@ def robot(name: str, position: str, *, skills: list[str] | None = None, workload
     return spec
 
 
+READY = {"router": "listening on", "agent": "agent(s) running", "planner": "planner ready",
+         "observer": "observer ready"}
+
+
 @dataclass
 class Proc:
     name: str
     popen: subprocess.Popen
     log_path: Path
+    ready_text: str = ""
+
+    def ready(self, timeout: float = 45.0) -> Proc:
+        """Wait for the process's ready line; fail the test with its log if it never comes."""
+        assert self.wait_log(self.ready_text, timeout), f"{self.name} not ready:\n{self.log()}"
+        return self
 
     def log(self) -> str:
         return self.log_path.read_text(errors="replace") if self.log_path.exists() else ""
@@ -105,22 +115,32 @@ class Fleet:
         return f"tcp/127.0.0.1:{self.port}"
 
     def spawn(self, name: str, *args: str, env: dict[str, str] | None = None,
-              prefix: tuple[str, ...] = ()) -> Proc:
+              prefix: tuple[str, ...] = (), role: str = "") -> Proc:
         """Run `fleet ARGS` (after `prefix`, e.g. `ip netns exec NS`) with its log in tmp."""
         log_path = self.tmp / f"{name}-{len(self.procs)}.log"
         with log_path.open("wb") as fh:
             popen = subprocess.Popen([*prefix, sys.executable, "-m", "fleet_cli", *args], cwd=ROOT,
                                      stdout=fh, stderr=subprocess.STDOUT, env=env or child_env(),
                                      start_new_session=True)
-        proc = Proc(name, popen, log_path)
+        proc = Proc(name, popen, log_path, READY.get(role or args[0], ""))
         self.procs.append(proc)
         return proc
 
+    @staticmethod
+    def ready(*procs: Proc) -> None:
+        """Wait for processes started with wait=False (they start in parallel)."""
+        for proc in procs:
+            proc.ready()
+
+    @staticmethod
+    def joined(planner: Proc, *robots: str, timeout: float = 30.0) -> None:
+        """Wait until the planner's registry has these robots' cards."""
+        for name in robots:
+            assert planner.wait_log(f"{name} joined", timeout), planner.log()
+
     def router(self, *, wait: bool = True) -> Proc:
         proc = self.spawn("router", "router", "--listen", self.endpoint)
-        if wait:
-            assert proc.wait_log("listening on"), proc.log()
-        return proc
+        return proc.ready() if wait else proc
 
     def robot_file(self, spec: dict[str, Any], namespace: str | None = None) -> Path:
         spec = {**spec, "namespace": namespace or self.namespace,
@@ -136,21 +156,17 @@ class Fleet:
             args += ["--config", str(self.robot_file(spec, namespace))]
         label = specs[0]["name"] + (f"+{len(specs) - 1}" if len(specs) > 1 else "")
         proc = self.spawn(f"agent-{label}", *args)
-        if wait:
-            assert proc.wait_log("agent(s) running"), proc.log()
-        return proc
+        return proc.ready() if wait else proc
 
-    def planner(self, site: Path, *extra: str) -> Proc:
+    def planner(self, site: Path, *extra: str, wait: bool = True) -> Proc:
         proc = self.spawn("planner", "planner", "--site", str(site), "--connect", self.endpoint,
                           "--namespace", self.namespace, *extra)
-        assert proc.wait_log("planner ready"), proc.log()
-        return proc
+        return proc.ready() if wait else proc
 
-    def observer(self, db: Path) -> Proc:
+    def observer(self, db: Path, *, wait: bool = True) -> Proc:
         proc = self.spawn("observer", "observer", "--db", str(db), "--connect", self.endpoint,
                           "--namespace", self.namespace)
-        assert proc.wait_log("observer ready"), proc.log()
-        return proc
+        return proc.ready() if wait else proc
 
     def session(self, **settings: Any):
         from fleet_planner.zenoh_config import open_session, settings_from

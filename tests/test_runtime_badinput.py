@@ -42,13 +42,17 @@ def fleet(tmp_path):
 
 
 def test_bad_payloads_everywhere_and_everyone_stays_up(fleet):
-    router = fleet.router()
-    observer = fleet.observer(fleet.tmp / "fleet.db")
     site = fleet.tmp / "site.yaml"
     site.write_text(yaml.safe_dump(SITE))
-    planner = fleet.planner(site)
-    agents = fleet.agents(robot("ro_dog1", "position#1", skills=["moveto(name, position#x)"]),
-                          robot("ro_arm1", "position#3", skills=["pick(name)", "place(position#x)"]))
+    procs = [router := fleet.router(wait=False),
+             observer := fleet.observer(fleet.tmp / "fleet.db", wait=False),
+             planner := fleet.planner(site, wait=False),
+             agents := fleet.agents(
+                 robot("ro_dog1", "position#1", skills=["moveto(name, position#x)"]),
+                 robot("ro_arm1", "position#3", skills=["pick(name)", "place(position#x)"]),
+                 wait=False)]
+    fleet.ready(*procs)
+    fleet.joined(planner, "ro_dog1", "ro_arm1")
     session = fleet.session()
     keys = Keys(fleet.namespace)
     client = FleetClient(session, keys)

@@ -28,10 +28,11 @@ def fleet(tmp_path):
 
 
 def test_two_namespaces_on_one_router_do_not_see_each_other(fleet):
-    fleet.router()
     other = f"{fleet.namespace}-b"
-    fleet.agents(robot("ro_dog1", "position#1"), robot("ro_arm1", "position#2"))
-    fleet.agents(robot("ro_dog1", "position#7"), namespace=other)
+    fleet.ready(fleet.router(wait=False),
+                fleet.agents(robot("ro_dog1", "position#1"), robot("ro_arm1", "position#2"),
+                             wait=False),
+                fleet.agents(robot("ro_dog1", "position#7"), namespace=other, wait=False))
     mine, theirs = fleet.registry(), fleet.registry(other)
     assert mine.wait_for(lambda r: len(r) == 2, 20)
     assert theirs.wait_for(lambda r: len(r) == 1, 20)
@@ -42,9 +43,11 @@ def test_two_namespaces_on_one_router_do_not_see_each_other(fleet):
 
 
 def test_sigkill_withdraws_the_token_within_the_lease(fleet):
-    fleet.router()
-    victim = fleet.agents(robot("ro_dog1", "position#1", durations={"moveto": 30.0}))
-    fleet.agents(robot("ro_arm1", "position#2"))
+    procs = [fleet.router(wait=False),
+             victim := fleet.agents(robot("ro_dog1", "position#1", durations={"moveto": 30.0}),
+                                    wait=False),
+             fleet.agents(robot("ro_arm1", "position#2"), wait=False)]
+    fleet.ready(*procs)
     reg = fleet.registry()
     assert reg.wait_for(lambda r: len(r) == 2, 20)
     session = fleet.session()
@@ -72,13 +75,15 @@ def _busy(reg, name: str) -> bool:
 
 
 def test_router_restart_everyone_reconnects(fleet):
-    router = fleet.router()
     site = fleet.tmp / "site.yaml"
     site.write_text(yaml.safe_dump(SITE))
-    planner = fleet.planner(site)
-    fleet.agents(robot("ro_dog1", "position#1", skills=["moveto(name, position#x)"]),
-                 robot("ro_car1", "position#2", skills=["moveto(name, position#x)"]))
-    fleet.agents(robot("ro_arm1", "position#3", skills=["pick(name)", "place(position#x)"]))
+    procs = [router := fleet.router(wait=False), planner := fleet.planner(site, wait=False),
+             fleet.agents(robot("ro_dog1", "position#1", skills=["moveto(name, position#x)"]),
+                          robot("ro_car1", "position#2", skills=["moveto(name, position#x)"]),
+                          wait=False),
+             fleet.agents(robot("ro_arm1", "position#3", skills=["pick(name)", "place(position#x)"]),
+                          wait=False)]
+    fleet.ready(*procs)
     reg = fleet.registry()
     assert reg.wait_for(lambda r: len(r) == 3, 20)
     router.stop()

@@ -59,13 +59,15 @@ def run_mission(client: FleetClient, goals=CUP_TO_2, timeout: float = 60, **kw) 
 
 
 def test_full_mission_recorded_and_caught_up_after_observer_restart(fleet):
-    fleet.router()
     db = fleet.tmp / "fleet.db"
-    observer = fleet.observer(db)
-    fleet.planner(site_file(fleet))
-    fleet.agents(dog("ro_dog1"), robot("ro_drone1", "position#2", kind="drone",
-                                       skills=["moveto(name, position#x)"], workload=100))
-    fleet.agents(ARM)
+    procs = [fleet.router(wait=False), observer := fleet.observer(db, wait=False),
+             planner := fleet.planner(site_file(fleet), wait=False),
+             fleet.agents(dog("ro_dog1"), robot("ro_drone1", "position#2", kind="drone",
+                                                skills=["moveto(name, position#x)"], workload=100),
+                          wait=False),
+             fleet.agents(ARM, wait=False)]
+    fleet.ready(*procs)
+    fleet.joined(planner, "ro_dog1", "ro_drone1", "ro_arm1")
     reference = fleet.tmp / "ref.txt"
     reference.write_text("\n".join(REFERENCE))
     out = fleet_cli(fleet, "mission", "--goal", "obj_cup@position#2", "--wait", "--reference",
@@ -102,25 +104,28 @@ def _stored(db, mission_id: str) -> int:
 
 
 def test_hot_added_agent_is_used_by_the_next_mission(fleet):
-    fleet.router()
-    fleet.planner(site_file(fleet))
-    fleet.agents(dog("ro_dog1"))
+    procs = [fleet.router(wait=False), planner := fleet.planner(site_file(fleet), wait=False),
+             fleet.agents(dog("ro_dog1"), wait=False)]
+    fleet.ready(*procs)
+    fleet.joined(planner, "ro_dog1")
     client = FleetClient(fleet.session(), Keys(fleet.namespace))
     without_arm = run_mission(client)
     assert without_arm.state == M.MissionState.IMPRACTICAL, without_arm
     fleet.agents(ARM)  # joins the running fleet; nothing is restarted
+    fleet.joined(planner, "ro_arm1")
     with_arm = run_mission(client)
     assert with_arm.state == M.MissionState.SUCCEEDED, with_arm.reason
     assert any(a.startswith("ro_arm1.") for a in with_arm.executed)
 
 
 def test_agent_killed_during_a_skill_fails_the_step_and_the_mission_replans(fleet):
-    fleet.router()
     db = fleet.tmp / "fleet.db"
-    fleet.observer(db)
-    fleet.planner(site_file(fleet))
-    victim = fleet.agents(dog("ro_dog1", durations={"moveto": 30.0}))
-    fleet.agents(ARM)
+    procs = [fleet.router(wait=False), fleet.observer(db, wait=False),
+             planner := fleet.planner(site_file(fleet), wait=False),
+             victim := fleet.agents(dog("ro_dog1", durations={"moveto": 30.0}), wait=False),
+             fleet.agents(ARM, wait=False)]
+    fleet.ready(*procs)
+    fleet.joined(planner, "ro_dog1", "ro_arm1")
     session = fleet.session()
     client = FleetClient(session, Keys(fleet.namespace))
     with client.events() as feed:
@@ -128,7 +133,7 @@ def test_agent_killed_during_a_skill_fails_the_step_and_the_mission_replans(flee
         first = _next(feed, accepted.mission_id, "dispatched", 30)
         assert first.event.call.robot == "ro_dog1"
         fleet.agents(dog("ro_dog2", position="position#2"))  # a spare joins meanwhile
-        time.sleep(0.3)
+        fleet.joined(planner, "ro_dog2")
         t0 = time.monotonic()
         victim.popen.kill()
         failed = _next(feed, accepted.mission_id, "result", DEFAULT_LEASE_S + 1.0)
@@ -157,14 +162,18 @@ def run_status(client: FleetClient, mission_id: str, timeout: float = 60) -> M.M
     return got[-1]
 
 
-def test_cancel_stops_the_running_skill(fleet):
-    fleet.router()
-    fleet.planner(site_file(fleet))
-    fleet.agents(dog("ro_dog1", durations={"moveto": 30.0}), ARM)
+def test_cancel_stops_the_running_skill_then_missions_run_concurrently(fleet):
+    procs = [fleet.router(wait=False),
+             planner := fleet.planner(site_file(fleet), "--max-missions", "2", wait=False),
+             slow := fleet.agents(dog("ro_dog1", durations={"moveto": 30.0}), wait=False),
+             fleet.agents(ARM, wait=False)]
+    fleet.ready(*procs)
+    fleet.joined(planner, "ro_dog1", "ro_arm1")
     client = FleetClient(fleet.session(), Keys(fleet.namespace))
     with client.events() as feed:
         accepted = client.submit(M.MissionRequest(goals=CUP_TO_2))
-        _next(feed, accepted.mission_id, "dispatched", 30)
+        first = _next(feed, accepted.mission_id, "dispatched", 30)
+        assert first.event.call.robot == "ro_dog1", first  # a 30 s move
         out = fleet_cli(fleet, "cancel", accepted.mission_id, "--connect", fleet.endpoint,
                         "--namespace", fleet.namespace)
         assert out.returncode == 0, out.stdout + out.stderr
@@ -175,19 +184,16 @@ def test_cancel_stops_the_running_skill(fleet):
     listing = fleet_cli(fleet, "missions", "--connect", fleet.endpoint, "--namespace",
                         fleet.namespace)
     assert accepted.mission_id in listing.stdout and "cancelled" in listing.stdout
-
-
-def test_concurrent_missions_share_the_fleet(fleet):
-    fleet.router()
-    fleet.planner(site_file(fleet), "--max-missions", "2")
-    fleet.agents(dog("ro_dog1"), ARM)
-    client = FleetClient(fleet.session(), Keys(fleet.namespace))
+    # three missions on two slots sharing the robots: each ends, with a reason
+    assert slow.stop() == 0  # the slow dog leaves, a quick one joins
+    fleet.agents(dog("ro_dog2", position="position#2"))
+    fleet.joined(planner, "ro_dog2")
     ids = [client.submit(M.MissionRequest(goals=CUP_TO_2)).mission_id for _ in range(3)]
     results: dict[str, M.MissionStatus] = {}
-    threads = [threading.Thread(target=lambda i=i: results.__setitem__(i, run_status(client, i)))
+    threads = [threading.Thread(target=lambda i=i: results.__setitem__(i, run_status(client, i, 120)))
                for i in ids]
     for t in threads:
         t.start()
     for t in threads:
-        t.join(90)
+        t.join(150)
     assert len(results) == 3 and all(s.state.finished and s.reason for s in results.values())

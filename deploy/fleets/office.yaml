@@ -1,4 +1,4 @@
-# `fleet up deploy/fleets/local.yaml`: a whole fleet on this machine, kinematic robots.
+# `fleet up deploy/fleets/office.yaml`: a whole fleet on this machine, kinematic robots.
 # Then: fleet robots; fleet mission "wipe the coffee on the desk" --wait; fleet missions.
 namespace: fleet/default
 router: {listen: [tcp/127.0.0.1:7447]}

@@ -161,6 +161,9 @@ def print_report(db: Path, mission_id: str, out: Path | None) -> None:
     console.print(table)
     png = gantt_png(mission, steps, out or Path(f"{mission_id}-gantt.png"))
     console.print(f"Gantt chart: {png}" if png else "no step was dispatched: no Gantt chart")
+    for media in ("mission.gif", "final.png"):  # a simulated run records beside its database
+        if (db.parent / media).is_file():
+            console.print(f"simulation {media.split('.')[1]}: {db.parent / media}", highlight=False)
     figures = rpas_figures(mission, steps, events, env)
     if isinstance(figures, str):
         console.print(f"RPAS: not computed ({figures})", highlight=False)

@@ -1,0 +1,164 @@
+"""`fleet demo`: the paper's office service scenario, in simulation, end to end.
+
+Coffee was spilled on the desk. A quadruped fetches the tissues from the cabinet (the cabinet arm
+loads them onto its back) and brings them to the desk; the desk arm lifts the cup and hands it to
+the user, then wipes the coffee up with a tissue. Every role runs as its own process, as on a
+real site: zenoh router, MuJoCo world (`fleet sim`, recording), observer, planner (symbolic) and
+the three robot agents with sim drivers. The operator's three requests go in one after another;
+the demo prints each plan as it runs and the timelines, writes the GIF, frames and Gantt charts
+into the run folder, and stops everything.
+"""
+
+from __future__ import annotations
+
+import time
+import uuid
+from pathlib import Path
+
+import typer
+
+MISSIONS = (
+    ("Bring the tissues from the cabinet to the desk.", ["obj_tissue@ws_desk"]),
+    ("Lift the cup and hand it to me.", ["obj_cup@user#1"]),
+    ("Wipe up the spilled coffee with the tissue.", ["wipe:obj_coffee"]),
+)
+ROBOTS = (
+    {"name": "ro_dog1", "kind": "dog", "workload": 3000, "position": "position#1",
+     "skills": ["moveto(name, position#x)"]},
+    {"name": "ro_arm1", "kind": "arm", "workload": 1000, "position": "position#5",
+     "skills": ["pick(name)", "place(position#x)", "wipe(name)"]},
+    {"name": "ro_arm2", "kind": "arm", "workload": 1000, "position": "position#7",
+     "skills": ["pick(name)", "place(position#x)"]},
+)
+
+
+def register(app: typer.Typer) -> None:
+    app.command("demo")(demo)
+
+
+def demo(
+    out: Path = typer.Option(None, "--out", help="run folder (default runs/demo-<time>)"),
+    seed: int = typer.Option(0, "--seed", help="seed of the world's start jitter"),
+    fps: float = typer.Option(2.0, "--fps", min=0.2, max=30.0,
+                              help="frames kept per simulated second for the GIF"),
+    timeout_s: float = typer.Option(300.0, "--timeout-s", min=10, max=3600,
+                                    help="give up on a mission after this long"),
+) -> None:
+    """Run the office scenario in simulation: plan, act, record, report, stop."""
+    from ..output import console
+
+    t0 = time.monotonic()
+    run = out or Path("runs") / f"demo-{time.strftime('%Y%m%d-%H%M%S')}"
+    run.mkdir(parents=True, exist_ok=True)
+    console.print(f"[bold]fleet demo[/]: the office scenario, run folder {run}", highlight=False)
+    outcomes = _run_fleet(run.resolve(), seed, fps, timeout_s)
+    _report(run.resolve(), outcomes)
+    ok = all(state == "succeeded" for _, state, _ in outcomes)
+    console.print(f"demo {'succeeded' if ok else 'did not succeed'} in "
+                  f"{time.monotonic() - t0:.1f} s wall", highlight=False)
+    raise typer.Exit(0 if ok else 1)
+
+
+def _run_fleet(run: Path, seed: int, fps: float, timeout_s: float) -> list[tuple[str, str, list]]:
+    import socket
+
+    import yaml
+
+    from ..supervisor import FleetSpec, RouterSpec, Supervisor
+
+    with socket.socket() as s:  # a free port: the demo never meets another fleet
+        s.bind(("127.0.0.1", 0))
+        endpoint = f"tcp/127.0.0.1:{s.getsockname()[1]}"
+    ns = f"fleet/demo-{uuid.uuid4().hex[:8]}"
+    common = ["--namespace", ns, "--connect", endpoint]
+    files = []
+    for robot in ROBOTS:
+        path = run / f"{robot['name']}.yaml"
+        path.write_text(yaml.safe_dump({**robot, "namespace": ns, "state_period_s": 0.5,
+                                        "driver": {"type": "sim", "connect": [endpoint],
+                                                   "namespace": ns}}))
+        files.append(str(path))
+    spec = FleetSpec(namespace=ns, router=RouterSpec(listen=[endpoint]), ready_timeout_s=120)
+    sup = Supervisor(spec, run, run)
+    try:
+        sup.start("router", "router", ["router", "--listen", endpoint])
+        sup.start("sim", "world", ["sim", "--site", "office", "--fast", "--seed", str(seed),
+                                   "--record", str(run), "--fps", str(fps), *common])
+        sup.start("observer", "observer", ["observer", "--db", str(run / "fleet.db"), *common])
+        sup.start("planner", "planner", ["planner", "--site", "office", "--backend", "symbolic",
+                                         *common])
+        sup.start("agent", "agents", ["agent", *sum((["--config", f] for f in files), []),
+                                      *common])
+        return _missions(endpoint, ns, timeout_s)
+    finally:
+        sup.stop_all()  # reverse order: agents, planner, observer, then the world writes its GIF
+
+
+def _missions(endpoint: str, ns: str, timeout_s: float) -> list[tuple[str, str, list]]:
+    from fleet_planner.client import FleetClient
+    from fleet_planner.registry import FleetRegistry
+    from fleet_planner.zenoh_config import open_session, settings_from
+    from protocol.keys import Keys
+
+    from ..output import console
+
+    keys = Keys(ns)
+    settings = settings_from({"connect": [endpoint], "connect_timeout_s": 10.0}, env={})
+    outcomes = []
+    with open_session(settings) as session:
+        registry = FleetRegistry(session, keys).start()
+        try:
+            names = {r["name"] for r in ROBOTS}
+            if not registry.wait_for(lambda r: names <= set(r), 30):
+                raise RuntimeError(f"the robots did not join: {sorted(registry.robots())}")
+            client = FleetClient(session, keys, timeout_s=10.0)
+            for task, goals in MISSIONS:
+                console.rule(task)
+                outcomes.append(_one_mission(client, task, goals, timeout_s))
+        finally:
+            registry.close()
+    return outcomes
+
+
+def _one_mission(client, task: str, goals: list[str], timeout_s: float):
+    from protocol import messages as M
+
+    from ..output import console
+
+    request = M.MissionRequest(task=task, goals=[M.GoalSpec.parse(g) for g in goals],
+                               requester="user#1")
+    with client.events() as feed:
+        mission_id = client.submit(request).mission_id
+        console.print(f"mission {mission_id}: {task}  goals {', '.join(goals)}", highlight=False)
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            event = feed.get(0.5)
+            if event is None or event.mission_id != mission_id:
+                continue
+            _show(event.event)
+            if isinstance(event.event, M.Ended):
+                break
+    status = client.status(mission_id)
+    console.print(f"plan executed: {', '.join(status.executed) or '(none)'}", highlight=False)
+    return mission_id, status.state.value, list(status.executed)
+
+
+def _show(body) -> None:
+    from rich.markup import escape
+
+    from fleet_planner.report import describe
+
+    from ..output import console
+
+    console.print(f"  {escape(describe(body))}", highlight=False)
+
+
+def _report(run: Path, outcomes: list[tuple[str, str, list]]) -> None:
+    from ..operator import print_report
+    from ..output import console
+
+    for i, (mission_id, _state, _plan) in enumerate(outcomes, 1):
+        console.rule(f"timeline {i}: {mission_id}")
+        print_report(run / "fleet.db", mission_id, run / f"mission{i}-gantt.png")
+    frames = sorted(run.glob("frame_*.png"))
+    console.print(f"frames: {', '.join(str(f) for f in frames)}", highlight=False)

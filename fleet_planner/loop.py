@@ -150,6 +150,28 @@ class MissionRecord:
         return out + [f"{self.signal}()"] if self.signal else out
 
 
+class WorldBelief:
+    """The planner's shared belief of the world, advanced by every mission's executed steps,
+    so that a mission starts from (and, step by step, sees) what earlier or concurrent missions
+    did, not from the site as it was at start-up."""
+
+    def __init__(self, state: WorldState) -> None:
+        self._state = state
+        self._lock = threading.Lock()
+
+    def snapshot(self, fleet: Sequence[RobotCard]) -> WorldState:
+        with self._lock:
+            self._state = self._state.with_fleet(fleet)
+            return self._state
+
+    def record(self, action: Action) -> WorldState:
+        """Apply an action that a robot executed; one another mission made impossible in the
+        meantime leaves the belief as it is."""
+        with self._lock:
+            _, self._state = self._state.step(action)
+            return self._state
+
+
 EventSink = Callable[[M.EventBody], None]
 FleetProvider = Callable[[], Sequence[RobotCard]]
 
@@ -165,11 +187,12 @@ class PlanningLoop:
     max_failures: int = 2
     call_timeout_s: float = 60.0
     strict: bool = False
+    belief: WorldBelief | None = None  # shared across missions; None: this run's own state
 
     def run(self, mission: Mission, cancel: threading.Event | None = None,
             initial: WorldState | None = None) -> MissionRecord:
         cancel = cancel or threading.Event()
-        state = initial or WorldState.build(self.site, self.fleet(), strict=self.strict)
+        state = initial or self._current(None)
         self.backend.start(mission, self._env(state))
         memory: list[StepRecord] = []
         failures = 0
@@ -179,7 +202,7 @@ class PlanningLoop:
             if sum(s.executed_ok for s in memory) >= mission.max_steps:
                 return self._end(mission, memory, state, M.MissionState.STEP_LIMIT,
                                  f"stopped after {mission.max_steps} steps")
-            state = state.with_fleet(self.fleet())
+            state = self._current(state)
             record = StepRecord(step=len(memory))
             memory.append(record)
             action, state = self._accepted_proposal(mission, state, memory, record)
@@ -200,6 +223,13 @@ class PlanningLoop:
                 return self._end(mission, memory, state, M.MissionState.FAILED,
                                  f"{failures} execution failures in a row; last: "
                                  f"{record.result.code}: {record.result.message}")  # type: ignore[union-attr]
+
+    def _current(self, state: WorldState | None) -> WorldState:
+        if self.belief is not None:
+            return self.belief.snapshot(self.fleet())
+        if state is None:
+            return WorldState.build(self.site, self.fleet(), strict=self.strict)
+        return state.with_fleet(self.fleet())
 
     def _env(self, state: WorldState) -> Environment:
         cards = [c for c in self.fleet() if c.name in state.robots]
@@ -255,9 +285,11 @@ class PlanningLoop:
             code=None if result.ok else (result.code or M.SkillErrorCode.INTERNAL.value),
             message=result.message[:4096], duration_s=max(result.duration_s, 0.0),
             measured=result.measured)))
-        if result.ok:
-            return state.apply(action), False
-        return state, True
+        if not result.ok:
+            return state, True
+        if self.belief is not None:
+            return self.belief.record(action), False
+        return state.apply(action), False
 
     def _end(self, mission: Mission, memory: list[StepRecord], state: WorldState,
              outcome: M.MissionState, reason: str, signal: str | None = None) -> MissionRecord:

@@ -6,8 +6,9 @@ Keys (DESIGN.md): `NS/mission/submit` (MissionRequest -> MissionAccepted), `NS/m
 reliable and blocking, numbered from 0 per mission, and is kept for status replies (catch-up).
 
 Each mission runs the planning loop (loop.py) in a pool of `max_missions` threads with its own
-backend instance, the shared ZenohExecutor and the live registry as its fleet; more missions wait
-queued (up to `max_queued`, then `overloaded`).
+backend instance, the shared ZenohExecutor, the live registry as its fleet and the service's one
+WorldBelief (so missions see each other's effects); more missions wait queued (up to
+`max_queued`, then `overloaded`).
 """
 
 from __future__ import annotations
@@ -28,8 +29,9 @@ from protocol.keys import Keys
 from protocol.site import Site
 
 from .dispatch import ZenohExecutor
-from .loop import Backend, Mission, PlanningLoop
+from .loop import Backend, Mission, PlanningLoop, WorldBelief
 from .registry import FleetRegistry
+from .world import WorldState
 
 log = logging.getLogger(__name__)
 
@@ -101,6 +103,8 @@ class MissionService:
         self._call_timeout = call_timeout_s
         self._keep = keep
         self._runs: dict[str, MissionRun] = {}
+        # One belief for all missions: the second mission starts where the first left things.
+        self.belief = WorldBelief(WorldState.build(site, []))
         self._lock = threading.Lock()
         self._pool = ThreadPoolExecutor(max_workers=max_missions, thread_name_prefix="mission")
         self._inbox: queue.SimpleQueue[tuple[str, zenoh.Query] | None] = queue.SimpleQueue()
@@ -266,7 +270,7 @@ class MissionService:
                 return
             loop = PlanningLoop(run.backend, self._executor, self.site, self.registry.cards,
                                 on_event=lambda e: self._emit(run, publisher, e),
-                                call_timeout_s=self._call_timeout)
+                                call_timeout_s=self._call_timeout, belief=self.belief)
             loop.run(run.mission, run.cancel)
         except Exception as exc:  # a planner bug ends this mission, not the service
             log.exception("mission %s crashed", run.mission.mission_id)

@@ -137,3 +137,22 @@ def test_a_robot_that_leaves_is_gone_at_the_next_step():
     assert record.steps[1].attempts[0].code == "UE_robot"
     assert [c.name for c in backend.seen[-1].env.robots] == ["ro_dog"]
     assert record.state == M.MissionState.IMPRACTICAL
+
+
+def test_missions_sharing_a_belief_see_each_others_effects():
+    from fleet_planner.loop import WorldBelief
+    from fleet_planner.world import WorldState
+
+    belief = WorldBelief(WorldState.build(SITE, []))
+    fleet = [DOG, ARM]
+    first = PlanningLoop(Scripted(list(PLAN)), InProcessExecutor(), SITE, lambda: fleet,
+                         belief=belief).run(Mission("cup to 2"))
+    assert first.state == M.MissionState.SUCCEEDED
+    # the second mission starts where the first left the cup and the dog, not from the site
+    again = Scripted(["ro_arm.pick(obj_cup)", "ro_dog.moveto(obj_cup, position#1)", "endPlanning()"])
+    second = PlanningLoop(again, InProcessExecutor(), SITE, lambda: fleet, belief=belief).run(
+        Mission("cup back to 1"))
+    assert again.seen[0].env.state.where("obj_cup") == "position#2"
+    assert second.steps[0].attempts[0].code == "PoE"  # the arm no longer reaches the cup
+    assert second.state == M.MissionState.SUCCEEDED
+    assert belief.snapshot(fleet).where("obj_cup") == "position#1"

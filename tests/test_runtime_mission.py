@@ -93,6 +93,7 @@ def test_full_mission_recorded_and_caught_up_after_observer_restart(fleet):
     observer.kill()
     second = run_mission(client)
     assert second.state == M.MissionState.SUCCEEDED
+    assert second.executed == []  # the planner remembers the first mission left the cup there
     fleet.observer(db)
     assert wait_until(lambda: _stored(db, second.mission_id) == len(second.events), 30)
     assert _stored(db, first.mission_id) == len(status.events)  # nothing recorded was lost

@@ -280,40 +280,65 @@ def _progress(enabled: bool):
                     TextColumn("loss {task.fields[loss]}"), TimeRemainingColumn(), disable=not enabled)
 
 
-def train_sft(cfg: TrainConfig) -> TrainResult:
-    import torch
-
+def _prepared(cfg: TrainConfig) -> TrainConfig:
     cfg.check()
-    cfg = TrainConfig(**{**asdict(cfg), "data": Path(cfg.data).resolve(), "model": Path(cfg.model).resolve(),
-                         "out": Path(cfg.out)})
+    cfg = TrainConfig(**{**asdict(cfg), "data": Path(cfg.data).resolve(),
+                         "model": Path(cfg.model).resolve(), "out": Path(cfg.out)})
     if (cfg.model / "adapter_config.json").is_file():
         raise TrainError(f"{cfg.model} is an adapter; train from the base model directory")
     cfg.out.mkdir(parents=True, exist_ok=True)
-    checkpoint, state = _checkpoint(cfg)
-    torch.manual_seed(cfg.seed)
-    device = "cuda" if cfg.device == "auto" and torch.cuda.is_available() else (
-        "cpu" if cfg.device == "auto" else cfg.device)
-    dtype = cfg.dtype if cfg.dtype != "auto" or device != "cpu" else "float32"
-    base, tokenizer = load_model(cfg.model, device=device, dtype=dtype)
-    model = _lora_model(base, cfg, checkpoint)
-    model.train()
+    return cfg
+
+
+def _rows(tokenizer: Any, cfg: TrainConfig) -> tuple[list[Any], list[Any], int]:
+    """(training rows, held-out rows, samples skipped as too long)."""
     train_ex, eval_ex = split(load_sft(cfg.data), cfg.eval_fraction, cfg.seed)
     train_rows = [r for e in train_ex if (r := encode(tokenizer, e, cfg.max_length))]
     eval_rows = [r for e in eval_ex if (r := encode(tokenizer, e, cfg.max_length))]
-    skipped = len(train_ex) + len(eval_ex) - len(train_rows) - len(eval_rows)
     if not train_rows:
         raise TrainError(f"no training sample fits max_length={cfg.max_length} tokens")
-    total = cfg.max_steps or cfg.epochs * math.ceil(len(train_rows) / (cfg.batch_size * cfg.grad_accum))
-    params = [p for p in model.parameters() if p.requires_grad]
-    optimizer = torch.optim.AdamW(params, lr=cfg.lr)
+    return train_rows, eval_rows, len(train_ex) + len(eval_ex) - len(train_rows) - len(eval_rows)
+
+
+def _optimizer(model: Any, cfg: TrainConfig, total: int, checkpoint: Path | None) -> tuple[Any, Any]:
+    import torch
+
+    optimizer = torch.optim.AdamW([p for p in model.parameters() if p.requires_grad], lr=cfg.lr)
     scheduler = torch.optim.lr_scheduler.LambdaLR(
         optimizer, lambda s: _schedule(s, cfg.warmup_steps, total))
-    start = int(state.get("step", 0))
     if checkpoint is not None:
-        saved = torch.load(checkpoint / "optim.pt", weights_only=False)
+        saved = torch.load(checkpoint / "optim.pt", weights_only=False)  # our own file
         optimizer.load_state_dict(saved["optimizer"])
         scheduler.load_state_dict(saved["scheduler"])
         torch.set_rng_state(saved["torch_rng"])
+    return optimizer, scheduler
+
+
+def _finish(model: Any, tokenizer: Any, cfg: TrainConfig, result: TrainResult, losses: list[float]) -> None:
+    adapter = cfg.out / "adapter"
+    model.save_pretrained(adapter)
+    tokenizer.save_pretrained(adapter)
+    result.adapter = str(adapter)
+    metrics = {**asdict(result), "losses_all": losses, "config": {
+        k: str(v) if isinstance(v, Path) else v for k, v in asdict(cfg).items()}}
+    (cfg.out / "metrics.json").write_text(json.dumps(metrics, indent=1))
+
+
+def train_sft(cfg: TrainConfig) -> TrainResult:
+    import torch
+
+    cfg = _prepared(cfg)
+    checkpoint, state = _checkpoint(cfg)
+    torch.manual_seed(cfg.seed)
+    device = ("cuda" if torch.cuda.is_available() else "cpu") if cfg.device == "auto" else cfg.device
+    dtype = "float32" if cfg.dtype == "auto" and device == "cpu" else cfg.dtype
+    base, tokenizer = load_model(cfg.model, device=device, dtype=dtype)
+    model = _lora_model(base, cfg, checkpoint)
+    model.train()
+    train_rows, eval_rows, skipped = _rows(tokenizer, cfg)
+    total = cfg.max_steps or cfg.epochs * math.ceil(len(train_rows) / (cfg.batch_size * cfg.grad_accum))
+    optimizer, scheduler = _optimizer(model, cfg, total, checkpoint)
+    start = int(state.get("step", 0))
     pad = tokenizer.pad_token_id if tokenizer.pad_token_id is not None else tokenizer.eos_token_id
     result = TrainResult(steps=start, total=total, resumed_from=start, train_samples=len(train_rows),
                          eval_samples=len(eval_rows), skipped_long=skipped)
@@ -326,13 +351,7 @@ def train_sft(cfg: TrainConfig) -> TrainResult:
     _run(model, optimizer, scheduler, train_rows, pad, cfg, start, total, result, run_state)
     if eval_rows:
         result.eval_after = evaluate(model, eval_rows, pad, cfg.batch_size)
-    adapter = cfg.out / "adapter"
-    model.save_pretrained(adapter)
-    tokenizer.save_pretrained(adapter)
-    result.adapter = str(adapter)
-    metrics = {**asdict(result), "losses_all": run_state["losses"], "config": {
-        k: str(v) if isinstance(v, Path) else v for k, v in asdict(cfg).items()}}
-    (cfg.out / "metrics.json").write_text(json.dumps(metrics, indent=1))
+    _finish(model, tokenizer, cfg, result, run_state["losses"])
     return result
 
 

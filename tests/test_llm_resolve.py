@@ -34,7 +34,10 @@ TOOLS = build_tools(names())
 @pytest.mark.parametrize("text, expected", [
     ("ro_arm.pick(obj_cup)", "ro_arm.pick(obj_cup)"),
     ("Next: pick(ro_arm, 'obj_cup');", "ro_arm.pick(obj_cup)"),
-    ("first ro_dog.moveto(none, position#3) then ro_arm.pick(obj_cup)", "ro_arm.pick(obj_cup)"),
+    ("first ro_dog.moveto(none, position#3) then ro_arm.pick(obj_cup)", "ro_dog.moveto(none, position#3)"),
+    ("ro_arm.pick(obj_cup) cannot work yet.\nNext action: ro_dog.moveto(none, position#3)",
+     "ro_dog.moveto(none, position#3)"),
+    ("Answer = `endPlanning()` since ro_arm.pick(obj_cup) is done", "endPlanning()"),
     ("<think>ro_arm.pick(obj_cup)</think> ```ro_dog.moveto(obj_cup,position#2)```",
      "ro_dog.moveto(obj_cup, position#2)"),
     ("reasoning without the opening tag ro_x.a(b)</think>LoLError(too heavy)", "LoLError()"),

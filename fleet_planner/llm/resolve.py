@@ -3,9 +3,10 @@
 Accepted: an OpenAI tool call (arguments as a JSON string or an object), a tool call written as
 JSON in the text (`<tool_call>{...}</tool_call>`, or a bare `{"name": ..., "arguments": ...}`),
 and plain text in either action syntax (`ro_x.skill(a, b)`, `skill(ro_x, a, b)`) or a signal,
-possibly wrapped in reasoning, code fences or prose: the last action in the text wins, after
-any `<think>` block. Names are not checked against the registry here: that is the validator's
-job (so its MRED codes classify what the model said).
+possibly wrapped in reasoning, code fences or prose. After any `<think>` block, the first action
+following the last "action:" or "answer:" wins, else the first action (a model that lists the
+rest of the plan puts the next step first). Names are not checked against the registry here:
+that is the validator's job (so its MRED codes classify what the model said).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ _CANDIDATE = re.compile(
     rf"|\b(?:{_SIG})\s*\([^()\n]*\)",  # a signal, maybe with a reason inside
     re.I,
 )
+_MARKER = re.compile(r"(?:next\s+action|action|answer)\s*[:=]", re.I)
 MAX_TEXT = 20_000
 
 
@@ -116,14 +118,17 @@ def resolve_text(text: str, tools: ToolSet | None = None) -> Resolution:
     bare = body.strip().strip("`'\".;: ")
     if bare.lower() in {s.lower() for s in SIGNALS}:
         return Resolution(signal(bare), raw, "text")
-    last_error = None
-    for match in reversed(list(_CANDIDATE.finditer(body))):
-        try:
-            return Resolution(parse_action(match.group(0)), raw, "text")
-        except ParseError as exc:
-            last_error = last_error or str(exc)
-    if last_error:
-        return _fail(raw, "text", last_error)
+    markers = list(_MARKER.finditer(body))
+    tail = body[markers[-1].end():] if markers else ""
+    first_error = None
+    for scope in (tail, body) if tail else (body,):
+        for match in _CANDIDATE.finditer(scope):
+            try:
+                return Resolution(parse_action(match.group(0)), raw, "text")
+            except ParseError as exc:
+                first_error = first_error or str(exc)
+    if first_error:
+        return _fail(raw, "text", first_error)
     shown = body.strip()[:80] or "(empty)"
     return _fail(raw, "none", f"no action found in the answer {shown!r}: write one action like "
                               "ro_x.skill(a, b) or a signal like endPlanning()")

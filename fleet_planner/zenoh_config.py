@@ -34,6 +34,7 @@ from protocol.errors import FleetError
 log = logging.getLogger(__name__)
 
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
+DEFAULT_LISTEN = "tcp/127.0.0.1:7447"  # a router that names no endpoint stays on loopback
 DEFAULT_LEASE_S = 3.0
 MODES = ("client", "peer", "router")
 _ENDPOINT = re.compile(r"^[a-z][a-z0-9\-]*/[^\s]+$")
@@ -83,14 +84,38 @@ class ZenohSettings:
 
     @property
     def endpoints(self) -> tuple[str, ...]:
-        """Where this node connects: the default router for a client that names none."""
+        """Where this node connects: the config file's endpoints, else (a client) the default
+        router."""
         if self.connect or self.mode != "client":
             return self.connect
-        return (DEFAULT_ROUTER,)
+        return _file_endpoints(self.config_file, "connect", self.mode) or (DEFAULT_ROUTER,)
+
+    @property
+    def listen_endpoints(self) -> tuple[str, ...]:
+        """Where this node listens: the config file's endpoints, else (a router) DEFAULT_LISTEN."""
+        if self.listen or self.mode != "router":
+            return self.listen
+        return _file_endpoints(self.config_file, "listen", self.mode) or (DEFAULT_LISTEN,)
 
     def with_overrides(self, **values: Any) -> ZenohSettings:
         """A copy with the given fields replaced; None values are ignored."""
         return replace(self, **{k: v for k, v in values.items() if v is not None})
+
+
+def _file_endpoints(path: str | None, what: str, mode: str) -> tuple[str, ...]:
+    """The `what` ("connect" or "listen") endpoints a zenoh JSON5 file names for `mode`."""
+    if not path:
+        return ()
+    try:
+        named = zenoh.Config.from_file(path).get_json(f"{what}/endpoints")
+    except zenoh.ZError as exc:
+        raise ZenohConfigError(f"zenoh config file {path!r}: {exc}") from exc
+    if named == zenoh.Config().get_json(f"{what}/endpoints"):
+        return ()  # zenoh's built-in default, not the file's
+    value = json.loads(named)
+    if isinstance(value, dict):  # per-mode endpoints: {router: [...], peer: [...]}
+        value = value.get(mode, [])
+    return tuple(value)
 
 
 def _split(value: Any, what: str) -> tuple[str, ...]:
@@ -180,8 +205,8 @@ def build_config(settings: ZenohSettings, attempt_s: float = _ATTEMPT_S) -> zeno
         }
         if settings.endpoints:
             inserts["connect/endpoints"] = list(settings.endpoints)
-        if settings.listen:
-            inserts["listen/endpoints"] = list(settings.listen)
+        if settings.listen_endpoints:
+            inserts["listen/endpoints"] = list(settings.listen_endpoints)
         inserts.update(settings.extra)
         for key, value in inserts.items():
             conf.insert_json5(key, json.dumps(value))
@@ -215,6 +240,6 @@ def open_session(settings: ZenohSettings) -> zenoh.Session:
 
 
 def _no_router(settings: ZenohSettings, exc: Exception) -> str:
-    where = ", ".join(settings.endpoints or settings.listen) or "the configured endpoints"
+    where = ", ".join(settings.endpoints or settings.listen_endpoints) or "the configured endpoints"
     reason = str(exc).split(" at /")[0]
     return f"cannot open a zenoh session ({settings.mode}) at {where}: {reason}"

@@ -63,8 +63,9 @@ def _operator_settings(connect: list[str] | None, zenoh_config: Path | None, tim
 # processes
 
 def router(
-    listen: list[str] = typer.Option(["tcp/127.0.0.1:7447"], "--listen", "-l",
-                                     help="endpoint to listen on (repeatable)"),
+    listen: list[str] = typer.Option(None, "--listen", "-l",
+                                     help="endpoint to listen on (repeatable; default: the "
+                                     "--zenoh-config file's, else tcp/127.0.0.1:7447)"),
     connect: list[str] = _connect_opt(),
     zenoh_config: Path = _zenoh_file_opt(),
     lease_s: float = typer.Option(None, "--lease-s", help="transport lease in seconds (default 3)"),
@@ -75,12 +76,12 @@ def router(
     from ..signals import StopSignal
 
     _logging()
-    settings = _settings(connect, mode="router", listen=listen, lease_s=lease_s,
+    settings = _settings(connect, mode="router", listen=listen or None, lease_s=lease_s,
                          config_file=_path(zenoh_config))
     stop = StopSignal().install()
     with open_session(settings) as session:
         logging.getLogger("fleet.router").info("router %s listening on %s", session.zid(),
-                                               ", ".join(settings.listen))
+                                               ", ".join(settings.listen_endpoints))
         stop.wait()
 
 

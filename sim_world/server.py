@@ -250,16 +250,21 @@ class WorldServer:
         c = self._controls.get(cmd.robot)
         if c is None:
             return
-        if c.active and cmd.tick < self.world.tick and cmd.active:
-            return  # an answer to a tick we stopped waiting for
+        if cmd.active and not c.active:
+            # Activation: the world waits for this robot's command of the current tick, and
+            # sends it that tick's observation now (it may be mid-tick for other robots), so
+            # the controller's first command always lands on the same tick: reproducible.
+            c.active, c.answered = True, self.world.tick - 1
+            c.publisher.put(encode(self.world.observe(cmd.robot)))
+            return
+        if cmd.active and cmd.tick != self.world.tick:
+            return  # an answer to a tick we stopped waiting for, or a stray one
         try:
             self.world.apply(cmd)
         except WorldError as exc:
             log.warning("%s", exc)
         c.answered = self.world.tick
-        if cmd.active:
-            c.active = True
-        else:
+        if not cmd.active:
             self._deactivate(cmd.robot)
 
     def _deactivate(self, robot: str) -> None:

@@ -261,3 +261,31 @@ def test_a_seed_reproduces_a_lockstep_run_over_the_bus(tmp_path):
             finals.append(decode(replies[0].ok.payload.to_bytes(), ObjectStates))
     assert finals[0].tick == finals[1].tick > 0
     assert [o.xyz for o in finals[0].objects] == [o.xyz for o in finals[1].objects]
+
+
+def test_a_paced_world_steps_on_its_own_and_serves_skills(tmp_path):
+    """--rtf > 0: the world steps whether or not a controller is active, and publishes a clock."""
+    site = tmp_path / "simtest.yaml"
+    site.write_text(yaml.safe_dump(SITE))
+    with Fleet(tmp_path) as fleet:
+        fleet.router()
+        proc = fleet.spawn("sim", "sim", "--site", str(site), "--rtf", "4", "-e", fleet.endpoint,
+                           "-n", fleet.namespace)
+        assert proc.wait_log("sim world ready", 30), proc.log()
+        session = fleet.session()
+        clocks: list = []
+        with session.declare_subscriber(Keys(fleet.namespace).sim("clock"),
+                                        lambda s: clocks.append(s.payload.to_bytes())):
+            d = SimDriver(connect=[fleet.endpoint], namespace=fleet.namespace)
+            d.open(RobotCard(name="ro_dog1", kind="dog", position="position#1", workload=1000,
+                             skills=[MOVE]))
+            try:
+                _ok(run(d, "moveto", "none", "position#2"))
+                assert d.state().position == "position#2"
+            finally:
+                d.close()
+        from protocol.sim import SimClock
+
+        ticks = [decode(c, SimClock) for c in clocks]
+        assert ticks and not ticks[-1].fast and ticks[-1].robots == ["ro_dog1"]
+        assert ticks[-1].t > ticks[0].t

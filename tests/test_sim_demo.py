@@ -1,0 +1,28 @@
+"""`fleet demo` end to end: every role as its own process, three missions in simulation."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from fleetproc import ROOT, child_env
+
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
+
+
+def test_demo_runs_the_office_scenario_and_writes_its_media(tmp_path):
+    run = tmp_path / "demo"
+    result = subprocess.run([sys.executable, "-m", "fleet_cli", "demo", "--out", str(run),
+                             "--fps", "0.5"], cwd=ROOT, env=child_env(), capture_output=True,
+                            text=True, timeout=280)
+    out = result.stdout
+    assert result.returncode == 0, out[-3000:] + result.stderr[-2000:]
+    assert "demo succeeded" in out
+    for step in ("ro_dog1.moveto(obj_tissue", "ro_arm2.pick(obj_tissue)", "ro_arm1.pick(obj_cup)",
+                 "ro_arm1.wipe(obj_coffee)"):
+        assert step in out, step
+    for name in ("mission.gif", "final.png", "frame_00.png", "mission1-gantt.png",
+                 "mission3-gantt.png", "fleet.db"):
+        assert (run / name).is_file(), name
+    assert "exit 0" in out and out.count("down ") == 5  # every process stopped cleanly

@@ -60,7 +60,7 @@ class OpenAIBackend:
                                                         max_retries, backoff_s))
         self.mode = mode
         self.strict = strict
-        self.tool_choice = tool_choice
+        self.tool_choice = tool_choice or None  # "" (tool_choice= in a spec): leave it out
         # A negative temperature or a max_tokens of 0 leaves the field out (models that refuse it).
         self.params = {"temperature": temperature if temperature is None or temperature >= 0 else None,
                        "max_tokens": max_tokens or None, **(extra_body or {})}

@@ -129,3 +129,11 @@ def test_on_error_fail_scores_the_record_as_failed_and_goes_on(tmp_path, data, r
     assert s.n == 24 and planner.errors == 5 and s.gcs == pytest.approx(100 * 19 / 24)
     ends = [json.loads(x)["end"] for x in (run_dir.path / "samples" / "p.jsonl").read_text().splitlines()]
     assert ends[19:] == ["error: RuntimeError: the oracle's server went away"] * 5
+
+
+def test_a_run_on_fewer_records_counts_only_those(tmp_path, data, refs):
+    oracle = Oracle(str(data))
+    _, small = run(tmp_path, data, refs, Planner("p", backend=oracle))
+    assert small.n == 24
+    _, fewer = run(tmp_path, data, refs[:10], Planner("p", backend=oracle))
+    assert fewer.n == 10 and oracle.missions == 24  # nothing replayed, nothing extra counted

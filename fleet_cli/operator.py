@@ -159,7 +159,8 @@ def print_report(db: Path, mission_id: str, out: Path | None) -> None:
     for line in timeline(events):
         table.add_row(f"{line.t:.2f}", str(line.seq), escape(line.text))
     console.print(table)
-    png = gantt_png(mission, steps, out or Path(f"{mission_id}-gantt.png"))
+    # Beside the database by default, so reports land with the run they describe.
+    png = gantt_png(mission, steps, out or Path(db).parent / f"{mission_id}-gantt.png")
     console.print(f"Gantt chart: {png}" if png else "no step was dispatched: no Gantt chart")
     for media in ("mission.gif", "final.png"):  # a simulated run records beside its database
         if (db.parent / media).is_file():

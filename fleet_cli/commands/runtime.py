@@ -250,7 +250,7 @@ def cancel(
 def report(
     mission_id: str = typer.Argument(..., help="mission id"),
     db: Path = typer.Option(Path("fleet.db"), "--db", help="the observer's SQLite file"),
-    out: Path = typer.Option(None, "--out", help="Gantt chart PNG (default MISSION-gantt.png)"),
+    out: Path = typer.Option(None, "--out", help="Gantt chart PNG (default: MISSION-gantt.png beside the database)"),
 ) -> None:
     """Print a mission's timeline and write its Gantt chart (robots x time)."""
     from ..operator import print_report

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from protocol import names as N
@@ -25,7 +25,7 @@ from protocol.actions import END, LOA, Action, signal
 
 from ..loop import Environment, Mission, PlanningContext, Proposal
 from ..world import WorldState
-from .compile import compile_problem
+from .compile import choose_team, compile_problem
 from .embeddings import Embedder
 from .feasibility import Feasibility, assess
 from .goals import GoalSet, from_specs
@@ -198,10 +198,17 @@ class SymbolicBackend:
         return None
 
     def _replan(self, state: WorldState, meta: dict[str, Any]) -> Action | None:
+        team = choose_team(state, self.goals)
         t0 = time.perf_counter()
-        compiled = compile_problem(state, self.goals)
+        compiled = compile_problem(state, self.goals, team)
         compile_ms = (time.perf_counter() - t0) * 1e3
         solution = solve(compiled, timeout_s=self.timeout_s, engine=self.engine)
+        if solution.steps is None and len(team) < len(state.robots):
+            t0 = time.perf_counter()
+            compiled = compile_problem(state, self.goals)  # the whole fleet, then
+            compile_ms += (time.perf_counter() - t0) * 1e3
+            again = solve(compiled, timeout_s=self.timeout_s, engine=self.engine)
+            solution = replace(again, ms=again.ms + solution.ms)
         if solution.steps is None:
             self.stats.append(PlanStats(compile_ms, solution.ms, solution.engine, solution.status, 0, False))
             return None

@@ -8,8 +8,9 @@ them in milliseconds. Only the goal objects (and anything a robot already holds)
 The planner uses a sound subset of what the world model allows, in MultiPlan+ style:
 - a carrier carries only what a manipulator placed onto it (it never loads itself, even though
   the lenient world model would let it take an object resting where it stands);
-- two carriers never stand on one position, so "placed onto the carrier there" is unambiguous,
-  and an object is put down on a bare position only where no carrier stands;
+- a carrier moves only onto a position no carrier holds (several may share one at the start),
+  an object is placed onto a carrier only where it stands alone (the world model then puts it on
+  that carrier), and put down on a bare position only where no carrier stands;
 - a mobile manipulator carries by holding (moveto names what it holds).
 
 Action costs favour the usual MultiPlan+ plans: each robot used costs ROBOT_COST once (fewest
@@ -20,6 +21,8 @@ spot of the arm's workspace), picks, places and skills a little.
 from __future__ import annotations
 
 import re
+from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from protocol.site import GROUND_KINDS, GROUND_WORKSPACE
@@ -53,16 +56,18 @@ def supported_skill(kinds: tuple[str, ...]) -> bool:
 
 
 class _Builder:
-    def __init__(self, state: WorldState, goals: GoalSet) -> None:
+    def __init__(self, state: WorldState, goals: GoalSet, team: Iterable[str] | None = None) -> None:
         from unified_planning import shortcuts as up
 
         self.up = up
         self.state = state
         self.goals = goals
+        names = set(state.robots) if team is None else set(team)
+        self.team = [r for r in state.robots.values() if r.name in names]
         self.problem = up.Problem("fleet")
         self.names: dict[str, str] = {}
-        self.Robot, self.Obj, self.Pos, self.Skill = (up.UserType(t) for t in
-                                                        ("robot", "obj", "pos", "skill"))
+        self.Robot, self.Obj, self.Pos, self.Skill, self.Count = (
+            up.UserType(t) for t in ("robot", "obj", "pos", "skill", "count"))
         self.objs = self._object_list()
         self.skills = sorted({g.skill for g in goals.skills})
         self._declare_objects()
@@ -71,7 +76,7 @@ class _Builder:
 
     # --- objects and fluents -----------------------------------------------------------------
     def _object_list(self) -> list[str]:
-        held = [r.holding for r in self.state.robots.values() if r.holding]
+        held = [r.holding for r in self.team if r.holding]
         return list(dict.fromkeys([*self.goals.objects, *held]))
 
     def _add(self, name: str, typ, prefix: str):
@@ -84,11 +89,17 @@ class _Builder:
         return obj
 
     def _declare_objects(self) -> None:
-        self.R = {n: self._add(n, self.Robot, "r_") for n in self.state.robots}
+        self.R = {r.name: self._add(r.name, self.Robot, "r_") for r in self.team}
         self.O = {n: self._add(n, self.Obj, "o_") for n in self.objs}
         self.P = {n: self._add(n, self.Pos, "p_") for n in self.state.positions()}
         self.S = {n: self._add(n, self.Skill, "s_") for n in self.skills}
-        self.carriers = [self.R[r.name] for r in self.state.robots.values() if r.carrier]
+        self.carriers = [self.R[r.name] for r in self.team if r.carrier]
+        # every carrier counts where it stands, also those left out of the team (they stay put)
+        self.starting = Counter(r.position for r in self.state.robots.values() if r.carrier)
+        fixed = Counter(r.position for r in self.state.robots.values()
+                        if r.carrier and r.name not in self.R)
+        most = max(fixed.values(), default=0) + len(self.carriers)
+        self.N = [self._add(f"n{k}", self.Count, "") for k in range(max(most, 1) + 1)]
 
     def _fluent(self, name: str, **params):
         f = self.up.Fluent(name, self.up.BoolType(), **params)
@@ -114,8 +125,8 @@ class _Builder:
         self.lift = self._fluent("lift", r=R, o=Ob)
         self.carry = self._fluent("carry", c=R, o=Ob)
         self.finished = self._fluent("finished")
-        self.spot_free = self._fluent("spot_free", p=P)  # no carrier stands there
-        self.crowded = self._fluent("crowded", p=P)  # static: several carriers stood there at start
+        self.carriers_at = self._fluent("carriers_at", p=P, n=self.Count)  # how many stand there
+        self.pred = self._fluent("pred", n=self.Count, m=self.Count)  # static: m = n - 1
         if self.skills:
             self.done = self._fluent("done", s=S, o=Ob)
             self.has = self._fluent("has", r=R, s=S)
@@ -125,7 +136,7 @@ class _Builder:
 
     # --- initial state -----------------------------------------------------------------------
     def init(self) -> None:
-        for r in self.state.robots.values():
+        for r in self.team:
             self._init_robot(r)
         occupied = {r.position for r in self.state.robots.values()}
         occupied |= {o.position for o in self.state.objects.values() if o.position}
@@ -142,17 +153,11 @@ class _Builder:
                 self._true(self.skill_ok(self.S[g.skill], self.O[g.object], self.P[p]))
 
     def _init_spots(self) -> None:
-        """Where carriers stand. A position several carriers share at the start stays taken for
-        the whole plan (boolean fluents cannot count them leaving), which is conservative."""
-        count: dict[str, int] = {}
-        for r in self.state.robots.values():
-            if r.carrier:
-                count[r.position] = count.get(r.position, 0) + 1
+        """How many carriers stand on each position (several may share one at the start)."""
         for p, obj in self.P.items():
-            if count.get(p, 0) == 0:
-                self._true(self.spot_free(obj))
-            elif count[p] > 1:
-                self._true(self.crowded(obj))
+            self._true(self.carriers_at(obj, self.N[self.starting.get(p, 0)]))
+        for k in range(1, len(self.N)):
+            self._true(self.pred(self.N[k], self.N[k - 1]))
 
     def _true(self, fnode) -> None:
         self.problem.set_initial_value(fnode, True)
@@ -218,29 +223,33 @@ class _Builder:
         self._finish()
 
     def _moves(self) -> None:
-        for role, name in ((self.carrier, "move_carrier"), (self.carrier, "move_carrier_crowded"),
-                           (self.mm, "move_mm"), (self.mobile_other, "move_other")):
-            a = self._action(name, MOVE_COST, r=self.Robot, a=self.Pos, b=self.Pos)
+        for role, name in ((self.carrier, "move_carrier"), (self.mm, "move_mm"),
+                           (self.mobile_other, "move_other")):
+            params = dict(r=self.Robot, a=self.Pos, b=self.Pos)
+            if role is self.carrier:
+                params.update(n=self.Count, m=self.Count, k=self.Count, j=self.Count)
+            a = self._action(name, MOVE_COST, **params)
             self.costs[a] = self.movecost(a.b)
             for cond in (self.active(a.r), role(a.r), self.r_at(a.r, a.a), self.allowed(a.r, a.b),
                          self.up.Not(self.up.Equals(a.a, a.b))):
                 a.add_precondition(cond)
             if role is self.carrier:
-                self._carrier_spots(a, crowded=name.endswith("crowded"))
+                self._carrier_count(a)
             a.add_effect(self.r_at(a.r, a.a), False)
             a.add_effect(self.r_at(a.r, a.b), True)
 
-    def _carrier_spots(self, a, *, crowded: bool) -> None:
-        """Carriers keep to free spots. A positive fluent, not `no carrier r_at b`: negated
-        multi-valued facts make Fast Downward's translator multiply operators out (300 000 for
-        four carriers). Leaving a crowded spot does not free it (no counting): conservative."""
-        a.add_precondition(self.spot_free(a.b))
-        a.add_effect(self.spot_free(a.b), False)
-        if crowded:
-            a.add_precondition(self.crowded(a.a))
-        else:
-            a.add_precondition(self.up.Not(self.crowded(a.a)))
-            a.add_effect(self.spot_free(a.a), True)
+    def _carrier_count(self, a) -> None:
+        """Count the carriers on each position (n -> m = n - 1 where it leaves, k -> j = k + 1
+        where it arrives), so that placing knows whether a carrier stands there alone. Counting
+        with positive facts: a `not r_at(c, p)` for every carrier makes Fast Downward's
+        translator multiply the operators out (300 000 of them for four carriers)."""
+        for cond in (self.carriers_at(a.a, a.n), self.pred(a.n, a.m), self.carriers_at(a.b, a.k),
+                     self.pred(a.j, a.k)):
+            a.add_precondition(cond)
+        a.add_effect(self.carriers_at(a.a, a.n), False)
+        a.add_effect(self.carriers_at(a.a, a.m), True)
+        a.add_effect(self.carriers_at(a.b, a.k), False)
+        a.add_effect(self.carriers_at(a.b, a.j), True)
 
     def _reach(self, fixed: bool, r, p):
         return (self.fixed_manip(r), self.reach(r, p)) if fixed else (self.mm(r), self.r_at(r, p))
@@ -271,13 +280,13 @@ class _Builder:
             tag = "fixed" if fixed else "mm"
             a = self._action(f"place_{tag}", PLACE_COST, r=self.Robot, o=self.Obj, p=self.Pos)
             self._place_common(a, fixed)
-            a.add_precondition(self.spot_free(a.p))
+            a.add_precondition(self.carriers_at(a.p, self.N[0]))
             a.add_effect(self.o_at(a.o, a.p), True)
             b = self._action(f"place_{tag}_on", PLACE_COST, r=self.Robot, o=self.Obj, p=self.Pos,
                              c=self.Robot)
             self._place_common(b, fixed)
             for cond in (self.carrier(b.c), self.r_at(b.c, b.p), self.carry(b.c, b.o),
-                         self.up.Not(self.crowded(b.p))):
+                         self.carriers_at(b.p, self.N[1])):  # alone there: the world puts it on b.c
                 b.add_precondition(cond)
             b.add_effect(self.on(b.o, b.c), True)
 
@@ -344,6 +353,28 @@ class _Builder:
         return Compiled(self.problem, self.names, frozenset(self.skills))
 
 
-def compile_problem(state: WorldState, goals: GoalSet) -> Compiled:
-    """The planning problem for reaching `goals` from `state` (unified-planning must be installed)."""
-    return _Builder(state, goals).build()
+def compile_problem(state: WorldState, goals: GoalSet, team: Iterable[str] | None = None) -> Compiled:
+    """The planning problem for reaching `goals` from `state` with the robots in `team` (all by
+    default; the others stay where they are). unified-planning must be installed."""
+    return _Builder(state, goals, team).build()
+
+
+def choose_team(state: WorldState, goals: GoalSet, per_role: int = 2) -> list[str]:
+    """A small team to plan with first: search time grows fast with interchangeable robots.
+
+    Keeps every stationary robot (they add few operators), every robot holding or carrying
+    something the goals need, the robots with a needed object skill, and of the carriers and of
+    the mobile manipulators the `per_role` able to take the most goal objects (then the
+    strongest). The backend plans again with everyone when this team finds no plan."""
+    objs = goals.objects
+    skills = {g.skill for g in goals.skills}
+    weights = [state.objects[o].weight for o in objs if o in state.objects]
+    keep = {r.name for r in state.robots.values()
+            if r.stationary or (r.holding in objs) or skills & set(r.skills)}
+    keep |= {o.on for o in state.objects.values() if o.on and o.name in objs}
+    for role in ("carrier", "mm"):
+        pool = [r for r in state.robots.values() if r.mobile and (
+            r.carrier if role == "carrier" else r.manipulator)]
+        pool.sort(key=lambda r: (-sum(w <= r.workload for w in weights), -r.workload, r.name))
+        keep |= {r.name for r in pool[:per_role]}
+    return [n for n in state.robots if n in keep]

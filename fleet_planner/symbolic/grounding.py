@@ -264,13 +264,14 @@ class Grounder:
 
     def _rank_places(self, words: list[str], moving: list[str]) -> list[Candidate]:
         users = [u.name for u in self.state.site.users]
-        if any(w in L.USER_WORDS for w in words) and users:
-            return [Candidate(users[0], 1.0)] + [Candidate(u, 0.9) for u in users[1:]]
+        # "the user", "the customer": a user, unless a place is named so ("customer service")
+        named = [Candidate(u, 0.9 - 0.01 * i) for i, u in enumerate(users)] \
+            if any(w in L.USER_WORDS for w in words) else []
         here = {self.state.workspace_of(self.state.where(o)) for o in moving}
         other = any(w in L.OTHER_WORDS for w in words)
         spaces = [w.name for w in self.state.site.workspaces if not (other and w.name in here)]
         things = [o for o in self.state.objects if o not in moving]
-        return _merge(self.rank(words, spaces), self.rank(words, things))
+        return _merge(named, self.rank(words, spaces), self.rank(words, things))
 
     def _targets_of(self, name: str) -> frozenset[str]:
         if N.is_workspace(name):

@@ -74,13 +74,26 @@ def is_verb(word: str) -> bool:
     return stem in L.TRANSPORT_VERBS or stem in L.SKILL_WORDS
 
 
+_OBJECT_START = L.DETERMINERS | L.PRONOUNS | L.FILLER | L.REQUESTER_WORDS | L.PLURAL_QUANTIFIERS | L.PREPS
+
+
+def verb_at(toks: list[str], i: int) -> bool:
+    """A verb where a clause may start: what follows it opens an object ("and put it", "and
+    wipe the table"); "the boarding pass and the place mat" has nouns that look like verbs."""
+    if i >= len(toks) or not is_verb(toks[i]):
+        return False
+    nxt = toks[i + 1] if i + 1 < len(toks) else ""
+    return not nxt or nxt in _OBJECT_START or nxt in HARD_BREAKS or nxt == "," or N.is_object(nxt)
+
+
 def split_clauses(toks: list[str]) -> list[tuple[str | None, list[str]]]:
     """(subordinator or None, tokens) per clause, in text order."""
     out: list[tuple[str | None, list[str]]] = [(None, [])]
     for i, tok in enumerate(toks):
-        nxt = next((t for t in toks[i + 1:] if t not in SEQUENCE and t != ","), "")
+        j = next((k for k in range(i + 1, len(toks)) if toks[k] not in SEQUENCE and toks[k] != ","),
+                 len(toks))
         after_that = tok == "after" and toks[i + 1:i + 2] in (["that"], ["this"])
-        if tok in HARD_BREAKS or (tok in (",", "and", "then") and is_verb(nxt)):
+        if tok in HARD_BREAKS or (tok in (",", "and", "then") and verb_at(toks, j)):
             out.append((None, []))
         elif tok in SUBORDINATORS and not after_that:
             out.append((tok, []))
@@ -135,7 +148,7 @@ def _after_verb(clause: Clause, toks: list[str], i: int) -> int:
 
 
 def _subject_clause(clause: Clause, toks: list[str]) -> Clause:
-    j = next((k for k, t in enumerate(toks) if t in AUX or is_verb(t) or t in SUBJECT_VERBS), len(toks))
+    j = _subject_end(toks)
     subject, rest = toks[:j], toks[j:]
     k = 0
     while k < len(rest) and rest[k] in AUX:
@@ -154,6 +167,18 @@ def _subject_clause(clause: Clause, toks: list[str]) -> Clause:
     _segments(clause, subject)
     _segments(clause, rest[k:], objects=False)
     return clause
+
+
+def _subject_end(toks: list[str]) -> int:
+    """Where the subject stops: at an auxiliary ("should go", "needs to be"), else at a past
+    participle ("the cup and the plate moved to me"), else at a verb that opens an object."""
+    for test in (lambda k: (toks[k] in AUX and toks[k] != "to") or toks[k] in SUBJECT_VERBS,
+                 lambda k: toks[k].endswith("ed") and is_verb(toks[k]),
+                 lambda k: verb_at(toks, k)):
+        found = next((k for k in range(len(toks)) if test(k)), None)
+        if found is not None:
+            return found
+    return len(toks)
 
 
 def _segments(clause: Clause, toks: list[str], *, objects: bool = True) -> None:

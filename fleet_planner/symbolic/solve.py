@@ -26,7 +26,7 @@ from .compile import Compiled
 
 OPTIMAL = "fast-downward-opt"
 SATISFICING = "fast-downward"
-DEFAULT_TIMEOUT_S = 10.0
+DEFAULT_TIMEOUT_S = 5.0
 
 
 class PlannerUnavailable(FleetError):

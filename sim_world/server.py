@@ -47,7 +47,7 @@ log = logging.getLogger(__name__)
 class ServerOptions:
     namespace: str = DEFAULT_NAMESPACE
     rtf: float = 1.0  # 0: as fast as possible
-    cmd_timeout_s: float = 5.0
+    cmd_timeout_s: float = 10.0
     clock_period_s: float = 0.1  # simulated seconds between clock and object-state messages
     idle_obs_period_s: float = 0.2  # observations of robots without an active controller
     record: Path | None = None
@@ -101,6 +101,7 @@ class WorldServer:
         self.stop = stop or threading.Event()
         self.paused = False
         self._inbox: queue.SimpleQueue = queue.SimpleQueue()  # (kind, payload or query)
+        self._deferred: list[tuple[str, zenoh.Query]] = []  # queries that came mid-tick
         self._controls: dict[str, _Control] = {}
         self._entities: list = []
         self._rate = _Rate(sim0=world.time)
@@ -173,7 +174,12 @@ class WorldServer:
     def _await_commands(self, active: list[str]) -> None:
         tick = self.world.tick
         deadline = time.monotonic() + self.options.cmd_timeout_s
-        waiting = set(active)
+
+        def unanswered() -> set[str]:
+            return {n for n in active
+                    if self._controls[n].active and self._controls[n].answered < tick}
+
+        waiting = unanswered()  # a controller may have answered already (just after activation)
         while waiting and not self.stop.is_set():
             left = deadline - time.monotonic()
             if left <= 0:
@@ -183,8 +189,7 @@ class WorldServer:
                     self._deactivate(name)
                 return
             self._serve_inbox(block_s=left, commands_only=True)
-            waiting = {n for n in waiting
-                       if self._controls[n].active and self._controls[n].answered < tick}
+            waiting = unanswered()
 
     def _after_step(self) -> None:
         w, t = self.world, self.world.time
@@ -220,24 +225,26 @@ class WorldServer:
 
     # --- inbox ---------------------------------------------------------------------------------
     def _serve_inbox(self, block_s: float, commands_only: bool = False) -> None:
-        deferred = []
+        """Handle what arrived; queries wait for a tick boundary (`commands_only` is mid-tick).
+        Blocks up to `block_s` for the first item only."""
+        if not commands_only:
+            while self._deferred:
+                self._on_query(*self._deferred.pop(0))
         first = True
         while True:
             try:
                 item = self._inbox.get(timeout=block_s) if first and block_s > 0 \
                     else self._inbox.get_nowait()
             except queue.Empty:
-                break
+                return
             first = False
             kind, payload = item
             if kind == "cmd":
                 self._on_command(payload)
             elif commands_only:
-                deferred.append(item)  # queries wait for the tick boundary
+                self._deferred.append(item)
             else:
                 self._on_query(kind, payload)
-        for item in deferred:
-            self._inbox.put(item)
 
     def _on_command(self, payload: bytes) -> None:
         try:

@@ -23,7 +23,7 @@ def sim(
     fps: float = typer.Option(5.0, "--fps", min=0.1, max=60.0,
                               help="frames kept per simulated second when recording"),
     frame: Path = typer.Option(None, "--frame", help="render the site to this PNG and exit"),
-    cmd_timeout_s: float = typer.Option(5.0, "--cmd-timeout-s", min=0.05, max=600.0,
+    cmd_timeout_s: float = typer.Option(10.0, "--cmd-timeout-s", min=0.05, max=600.0,
                                         help="wall seconds a controller may take per tick"),
     connect: list[str] = typer.Option(None, "--connect", "-e", help="zenoh endpoint (repeatable)"),
     namespace: str = typer.Option(None, "--namespace", "-n", help="fleet namespace "

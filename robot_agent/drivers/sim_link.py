@@ -35,7 +35,7 @@ from protocol.sim import (
 log = logging.getLogger(__name__)
 
 DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
-OBS_TIMEOUT_S = 10.0
+OBS_TIMEOUT_S = 30.0  # longer than the world waits for a slow controller (10 s)
 
 
 class SkillAbort(Exception):

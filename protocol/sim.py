@@ -4,6 +4,12 @@ The world owns the physics of one site; each robot's driver runs its controllers
 observation stream and answers every observation of a tick with a command for that tick
 (lockstep), so a run with a seed is reproducible whatever the machine's speed.
 
+Lockstep: a Command with `active=True` from a robot the world holds only activates it (its
+controls are ignored): the world sends that tick's Observation and waits for the robot's Command
+of the same tick before stepping, every tick, until a Command with `active=False` hands the robot
+back to the world's hold (joints keep their targets, a base stops). A Command for another tick is
+dropped. A controller silent for the world's timeout is put on hold.
+
 Keys (built with `Keys.sim(...)`):
 - `sim/clock`              publisher   SimClock
 - `sim/spawn`              queryable   SpawnRequest -> SpawnReply (hot-adds a robot)

@@ -127,3 +127,14 @@ def test_sft_samples_carry_one_tool_call_that_resolves_back(written):
         assert [t["function"]["name"] for t in line["tools"]] == [t["function"]["name"] for t in tools.tools]
         resolved = resolve_tool_call(call["function"]["name"], call["function"]["arguments"], tools)
         assert resolved.action == parse_action(answer["content"]), (resolved, answer)
+
+
+def test_no_reference_moves_a_loaded_carrier_as_if_empty(written):
+    path, _ = written
+    for rec in load(path).records:
+        state = WorldState.build(rec.site, rec.robots)
+        for text in rec.plan:
+            action = parse_action(text)
+            if action.skill == "moveto" and action.args[0] == "none":
+                assert not any(o.on == action.robot for o in state.objects.values()), (rec.id, text)
+            state = state.step(action)[1]

@@ -55,7 +55,10 @@ def _deliveries(state: WorldState, obj: str, dest: str, rng: random.Random) -> l
         return [[]] if src == dest else []
     robots = list(state.robots.values())
     arms = [r for r in robots if r.stationary and r.manipulator and state.reaches(r, src)]
-    carriers = [r for r in robots if r.carrier]
+    # a carrier with something on it would take that along (moveto 'none' still moves its load):
+    # legal in the world model, but not a reference anyone would write
+    loaded = {o.on for o in state.objects.values() if o.on is not None}
+    carriers = [r for r in robots if r.carrier and r.name not in loaded]
     out: list[list[Action]] = []
     for arm in arms:
         pick = Action(arm.name, "pick", (obj,))

@@ -140,6 +140,8 @@ class World:
         sim = RobotSim(built.description)
         self.robots[req.robot] = sim
         self._index()
+        if sim.desc.drone is not None:
+            sim.desc = self._measured_drone(sim)
         self._restore_ctrl(ctrl)
         self._rest_pose(sim)
         self._load_tray(sim)
@@ -178,6 +180,18 @@ class World:
             if all(math.dist(cand, t) >= clearance for t in taken):
                 return cand
         raise WorldError(f"no free spot near ({xy[0]:.2f}, {xy[1]:.2f}) for another robot")
+
+    def _measured_drone(self, r: RobotSim) -> RobotDescription:
+        """The description with the compiled body's true mass and body-frame inertia."""
+        m = self.model
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, m.body_iquat[r.root])
+        rot = rot.reshape(3, 3)
+        tensor = rot @ np.diag(m.body_inertia[r.root]) @ rot.T
+        drone = r.desc.drone.model_copy(update={
+            "mass": float(m.body_subtreemass[r.root]),
+            "inertia": tuple(float(v) for v in np.diag(tensor))})
+        return r.desc.model_copy(update={"drone": drone})
 
     def _rest_pose(self, r: RobotSim) -> None:
         d = self.data

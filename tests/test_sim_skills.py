@@ -24,7 +24,8 @@ pytestmark = pytest.mark.integration
 SITE = {
     "name": "simtest",
     "workspaces": [
-        {"name": "ws_ground", "positions": [f"position#{i}" for i in range(1, 10)]},
+        {"name": "ws_ground", "positions": [*(f"position#{i}" for i in range(1, 10)),
+                                            "position#40", "position#41"]},
         {"name": "ws_table", "furniture": "table",
          "positions": [f"position#{i}" for i in range(10, 16)]},
         {"name": "ws_desk", "furniture": "desk",
@@ -42,6 +43,7 @@ SITE = {
         {"name": "obj_button", "position": "position#22", "weight": 200},
         {"name": "obj_letter", "position": "position#3", "weight": 50},
         {"name": "obj_brick", "position": "position#4", "weight": 2000},
+        {"name": "obj_pack", "position": "position#40", "weight": 250},
     ],
 }
 MOVE = "moveto(name, position#x)"
@@ -180,10 +182,13 @@ def test_drone_takes_off_flies_and_lands_with_its_cargo(world):
     assert letter.support == "ro_drone1"
 
 
-def test_overloaded_drone_cannot_climb(world):
+def test_overloaded_drone_cannot_climb_but_a_load_within_its_workload_flies(world):
     drone = join(world, "ro_drone2", "drone", "position#4", 300, [MOVE])
     out = run(drone, "moveto", "obj_brick", "position#5")  # 2 kg on a 300 g drone
     assert not out.ok and out.code is SkillErrorCode.TOO_HEAVY and "fly" in out.message
+    assert objects(world)["obj_brick"].support == "ro_drone2"  # still aboard, on the ground
+    drone = join(world, "ro_drone3", "drone", "position#40", 300, [MOVE])
+    _ok(run(drone, "moveto", "obj_pack", "position#41"))  # 250 g: most of its workload
 
 
 def test_object_skills_succeed_by_physical_measure(world):

@@ -213,7 +213,12 @@ class DroneController:
     KD = (2.4, 2.4, 3.2)
     KI = (0.3, 0.3, 1.5)
     ATT_P, ATT_D = 40.0, 10.0
-    MAX_ACC = 3.0
+    # Commanded acceleration bounds per axis. Upwards it may ask a lot: the controller does not
+    # know its payload, so the position and integral terms must be free to call for the thrust
+    # a load needs; the rotors' own limit is what says no to an overload.
+    ACC_LO = (-3.0, -3.0, -4.0)
+    ACC_HI = (3.0, 3.0, 10.0)
+    I_MAX = (2.0, 2.0, 6.0)
 
     def __init__(self, spec: DroneSpec) -> None:
         self.spec = spec
@@ -231,11 +236,14 @@ class DroneController:
         pos, quat = base[:3], base[3:7]
         lin, ang = vel[:3], vel[3:6]
         acc = []
+        near = math.hypot(goal[0] - pos[0], goal[1] - pos[1]) < 0.3
         for i in range(3):
             e = goal[i] - pos[i]
-            self.integral[i] = max(-2.0, min(2.0, self.integral[i] + e * dt))
+            if i == 2 or near:  # no horizontal wind-up while it travels: it would overshoot
+                self.integral[i] = max(-self.I_MAX[i], min(self.I_MAX[i],
+                                                           self.integral[i] + e * dt))
             a = self.KP[i] * e + self.KD[i] * (goal_vel[i] - lin[i]) + self.KI[i] * self.integral[i]
-            acc.append(max(-self.MAX_ACC, min(self.MAX_ACC, a)))
+            acc.append(max(self.ACC_LO[i], min(self.ACC_HI[i], a)))
         acc[2] += G
         rot = _quat_mat(quat)
         zb = _unit(acc)

@@ -1,10 +1,10 @@
-"""One site's physics: the MuJoCo model and data, robots added while it runs, commands applied,
-observations and object states read out. No bus here (server.py puts it on zenoh).
+"""One site's physics: the MuJoCo model and data, robots added while it runs (hot-add: the
+spec is recompiled and the state carried over), commands applied, observations and object
+states read out. No bus here (server.py puts it on zenoh).
 
-Contact bookkeeping, per control tick: which object each robot part touches, which object a
-robot holds (touched by both fingers), and for each (robot, object) the tool's sliding distance
-over the object (rub), the object's turning while the robot grips it (twist) and the normal
-force the robot presses with (press). Object skills are judged on these measures.
+After every control tick contacts.py works out who touches and holds what, and the measures
+object skills are judged on (a tool's rubbing over an object, an object's twist in the grip, the
+force pressed with); a spill's colour fades as it is wiped.
 """
 
 from __future__ import annotations

@@ -51,6 +51,7 @@ class Outcome:
     steps: int
     ref_steps: int
     plan_ms: float | None  # the first planner call (compile + FD), None when none was needed
+    plan_cpu_ms: float | None  # its CPU time, FD's processes included (load-independent)
     mission_ms: float
     ground_ms: float
 
@@ -83,9 +84,10 @@ def run_one(record: Record, engine: str) -> Outcome:
     success = got == goal.signal if goal.signal else (got is None and at_goal(result.final, goal))
     invalid = sum(a.code is not None for s in result.steps for a in s.attempts)
     invalid += sum(s.result is not None and not s.result.ok for s in result.steps)
-    plan_ms = backend.stats[0].total_ms if backend.stats else None
+    first = backend.stats[0] if backend.stats else None
     return Outcome(record.id, goal.signal, got, success, invalid, len(result.executed()), goal.steps,
-                   plan_ms, mission_ms, backend.grounding.ms if backend.grounding else 0.0)
+                   first.total_ms if first else None, first.cpu_ms if first else None, mission_ms,
+                   backend.grounding.ms if backend.grounding else 0.0)
 
 
 def pct(values: list[float], q: float) -> float:
@@ -99,6 +101,7 @@ def report(label: str, outs: list[Outcome]) -> dict[str, float]:
     n = len(outs)
     practical = [o for o in outs if o.expected is None]
     plan = [o.plan_ms for o in outs if o.plan_ms is not None]
+    cpu = [o.plan_cpu_ms for o in outs if o.plan_cpu_ms is not None]
     mission = [o.mission_ms for o in outs]
     solved = [o for o in practical if o.success]
     length = sum(o.steps for o in solved) / max(1, sum(o.ref_steps for o in solved))
@@ -116,6 +119,8 @@ def report(label: str, outs: list[Outcome]) -> dict[str, float]:
     print(f"signal on practical      {sum(o.got is not None for o in practical):7d}")
     print(f"planner call ms          p50 {pct(plan, 50):6.0f}  p90 {pct(plan, 90):6.0f}  "
           f"p99 {pct(plan, 99):6.0f}  (n={len(plan)})")
+    print(f"planner call CPU ms      p50 {pct(cpu, 50):6.0f}  p90 {pct(cpu, 90):6.0f}  "
+          f"p99 {pct(cpu, 99):6.0f}  (this process + Fast Downward's)")
     print(f"whole mission ms         p50 {pct(mission, 50):6.0f}  p90 {pct(mission, 90):6.0f}  "
           f"p99 {pct(mission, 99):6.0f}")
     print(f"grounding ms             p50 {pct([o.ground_ms for o in outs], 50):6.1f}")

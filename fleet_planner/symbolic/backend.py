@@ -30,7 +30,7 @@ from .embeddings import Embedder
 from .feasibility import Feasibility, assess
 from .goals import GoalSet, from_specs
 from .grounding import Grounding, ground
-from .solve import DEFAULT_TIMEOUT_S, OPTIMAL, Step, solve
+from .solve import DEFAULT_TIMEOUT_S, OPTIMAL, Solution, Step, solve
 
 log = logging.getLogger(__name__)
 
@@ -51,6 +51,7 @@ class PlanStats:
     status: str
     steps: int
     complete: bool  # the expanded plan reaches the goals in the world model
+    cpu_ms: float = 0.0  # CPU of the solver call, Fast Downward's processes included
 
     @property
     def total_ms(self) -> float:
@@ -174,11 +175,11 @@ class SymbolicBackend:
             meta["grounding"] = self.grounding.to_dict()  # type: ignore[union-attr]
             self._announced = True
         state = ctx.env.state
+        if self.goals.satisfied(state) and not self.goals.missing:
+            return Proposal(f"{END}()", signal(END), meta)
         verdict = assess(state, self.goals)
         if not verdict.ok:
             return _signal(verdict, meta)
-        if self.goals.satisfied(state):
-            return Proposal(f"{END}()", signal(END), meta)
         if ctx.rejected:
             self._plan = []
         nxt = self._from_plan(state)
@@ -198,28 +199,34 @@ class SymbolicBackend:
         return None
 
     def _replan(self, state: WorldState, meta: dict[str, Any]) -> Action | None:
-        team = choose_team(state, self.goals)
-        t0 = time.perf_counter()
-        compiled = compile_problem(state, self.goals, team)
-        compile_ms = (time.perf_counter() - t0) * 1e3
-        solution = solve(compiled, timeout_s=self.timeout_s, engine=self.engine)
-        if solution.steps is None and len(team) < len(state.robots):
-            t0 = time.perf_counter()
-            compiled = compile_problem(state, self.goals)  # the whole fleet, then
-            compile_ms += (time.perf_counter() - t0) * 1e3
-            again = solve(compiled, timeout_s=self.timeout_s, engine=self.engine)
-            solution = replace(again, ms=again.ms + solution.ms)
+        solution, compile_ms = self._solve(state)
         if solution.steps is None:
-            self.stats.append(PlanStats(compile_ms, solution.ms, solution.engine, solution.status, 0, False))
+            self.stats.append(PlanStats(compile_ms, solution.ms, solution.engine, solution.status, 0,
+                                        False, solution.cpu_ms))
             return None
         self._plan, _, complete = expand(solution.steps, state, self.goals)
         self._cursor = 0
         stats = PlanStats(compile_ms, solution.ms, solution.engine, solution.status, len(self._plan),
-                          complete)
+                          complete, solution.cpu_ms)
         self.stats.append(stats)
         meta.update(replanned=True, plan_ms=round(stats.total_ms, 1), engine=solution.engine,
                     plan=[str(p.action) for p in self._plan])
         return self._from_plan(state)
+
+    def _solve(self, state: WorldState) -> tuple[Solution, float]:
+        """Plan with a small team first, then with the whole fleet if that team cannot do it."""
+        team = choose_team(state, self.goals)
+        solution, compile_ms = None, 0.0
+        for members in (team, None) if len(team) < len(state.robots) else (None,):
+            t0 = time.perf_counter()
+            compiled = compile_problem(state, self.goals, members)
+            compile_ms += (time.perf_counter() - t0) * 1e3
+            found = solve(compiled, timeout_s=self.timeout_s, engine=self.engine)
+            solution = found if solution is None else replace(
+                found, ms=found.ms + solution.ms, cpu_ms=found.cpu_ms + solution.cpu_ms)
+            if solution.steps is not None:
+                break
+        return solution, compile_ms  # type: ignore[return-value]
 
 
 def _signal(verdict: Feasibility, meta: dict[str, Any]) -> Proposal:

@@ -39,7 +39,7 @@ from protocol.actions import LOA, LOL, LOO, LOS
 from protocol.site import GROUND_KINDS, GROUND_WORKSPACE, RobotKind
 
 from ..world import RobotInfo, WorldState
-from .goals import GoalSet, PlaceGoal, SkillGoal
+from .goals import GoalSet, PlaceGoal, SkillGoal, place_holds
 
 Node = tuple[str, str]  # ("rest", position) | ("held", robot) | ("on", carrier)
 
@@ -255,9 +255,10 @@ def assess(state: WorldState, goals: GoalSet) -> Feasibility:
             return Feasibility(LOS, f"{g.object} needs the skill {g.skill!r} and no robot alive has "
                                     f"it ({', '.join(state.robots)})", g.object)
     for g in goals.places:
-        if not (verdict := _place_verdict(state, g)).ok:
+        if not place_holds(state, g) and not (verdict := _place_verdict(state, g)).ok:
             return verdict
     for g in goals.skills:
-        if not (verdict := _skill_verdict(state, goals, g)).ok:
+        if g.skill not in state.objects[g.object].done and not (
+                verdict := _skill_verdict(state, goals, g)).ok:
             return verdict
     return PRACTICAL

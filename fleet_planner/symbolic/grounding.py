@@ -35,6 +35,7 @@ from .parse import SEQUENCE, Clause, Phrase, parse
 MATCH = 0.6  # the lowest score that counts as naming a thing
 PLURAL_MARGIN = 0.1  # plurals take every candidate this close to the best
 SOURCE_BONUS = 0.05  # "the cup from the shelf": prefer the cup standing there
+NAME_PREPS = frozenset({"to", "for", "with"})  # may sit inside a name: phone_to_repair
 GUARD_PREPS = frozenset({"behind", "with", "in", "inside"})  # "from behind the lock"
 LOCK_WORDS = frozenset({"lock", "padlock", "latch", "locked", "safe", "locker"})
 _NAME_STOP = frozenset({"to", "of", "the", "and", "for", "with", "a", "an", "in", "on"})
@@ -143,12 +144,13 @@ class Grounder:
         words = content(phrase)
         if not words or not names:
             return []
-        emb = self.embedder.similarity([" ".join(words)], [display(n) for n in names])[0]
+        lex = [lexical(words, name_words(n)) for n in names]
+        # an exact name needs no model (and the model cannot rank it higher): skip the encode
+        emb = lex if max(lex) >= 1.0 else \
+            self.embedder.similarity([" ".join(words)], [display(n) for n in names])[0]
         out = []
-        for name, e in zip(names, emb, strict=True):
-            nw = name_words(name)
-            lex = lexical(words, nw)
-            score = lex if _digits_clash(words, nw) else max(lex, e)
+        for name, x, e in zip(names, lex, emb, strict=True):
+            score = x if _digits_clash(words, name_words(name)) else max(x, e)
             out.append(Candidate(name, min(1.0, score + (bonus or {}).get(name, 0.0))))
         return sorted(out, key=lambda c: -c.score)
 
@@ -173,10 +175,17 @@ class Grounder:
         return self._choose(Phrase(None, words), ranked, plural=self._plural(phrase.words))
 
     def _extended(self, words, clause: Clause, names, bonus):
+        """"the phone to repair", "the jar with a lid": a name that runs on past a preposition.
+        Only when the longer phrase shares more words with a name, never by similarity alone."""
         nxt = clause.segments[0] if clause.segments else None
-        if nxt is None or nxt is clause.destination() and len(clause.segments) == 1:
+        if nxt is None or nxt.prep not in NAME_PREPS or (nxt is clause.destination()
+                                                         and len(clause.segments) == 1):
             return None
-        ranked = self.rank([*words, *nxt.words], names, bonus=bonus)
+        longer = [*words, *nxt.words]
+        best = max((lexical(content(longer), name_words(n)) for n in names), default=0.0)
+        if best <= max((lexical(content(words), name_words(n)) for n in names), default=0.0):
+            return None
+        ranked = self.rank(longer, names, bonus=bonus)
         return (nxt, ranked) if ranked else None
 
     @staticmethod

@@ -23,11 +23,12 @@ HARD_BREAKS = frozenset(".;:()!?")
 SUBORDINATORS = frozenset({"once", "when", "after", "before", "until"})
 SEQUENCE = frozenset({"first", "then", "next", "finally", "afterwards", "also", "lastly", "and"})
 AUX = L._w("needs need is are was were be been being should must has have had will would can "
-           "could to gets get got want wants")
+           "could to want wants")
 AUX_STRIP = L._w("needs need is are was were be been being should must has have had to")  # never nouns
 _DISPOSING = frozenset({("up", "clean"), ("up", "tidy"), ("up", "clear"), ("away", "throw"),
                         ("away", "put"), ("away", "clear")})
-SUBJECT_VERBS = frozenset({"go", "belong", "end", "stay"})  # "the cup should go to the shelf"
+SUBJECT_VERBS = L._w("go goes belong belongs end ends stay stays")  # "the cup should go to the shelf"
+MODALS = L._w("should must will would can could")
 
 
 @dataclass(slots=True)
@@ -172,13 +173,26 @@ def _subject_clause(clause: Clause, toks: list[str]) -> Clause:
 def _subject_end(toks: list[str]) -> int:
     """Where the subject stops: at an auxiliary ("should go", "needs to be"), else at a past
     participle ("the cup and the plate moved to me"), else at a verb that opens an object."""
-    for test in (lambda k: (toks[k] in AUX and toks[k] != "to") or toks[k] in SUBJECT_VERBS,
+    for test in (lambda k: _aux_at(toks, k) or toks[k] in SUBJECT_VERBS,
                  lambda k: toks[k].endswith("ed") and is_verb(toks[k]),
                  lambda k: verb_at(toks, k)):
         found = next((k for k in range(len(toks)) if test(k)), None)
         if found is not None:
             return found
     return len(toks)
+
+
+def _aux_at(toks: list[str], k: int) -> bool:
+    """An auxiliary that ends a subject: followed by a verb-like word ("should go", "needs to be
+    unlocked", "is locked"), or a need followed by its object ("user#1 needs the stapler"); not
+    the "can" of "the watering can"."""
+    if toks[k] not in AUX or toks[k] == "to" or toks[k + 1:k + 2] and toks[k + 1] in MODALS:
+        return False  # "the watering can should go": two modals in a row do not happen
+    nxt = toks[k + 1] if k + 1 < len(toks) else ""
+    if toks[k] in ("needs", "need", "wants", "want") and nxt in L.DETERMINERS:
+        return True
+    return (nxt in AUX or nxt in SUBJECT_VERBS or nxt in L.STATE_SKILLS or nxt == "there"
+            or is_verb(nxt) or nxt.endswith("ed"))
 
 
 def _segments(clause: Clause, toks: list[str], *, objects: bool = True) -> None:

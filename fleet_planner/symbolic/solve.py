@@ -15,10 +15,11 @@ with the install hint.
 from __future__ import annotations
 
 import os
+import resource
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from protocol.errors import FleetError
 
@@ -51,7 +52,7 @@ class Solution:
     engine: str
     status: str
     ms: float
-    timings: dict[str, float] = field(default_factory=dict)
+    cpu_ms: float = 0.0  # see _cpu_s
 
 
 def _engine_classes() -> dict[str, type]:
@@ -129,9 +130,16 @@ def _run(compiled: Compiled, engine: str, timeout_s: float):
     raise PlannerError(f"{engine} ended with {status.name}: {log}")
 
 
+def _cpu_s() -> float:
+    """CPU seconds of this process and of its finished children (Fast Downward's processes):
+    the cost of a call independent of how busy the machine is (process-wide: all threads)."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
+
+
 def solve(compiled: Compiled, *, timeout_s: float = DEFAULT_TIMEOUT_S, engine: str = OPTIMAL) -> Solution:
     """Plan for the compiled problem; falls back to the satisficing engine on a timeout."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _cpu_s()
     steps, status = _run(compiled, engine, timeout_s)
     used = engine
     if steps == "timeout" and engine != SATISFICING:
@@ -139,4 +147,5 @@ def solve(compiled: Compiled, *, timeout_s: float = DEFAULT_TIMEOUT_S, engine: s
         steps, status = _run(compiled, SATISFICING, timeout_s)
     if steps == "timeout":
         raise PlannerError(f"no plan within {timeout_s:.0f} s")
-    return Solution(steps, used, status, (time.perf_counter() - t0) * 1e3)  # type: ignore[arg-type]
+    return Solution(steps, used, status, (time.perf_counter() - t0) * 1e3,  # type: ignore[arg-type]
+                    (_cpu_s() - c0) * 1e3)

@@ -94,12 +94,25 @@ class _Builder:
         self.P = {n: self._add(n, self.Pos, "p_") for n in self.state.positions()}
         self.S = {n: self._add(n, self.Skill, "s_") for n in self.skills}
         self.carriers = [self.R[r.name] for r in self.team if r.carrier]
-        # every carrier counts where it stands, also those left out of the team (they stay put)
-        self.starting = Counter(r.position for r in self.state.robots.values() if r.carrier)
-        fixed = Counter(r.position for r in self.state.robots.values()
-                        if r.carrier and r.name not in self.R)
-        most = max(fixed.values(), default=0) + len(self.carriers)
-        self.N = [self._add(f"n{k}", self.Count, "") for k in range(max(most, 1) + 1)]
+        self.starting = Counter(r.position for r in self.team if r.carrier)
+        # carriers left out of the team stay put: nothing is placed where they stand
+        self.foreign_spots = {r.position for r in self.state.robots.values()
+                              if r.carrier and r.name not in self.R}
+        self.N = [self._add(f"n{k}", self.Count, "") for k in range(max(len(self.carriers), 1) + 1)]
+        self.relevant = self._relevant_positions()
+
+    def _relevant_positions(self) -> set[str]:
+        """Where a mobile robot may need to go: the workspaces of the stationary robots (hand-off
+        and skill spots), the goal targets, where the goal objects are, where robots stand. Other
+        positions are all alike to a mobile robot (there are no distances), so leaving them out
+        loses no plan and keeps Fast Downward's task small."""
+        spots = {r.position for r in self.team}
+        fixed_ws = {self.state.workspace_of(r.position) for r in self.team if r.stationary}
+        spots |= {p for p in self.P if self.state.workspace_of(p) in fixed_ws}
+        for g in self.goals.places:
+            spots |= g.targets
+        spots |= {self.state.where(o) for o in self.objs if self.state.where(o)}  # type: ignore[misc]
+        return spots
 
     def _fluent(self, name: str, **params):
         f = self.up.Fluent(name, self.up.BoolType(), **params)
@@ -126,6 +139,7 @@ class _Builder:
         self.carry = self._fluent("carry", c=R, o=Ob)
         self.finished = self._fluent("finished")
         self.carriers_at = self._fluent("carriers_at", p=P, n=self.Count)  # how many stand there
+        self.foreign = self._fluent("foreign", p=P)  # static: a carrier outside the team stands there
         self.pred = self._fluent("pred", n=self.Count, m=self.Count)  # static: m = n - 1
         if self.skills:
             self.done = self._fluent("done", s=S, o=Ob)
@@ -156,6 +170,8 @@ class _Builder:
         """How many carriers stand on each position (several may share one at the start)."""
         for p, obj in self.P.items():
             self._true(self.carriers_at(obj, self.N[self.starting.get(p, 0)]))
+            if p in self.foreign_spots:
+                self._true(self.foreign(obj))
         for k in range(1, len(self.N)):
             self._true(self.pred(self.N[k], self.N[k - 1]))
 
@@ -181,8 +197,8 @@ class _Builder:
                     self._true(self.reach(x, self.P[p]))
         else:
             for p in self.P:
-                if not (self.state.strict and r.kind in GROUND_KINDS
-                        and self.state.workspace_of(p) != GROUND_WORKSPACE):
+                if p in self.relevant and not (self.state.strict and r.kind in GROUND_KINDS
+                                               and self.state.workspace_of(p) != GROUND_WORKSPACE):
                     self._true(self.allowed(x, self.P[p]))
         for name in self.objs:
             if self.state.objects[name].weight <= r.workload:
@@ -281,12 +297,14 @@ class _Builder:
             a = self._action(f"place_{tag}", PLACE_COST, r=self.Robot, o=self.Obj, p=self.Pos)
             self._place_common(a, fixed)
             a.add_precondition(self.carriers_at(a.p, self.N[0]))
+            a.add_precondition(self.up.Not(self.foreign(a.p)))
             a.add_effect(self.o_at(a.o, a.p), True)
             b = self._action(f"place_{tag}_on", PLACE_COST, r=self.Robot, o=self.Obj, p=self.Pos,
                              c=self.Robot)
             self._place_common(b, fixed)
             for cond in (self.carrier(b.c), self.r_at(b.c, b.p), self.carry(b.c, b.o),
-                         self.carriers_at(b.p, self.N[1])):  # alone there: the world puts it on b.c
+                         self.carriers_at(b.p, self.N[1]), self.up.Not(self.foreign(b.p))):
+                # alone there: the world model puts it on b.c
                 b.add_precondition(cond)
             b.add_effect(self.on(b.o, b.c), True)
 

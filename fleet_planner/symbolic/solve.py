@@ -73,11 +73,27 @@ def _engine_classes() -> dict[str, type]:
             sas = os.path.join(os.path.dirname(plan_filename), "output.sas")
             return [*super()._base_cmd(plan_filename), "--sas-file", sas]
 
+        def _plan_from_str(self, problem, plan_str, get_item_named):
+            # UP builds a whole PDDL grammar per call just to read the plan's lines (~30 ms)
+            return _plan_reader(problem.environment).parse_plan_string(problem, plan_str, get_item_named)
+
     # The optimal configuration runs on the same class: our problems already have an atomic
     # goal (`finished`, set by the `finish` action), so the artificial goal action that UP's
     # optimal engine adds (a copy of the whole problem per call) is not needed.
     return {OPTIMAL: lambda: Engine(fast_downward_search_config="astar(lmcut())"),
             SATISFICING: Engine}
+
+
+_readers: dict[int, object] = {}
+
+
+def _plan_reader(environment):
+    with _lock:
+        if id(environment) not in _readers:
+            from unified_planning.io import PDDLReader
+
+            _readers[id(environment)] = PDDLReader(environment)
+        return _readers[id(environment)]
 
 
 _classes: dict[str, Callable[[], object]] = {}

@@ -4,6 +4,7 @@ import json
 
 import pytest
 from chatserver import ChatServer, Reply, completion, error, recorded
+from small_world import ARM, DOG, SITE
 
 from fleet_planner.backends import create_backend
 from fleet_planner.llm.client import (
@@ -19,17 +20,6 @@ from fleet_planner.llm.openai_backend import OpenAIBackend
 from fleet_planner.loop import Environment, InProcessExecutor, Mission, PlanningContext, PlanningLoop
 from fleet_planner.world import WorldState
 from protocol import messages as M
-from protocol.site import RobotCard, Site
-
-SITE = Site.model_validate({
-    "workspaces": [{"name": "ws_ground", "positions": ["position#1", "position#2"]},
-                   {"name": "ws_shelf", "positions": ["position#3"]}],
-    "objects": [{"name": "obj_cup", "position": "position#3", "weight": 50}],
-})
-DOG = RobotCard(name="ro_dog", kind="dog", skills=["moveto(name, position#x)"], workload=500,
-                position="position#1")
-ARM = RobotCard(name="ro_arm", kind="arm", skills=["pick(name)", "place(position#x)"],
-                workload=100, position="position#3")
 
 
 class Sleeps(list):

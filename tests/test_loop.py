@@ -3,6 +3,8 @@
 import threading
 from dataclasses import dataclass, field
 
+from small_world import ARM, DOG, PLAN, SITE
+
 from fleet_planner.loop import (
     ExecResult,
     InProcessExecutor,
@@ -12,19 +14,6 @@ from fleet_planner.loop import (
     Proposal,
 )
 from protocol import messages as M
-from protocol.site import RobotCard, Site
-
-SITE = Site.model_validate({
-    "workspaces": [{"name": "ws_ground", "positions": ["position#1", "position#2"]},
-                   {"name": "ws_shelf", "positions": ["position#3"]}],
-    "objects": [{"name": "obj_cup", "position": "position#3", "weight": 50}],
-})
-DOG = RobotCard(name="ro_dog", kind="dog", skills=["moveto(name, position#x)"], workload=500,
-                position="position#1")
-ARM = RobotCard(name="ro_arm", kind="arm", skills=["pick(name)", "place(position#x)"],
-                workload=100, position="position#3")
-PLAN = ["ro_dog.moveto(none, position#3)", "ro_arm.pick(obj_cup)", "ro_arm.place(position#3)",
-        "ro_dog.moveto(obj_cup, position#2)", "endPlanning()"]
 
 
 @dataclass

@@ -99,6 +99,9 @@ class Agent:
         self._inbox: queue.SimpleQueue[tuple[str, str, zenoh.Query] | None] = queue.SimpleQueue()
         self._jobs: queue.SimpleQueue[_Job | None] = queue.SimpleQueue()
         self._lock = threading.Lock()
+        # zenoh entities are not safe to use from two threads at once ("Already borrowed"):
+        # the state publisher is shared by start(), the state loop and stop().
+        self._pub_lock = threading.Lock()
         self._running: _Job | None = None
         self._stopping = threading.Event()
         self._closed = threading.Event()
@@ -168,15 +171,16 @@ class Agent:
 
     def _withdraw(self) -> None:
         """Token first (the planner sees the robot go), then every other entity."""
-        for entity in [self._token, *reversed(self._entities)]:
-            if entity is None:
-                continue
-            try:
-                entity.undeclare()
-            except zenoh.ZError as exc:  # the session may already be closed
-                log.debug("undeclare failed: %s", exc)
-        self._token = None
-        self._entities.clear()
+        with self._pub_lock:
+            for entity in [self._token, *reversed(self._entities)]:
+                if entity is None:
+                    continue
+                try:
+                    entity.undeclare()
+                except zenoh.ZError as exc:  # the session may already be closed
+                    log.debug("undeclare failed: %s", exc)
+            self._token = None
+            self._entities.clear()
 
     def __enter__(self) -> Agent:
         return self.start()
@@ -328,8 +332,11 @@ class Agent:
     def _publish_state(self) -> None:
         try:
             state = self.state_message()
-            self._publisher.put(encode(state))
-            self._seq += 1
+            with self._pub_lock:
+                if self._publisher not in self._entities:
+                    return  # withdrawn: the agent is stopping
+                self._publisher.put(encode(state))
+                self._seq += 1
         except (ValidationError, zenoh.ZError) as exc:
             log.warning("%s: state not published: %s", self.name, exc)
 

@@ -5,11 +5,13 @@ import threading
 
 import pytest
 
-from fleet_planner.loop import ExecResult, InProcessExecutor, Mission, PlanningLoop
+from fleet_planner.loop import ExecResult, InProcessExecutor, Mission, PlanningLoop, WorldBelief
 from fleet_planner.symbolic.backend import SymbolicBackend
 from fleet_planner.symbolic.embeddings import LexicalEmbedder
 from fleet_planner.symbolic.solve import available
+from fleet_planner.world import WorldState
 from protocol import messages as M
+from protocol.actions import parse_action
 from protocol.site import RobotCard, Site
 
 pytestmark = pytest.mark.skipif(not available(), reason="up-fast-downward is not installed")
@@ -154,3 +156,28 @@ def test_missions_in_parallel_threads_do_not_share_solver_files():
     for t in threads:
         t.join(timeout=120)
     assert results == [M.MissionState.SUCCEEDED] * 3
+
+
+class OtherMission:
+    """Executes, and meanwhile another mission sharing the belief moves things this plan does
+    not use."""
+
+    def __init__(self, belief):
+        self.belief = belief
+        self.done = False
+
+    def execute(self, call, action, state, cancel):
+        if not self.done:
+            self.done = True
+            self.belief.record(parse_action("ro_dog.moveto(none, position#1)"))
+        return ExecResult(True)
+
+
+def test_changes_by_another_mission_to_other_things_need_no_replanning():
+    cards = [ARM, DRONE, DOG]
+    belief = WorldBelief(WorldState.build(SITE, cards))
+    backend = SymbolicBackend(embedder=LexicalEmbedder())
+    loop = PlanningLoop(backend, OtherMission(belief), SITE, lambda: cards, belief=belief)
+    record = loop.run(Mission("", goals=[M.GoalSpec.parse("obj_cup@position#2")]))
+    assert record.state == M.MissionState.SUCCEEDED and len(backend.stats) == 1
+    assert record.final.robots["ro_dog"].position == "position#1"

@@ -41,6 +41,17 @@ class PlannedStep:
     before: WorldState  # the state this step was planned for
 
 
+def view(state: WorldState, robots: frozenset[str], objects: frozenset[str]) -> tuple:
+    """What a plan depends on: its robots (where they are, what they hold, what they can do) and
+    the goal objects. Other missions sharing the world may change anything else; the loop still
+    checks every step against the whole world model."""
+    rs = tuple((n, r.position, r.holding, r.workload, tuple(r.skills)) if (r := state.robots.get(n))
+               else (n,) for n in sorted(robots))
+    os = tuple((n, o.position, o.held_by, o.on, o.done) if (o := state.objects.get(n)) else (n,)
+               for n in sorted(objects))
+    return rs, os
+
+
 @dataclass(slots=True)
 class PlanStats:
     """One call of the planner: what it cost and what it gave."""
@@ -192,8 +203,14 @@ class SymbolicBackend:
         return Proposal(str(nxt), nxt, meta)
 
     def _from_plan(self, state: WorldState) -> Action | None:
+        """The planned step for the world as it is now (the next one, or the last one again
+        after it failed); None when the world is not what the plan expected."""
+        robots = frozenset(p.action.robot for p in self._plan if p.action.robot)
+        objects = frozenset(self.goals.objects) | {r.holding for n in robots
+                                                   if (r := state.robots.get(n)) and r.holding}
+        now = view(state, robots, objects)
         for i in range(max(self._cursor - 1, 0), len(self._plan)):
-            if self._plan[i].before == state:
+            if view(self._plan[i].before, robots, objects) == now:
                 self._cursor = i + 1
                 return self._plan[i].action
         return None

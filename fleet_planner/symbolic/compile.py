@@ -2,15 +2,18 @@
 
 The encoding is logistics-like: an object rests at a position (`o_at`), is held by a manipulator
 (`holding`), or rides on a carrier (`on`) and is then wherever the carrier is. Lifted schemas
-over typed robots, objects and positions keep the file small; Fast Downward's translator grounds
-them in milliseconds. Only the goal objects (and anything a robot already holds) are modelled.
+over typed robots, objects, positions and small counts keep the file small; Fast Downward's
+translator grounds them. Only the goal objects (and anything a robot already holds), the robots
+of the chosen team (choose_team) and, for mobile robots, the relevant positions are modelled:
+the translator's work and the search grow quickly with interchangeable robots and positions.
 
 The planner uses a sound subset of what the world model allows, in MultiPlan+ style:
 - a carrier carries only what a manipulator placed onto it (it never loads itself, even though
   the lenient world model would let it take an object resting where it stands);
-- a carrier moves only onto a position no carrier holds (several may share one at the start),
-  an object is placed onto a carrier only where it stands alone (the world model then puts it on
-  that carrier), and put down on a bare position only where no carrier stands;
+- the carriers on each position are counted: an object is placed onto a carrier only where it
+  stands alone (the world model then puts it on that carrier) and put down on a bare position
+  only where no carrier stands; carriers outside the team stay where they are and nothing is
+  placed at their positions;
 - a mobile manipulator carries by holding (moveto names what it holds).
 
 Action costs favour the usual MultiPlan+ plans: each robot used costs ROBOT_COST once (fewest
@@ -43,7 +46,6 @@ class Compiled:
 
     problem: object  # unified_planning.model.Problem
     names: dict[str, str] = field(default_factory=dict)  # UP object name -> world name
-    skill_actions: frozenset[str] = frozenset()
 
 
 def _safe(name: str) -> str:
@@ -368,7 +370,7 @@ class _Builder:
         self.init()
         self.actions()
         self.problem.add_quality_metric(self.up.MinimizeActionCosts(self.costs))
-        return Compiled(self.problem, self.names, frozenset(self.skills))
+        return Compiled(self.problem, self.names)
 
 
 def compile_problem(state: WorldState, goals: GoalSet, team: Iterable[str] | None = None) -> Compiled:

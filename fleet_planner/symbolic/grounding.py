@@ -151,7 +151,9 @@ class Grounder:
         out = []
         for name, x, e in zip(names, lex, emb, strict=True):
             score = x if _digits_clash(words, name_words(name)) else max(x, e)
-            out.append(Candidate(name, min(1.0, score + (bonus or {}).get(name, 0.0))))
+            if score >= MATCH:  # a tie-breaker among matches, never what makes a match
+                score = min(1.0, score + (bonus or {}).get(name, 0.0))
+            out.append(Candidate(name, score))
         return sorted(out, key=lambda c: -c.score)
 
     # --- objects -----------------------------------------------------------------------------
@@ -193,18 +195,16 @@ class Grounder:
         nouns = content([w for w in words if w not in L.PRONOUNS])
         return any(w in L.PLURAL_QUANTIFIERS for w in words) or (bool(nouns) and L.is_plural_word(nouns[-1]))
 
-    def _choose(self, phrase: Phrase, ranked: list[Candidate], *, plural: bool,
-                role: str = "object", record_missing: bool = True) -> list[str]:
+    def _choose(self, phrase: Phrase, ranked: list[Candidate], *, plural: bool) -> list[str]:
         best = ranked[0].score if ranked else 0.0
         if best < MATCH:
-            if record_missing:
-                self.missing.append(" ".join(content(phrase.words)) or phrase.text)
-                self.mentions.append(Mention(phrase.text, role, [], best, ranked[:3]))
+            self.missing.append(" ".join(content(phrase.words)) or phrase.text)
+            self.mentions.append(Mention(phrase.text, "object", [], best, ranked[:3]))
             return []
         cut = max(MATCH, best - PLURAL_MARGIN) if plural else best
         chosen = [c.name for c in ranked if c.score >= cut] if plural else [ranked[0].name]
         rest = [c for c in ranked if c.name not in chosen][:3]
-        self.mentions.append(Mention(phrase.text, role, chosen, best, rest))
+        self.mentions.append(Mention(phrase.text, "object", chosen, best, rest))
         return chosen
 
     def _source_bonus(self, sources: list[Phrase]) -> dict[str, float]:

@@ -90,7 +90,10 @@ def test_parse_clauses():
 
 @pytest.mark.skipif(not minilm_installed(), reason="the [planning] extra is not installed")
 def test_minilm_grounds_a_paraphrase():
-    g = ground("hand me the soda", STATE, embedder=MiniLMEmbedder())
+    minilm = MiniLMEmbedder()
+    g = ground("hand me the soda", STATE, embedder=minilm)
     assert g.goals.describe() == ["obj_coke_can@user#1"]
     assert g.embedder == "all-MiniLM-L6-v2" and 0.6 <= g.mentions[0].score < 1.0
     assert ground("hand me the soda", STATE, embedder=LEX).goals.missing == ("soda",)
+    both = ground("put the soda on the sofa", STATE, embedder=minilm)
+    assert both.goals.describe() == ["obj_coke_can@ws_couch"]

@@ -154,8 +154,9 @@ def _print(result: dict[str, Any]) -> None:
 
     g = result["grounding"]
     if g:
-        console.print(f"[bold]Grounding[/] ({g['embedder']}, {g['ms']:.0f} ms, confidence "
-                      f"{g['confidence']:.2f})", highlight=False)
+        head = "[bold]Goals[/] (given; grounding skipped)" if g["embedder"] == "none" else (
+            f"[bold]Grounding[/] ({g['embedder']}, {g['ms']:.0f} ms, confidence {g['confidence']:.2f})")
+        console.print(head, highlight=False)
         console.print(f"  goals: {', '.join(g['goals']) or '(none)'}", highlight=False)
         if g["missing"]:
             console.print(f"  [yellow]not present[/]: {', '.join(g['missing'])}", highlight=False)

@@ -4,10 +4,15 @@ start() grounds the task text to goals (or takes the mission's structured goals 
 Each propose() then answers, in this order:
 - an impractical signal (LoO/LoA/LoS/LoL, with the reason) when feasibility says so;
 - endPlanning() once the goals hold in the world state;
-- the next step of the current plan, when the world is exactly the state that step was planned
-  for (after a failed execution that is the same step again: a retry);
-- otherwise a fresh plan from the world as it is now (a robot left, a step failed and changed
-  nothing the plan expects, a proposal was rejected), and its first step.
+- the next step of the current plan, when what the plan depends on (its robots, the goal
+  objects) is as that step expects (after a failed execution that is the same step again: a
+  retry; other missions sharing the world may change everything else);
+- otherwise a fresh plan from the world as it is now (a robot left or was taken by another
+  mission, a step had an effect the plan did not expect, a proposal was rejected), and its first
+  step. Each plan is made with a small team first, then with the whole fleet.
+
+A solver that fails (for instance both engines time out) raises PlannerError out of propose():
+the loop's caller ends the mission as failed, and no signal is made up.
 
 Every emitted action was checked against the world model while the plan was expanded, so the
 loop never has to reject one unless the fleet changed in between.
@@ -30,7 +35,7 @@ from .embeddings import Embedder
 from .feasibility import Feasibility, assess
 from .goals import GoalSet, from_specs
 from .grounding import Grounding, ground
-from .solve import DEFAULT_TIMEOUT_S, OPTIMAL, Solution, Step, solve
+from .solve import DEFAULT_TIMEOUT_S, OPTIMAL, Solution, Step, load, solve
 
 log = logging.getLogger(__name__)
 
@@ -232,6 +237,7 @@ class SymbolicBackend:
 
     def _solve(self, state: WorldState) -> tuple[Solution, float]:
         """Plan with a small team first, then with the whole fleet if that team cannot do it."""
+        load()  # the one-off import is not part of any plan's time
         team = choose_team(state, self.goals)
         solution, compile_ms = None, 0.0
         for members in (team, None) if len(team) < len(state.robots) else (None,):

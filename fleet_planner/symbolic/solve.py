@@ -113,6 +113,15 @@ def _planner(name: str):
     return engine
 
 
+def load() -> None:
+    """Import unified-planning and the engines now (seconds, once per process), so that the
+    first plan's timing is the plan's; raises PlannerUnavailable when they are missing."""
+    with _lock:
+        if not _classes:
+            _classes.update(_engine_classes())
+    import unified_planning.shortcuts  # noqa: F401
+
+
 def available() -> bool:
     try:
         _planner(OPTIMAL)

@@ -181,3 +181,15 @@ def test_changes_by_another_mission_to_other_things_need_no_replanning():
     record = loop.run(Mission("", goals=[M.GoalSpec.parse("obj_cup@position#2")]))
     assert record.state == M.MissionState.SUCCEEDED and len(backend.stats) == 1
     assert record.final.robots["ro_dog"].position == "position#1"
+
+
+def test_strict_world_keeps_ground_robots_on_the_ground():
+    cards = [ARM, DOG]
+    strict = PlanningLoop(SymbolicBackend(embedder=LexicalEmbedder()), InProcessExecutor(), SITE,
+                          lambda: cards, strict=True)
+    goal = [M.GoalSpec.parse("obj_cup@position#2")]
+    assert strict.run(Mission("", goals=goal)).signal == "LoAError"  # the dog may not reach the table
+    cards.append(DRONE)
+    record = strict.run(Mission("", goals=goal))
+    assert record.state == M.MissionState.SUCCEEDED and not rejected(record)
+    assert {a.robot for a in record.executed()} == {"ro_arm", "ro_drone"}

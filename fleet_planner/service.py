@@ -303,8 +303,10 @@ class MissionService:
             log.info("mission %s %s: %s", run.mission.mission_id, body.state, body.reason)
 
 
-def backend_factory(default: str) -> BackendFactory:
-    """Backend specs (backends.py) -> a fresh backend for each mission."""
+def backend_factory(default: str, *, warm_up: bool = False) -> BackendFactory:
+    """Backend specs (backends.py) -> a fresh backend for each mission. With `warm_up`, the
+    default backend loads its models in the background now (the service answers at once; a
+    first mission that needs them waits only for what is left)."""
     from .backends import SpecError, create_backend
 
     def make(name: str | None) -> Backend:
@@ -313,8 +315,20 @@ def backend_factory(default: str) -> BackendFactory:
         except SpecError as exc:
             raise BackendUnavailable(str(exc)) from exc
 
-    make(None)  # fail at start-up, not at the first mission, when the default cannot be built
+    first = make(None)  # fail at start-up, not at the first mission, when it cannot be built
+    hook = getattr(first, "warm_up", None)
+    if warm_up and callable(hook):
+        threading.Thread(target=_warm, args=(default, hook), name="warm-up", daemon=True).start()
     return make
+
+
+def _warm(name: str, hook: Callable[[], None]) -> None:
+    t0 = time.perf_counter()
+    try:
+        hook()
+        log.info("backend %s warmed up in %.1f s", name, time.perf_counter() - t0)
+    except Exception as exc:  # the first mission will meet (and report) the same problem
+        log.warning("backend %s could not warm up: %s", name, exc)
 
 
 def serve_planner(session: zenoh.Session, namespace: str, site: Site, backends: BackendFactory,

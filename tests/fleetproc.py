@@ -159,8 +159,9 @@ class Fleet:
         return proc.ready() if wait else proc
 
     def planner(self, site: Path, *extra: str, wait: bool = True) -> Proc:
+        # Missions in these tests give structured goals: loading MiniLM would only burn CPU.
         proc = self.spawn("planner", "planner", "--site", str(site), "--connect", self.endpoint,
-                          "--namespace", self.namespace, *extra)
+                          "--namespace", self.namespace, "--no-warm-up", *extra)
         return proc.ready() if wait else proc
 
     def observer(self, db: Path, *, wait: bool = True) -> Proc:

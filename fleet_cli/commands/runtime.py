@@ -125,6 +125,8 @@ def planner(
                                      help="missions run concurrently; more wait queued"),
     call_timeout_s: float = typer.Option(60.0, "--call-timeout-s", min=0.1, max=3600,
                                          help="timeout of one tool call"),
+    warm_up: bool = typer.Option(True, "--warm-up/--no-warm-up",
+                                 help="load the backend's models at start, in the background"),
 ) -> None:
     """Serve mission submit/status/cancel and run missions over the live fleet."""
     from fleet_planner.service import backend_factory, serve_planner
@@ -134,7 +136,7 @@ def planner(
 
     _logging()
     loaded_site = _load_site(site)
-    backends = backend_factory(backend)
+    backends = backend_factory(backend, warm_up=warm_up)
     stop = StopSignal().install()
     with open_session(_settings(connect, config_file=_path(zenoh_config))) as session:
         stop.arm()
@@ -250,7 +252,7 @@ def cancel(
 def report(
     mission_id: str = typer.Argument(..., help="mission id"),
     db: Path = typer.Option(Path("fleet.db"), "--db", help="the observer's SQLite file"),
-    out: Path = typer.Option(None, "--out", help="Gantt chart PNG (default: MISSION-gantt.png beside the database)"),
+    out: Path = typer.Option(None, "--out", help="Gantt chart PNG (default: beside the database)"),
 ) -> None:
     """Print a mission's timeline and write its Gantt chart (robots x time)."""
     from ..operator import print_report

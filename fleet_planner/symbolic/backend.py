@@ -31,7 +31,7 @@ from protocol.actions import END, LOA, Action, signal
 from ..loop import Environment, Mission, PlanningContext, Proposal
 from ..world import WorldState
 from .compile import choose_team, compile_problem
-from .embeddings import Embedder
+from .embeddings import Embedder, default_embedder
 from .feasibility import Feasibility, assess
 from .goals import GoalSet, from_specs
 from .grounding import Grounding, ground
@@ -169,6 +169,12 @@ class SymbolicBackend:
     @property
     def goals(self) -> GoalSet:
         return self.grounding.goals if self.grounding is not None else GoalSet()
+
+    def warm_up(self) -> None:
+        """Load what the first mission would otherwise wait for (MiniLM: seconds; the planning
+        engines: seconds); a long-running service calls this once at start-up."""
+        load()
+        (self.embedder or default_embedder()).similarity(["warm up"], ["ready"])
 
     def start(self, mission: Mission, env: Environment) -> None:
         self.grounding = self._ground(mission, env.state)

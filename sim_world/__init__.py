@@ -1,7 +1,7 @@
 """MuJoCo worlds built from a site, the world process, rendering.
 
 `World` (world.py) is one site's physics; `WorldServer` (server.py) puts it on zenoh under
-NS/sim/...; `sitefile.load_site` reads the example sites of deploy/sites. Importing the package
+NS/sim/...; `fleet_cli.sitefiles.load_site` reads the example sites of deploy/sites. Importing the package
 does not load MuJoCo; it only picks the offscreen GL backend (EGL unless MUJOCO_GL says
 otherwise), which MuJoCo reads once, when it is first imported.
 """

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import sim_world  # noqa: F401  (first: it picks the GL backend before MuJoCo loads)
+from fleet_cli.sitefiles import SiteFileError, example_sites, load_site
 from protocol.sim import Command, SpawnRequest
 from protocol.site import Site
 from sim_world.layout import LayoutError, build_layout, furniture_kind
-from sim_world.sitefile import SiteFileError, example_sites, load_site
 from sim_world.world import World, WorldError
 
 KINDS = [("ro_arm", "arm", "position#3"), ("ro_dog", "dog", "position#1"),

@@ -61,7 +61,7 @@ def _inputs(record, site, robots, task, fail) -> dict[str, Any]:
                 "id": rec.id}
     if site is None or robots is None:
         fail("UsageError", "give --record FILE.jsonl:N, or --site SITE and --robots ROBOTS")
-    from fleet_planner.sitefiles import check_fleet, load_robots, load_site
+    from ..sitefiles import check_fleet, load_robots, load_site
 
     the_site = load_site(site)
     cards = load_robots(robots)

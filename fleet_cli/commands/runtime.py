@@ -151,7 +151,7 @@ def _load_site(spec: str):
         from fleet_planner.multiplan import load_record
 
         return load_record(spec).site
-    from sim_world.sitefile import load_site
+    from ..sitefiles import load_site
 
     return load_site(spec)
 

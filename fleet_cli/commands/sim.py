@@ -36,10 +36,10 @@ def sim(
     ensure_gl_backend()
     from protocol.keys import DEFAULT_NAMESPACE, validate_namespace
     from sim_world.server import ServerOptions
-    from sim_world.sitefile import load_site
     from sim_world.world import World
 
     from ..output import console
+    from ..sitefiles import load_site
 
     level = (os.environ.get("FLEET_LOG") or "INFO").upper()
     logging.basicConfig(level=getattr(logging, level, logging.INFO),

@@ -1,10 +1,12 @@
 """Read a Site and robot cards from YAML or JSON files, with one-line errors naming the problem.
 
-A site file holds a Site (`name`, `workspaces`, `objects`, `users`), optionally under a `site:`
-key. A robots file holds a list of robot cards, or `robots: [...]`, or one card; a card without
-`kind` gets the kind its name implies (`ro_drone2` -> drone). Skills are signatures
-(`moveto(name, position#x)`) or OpenAI-style schemas. `check_fleet` then makes sure the robots
-stand on positions the site has.
+Files are the CLI's business: the libraries (planner, simulator) take Site objects, so this one
+loader serves every command. `load_site("office")` reads the example deploy/sites/office.yaml;
+any other argument is a path. A site file holds a Site (`name`, `workspaces`, `objects`,
+`users`), optionally under a `site:` key. A robots file holds a list of robot cards, or
+`robots: [...]`, or one card; a card without `kind` gets the kind its name implies
+(`ro_drone2` -> drone). Skills are signatures (`moveto(name, position#x)`) or OpenAI-style
+schemas. `check_fleet` then makes sure the robots stand on positions the site has.
 """
 
 from __future__ import annotations
@@ -20,10 +22,30 @@ from protocol.errors import FleetError
 from protocol.site import RobotCard, Site, kind_from_name
 
 MAX_FILE_BYTES = 10_000_000
+EXAMPLES_DIR = Path(__file__).resolve().parent.parent / "deploy" / "sites"
 
 
 class SiteFileError(FleetError):
     """A site or robots file that is missing, unreadable or does not fit the schema."""
+
+
+def example_sites() -> dict[str, Path]:
+    """Example site name -> file, from deploy/sites."""
+    if not EXAMPLES_DIR.is_dir():
+        return {}
+    return {p.stem: p for p in sorted(EXAMPLES_DIR.glob("*.yaml"))}
+
+
+def resolve_site_path(name_or_path: str | Path) -> Path:
+    path = Path(name_or_path)
+    if path.suffix.lower() in (".yaml", ".yml", ".json") or path.exists():
+        return path
+    examples = example_sites()
+    if str(name_or_path) in examples:
+        return examples[str(name_or_path)]
+    known = ", ".join(examples) or "none installed"
+    raise SiteFileError(f"site {str(name_or_path)!r} is neither a file nor an example "
+                        f"site (examples: {known})")
 
 
 def read_data(path: str | Path, what: str = "file") -> Any:
@@ -99,8 +121,12 @@ def robots_from_data(data: Any, source: str = "robots") -> list[RobotCard]:
     return cards
 
 
-def load_site(path: str | Path) -> Site:
-    return site_from_data(read_data(path, "site file"), str(path))
+def load_site(name_or_path: str | Path) -> Site:
+    path = resolve_site_path(name_or_path)
+    data = read_data(path, "site file")
+    if isinstance(data, dict) and "name" not in data and "site" not in data:
+        data = {**data, "name": path.stem}
+    return site_from_data(data, str(path))
 
 
 def load_robots(path: str | Path) -> list[RobotCard]:

@@ -12,10 +12,10 @@ import pytest
 TESTS = Path(__file__).parent
 
 
-def fleet(*args, env=None):
+def fleet(*args, env=None, cwd=None):
     full = {**os.environ, "PYTHONPATH": str(TESTS), **(env or {})}
     return subprocess.run([sys.executable, "-m", "fleet_cli", *map(str, args)], capture_output=True,
-                          text=True, timeout=120, env=full)
+                          text=True, timeout=120, env=full, cwd=cwd)
 
 
 @pytest.fixture(scope="module")
@@ -74,10 +74,13 @@ def test_bad_eval_input_is_one_line_exit_2(tmp_path, data):
         (("eval", "show", tmp_path, "x"), "not an evaluation run"),
         (("data", "generate", "--tasks", 5, "--scenarios", 500, "--out", tmp_path / "x.jsonl"), "scenarios"),
     ]
+    here = tmp_path / "cwd"
+    here.mkdir()
     for args, words in cases:
-        out = fleet(*args)
+        out = fleet(*args, cwd=here)
         assert out.returncode == 2, (args, out.stdout, out.stderr)
         assert words in out.stderr and out.stderr.strip().count("\n") == 0, out.stderr
+    assert not (here / "runs").exists()  # bad input leaves no run folder behind
 
 
 def test_sft_file_is_read_by_the_trainer(tmp_path, data):

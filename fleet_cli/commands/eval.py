@@ -98,8 +98,6 @@ def _run(data, backend, predictions, judge, options, limit, out, fresh):
         raise EvalError(f"{data} holds no readable record")
     check_unique_ids(records)
     grader = create_judge(judge)
-    folder = out or Path("runs") / time.strftime("eval-%Y%m%d-%H%M%S")
-    run_dir = RunDir.open(folder, data, grader.label, fresh=fresh)
     planners = [_prediction_planner(p) for p in predictions]
     for spec in backend:
         label, instance = create_backend(spec)
@@ -107,6 +105,9 @@ def _run(data, backend, predictions, judge, options, limit, out, fresh):
     labels = [p.label for p in planners]
     if len(set(labels)) != len(labels):
         raise EvalError(f"two planners share a label ({', '.join(labels)}): add label=NAME to a spec")
+    # Only now that every input is known good: bad input leaves no run folder behind.
+    folder = out or Path("runs") / time.strftime("eval-%Y%m%d-%H%M%S")
+    run_dir = RunDir.open(folder, data, grader.label, fresh=fresh)
     specs = [*predictions, *backend]
     for planner, spec in zip(planners, specs, strict=True):
         run_dir.register(planner, spec, options)

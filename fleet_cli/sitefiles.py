@@ -101,12 +101,27 @@ def _card(raw: Any, index: int, source: str) -> RobotCard:
     name = str(raw.get("name", "")).strip().lower()
     label = f"robot {index}" + (f" ({name})" if name else "")
     data = dict(raw)
+    if _AGENT_ONLY & data.keys() or isinstance(data.get("driver"), dict):
+        return _card_of_agent_config(data, f"{source}: {label}")
     if "kind" not in data and name:
         data["kind"] = kind_from_name(name)
     try:
         return RobotCard.model_validate(data)
     except ValidationError as exc:
         raise SiteFileError(f"{source}: {label}: {_first_error(exc)}") from None
+
+
+# An agent's own config file (`fleet agent --config`) describes a robot too: take its card.
+_AGENT_ONLY = frozenset({"namespace", "zenoh", "state_period_s", "stop_grace_s"})
+
+
+def _card_of_agent_config(data: dict[str, Any], origin: str) -> RobotCard:
+    from robot_agent.config import AgentConfigError, parse_agent_config
+
+    try:
+        return parse_agent_config(data, origin).card()
+    except AgentConfigError as exc:
+        raise SiteFileError(str(exc)) from None
 
 
 def robots_from_data(data: Any, source: str = "robots") -> list[RobotCard]:

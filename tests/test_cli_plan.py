@@ -78,3 +78,11 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
                    "user#9")
     one_line_error(fleet("--record", f"{QUIRKS}:99"), "no record 99")
     one_line_error(fleet("--task", "x"), "--record")
+
+
+def test_example_site_and_an_agent_config_as_the_robots_file():
+    agent_config = Path(__file__).parent.parent / "deploy" / "robots" / "ro_arm1.yaml"
+    out = fleet("--site", "office", "--robots", str(agent_config), "--goal", "wipe:obj_coffee",
+                "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["plan"] == ["ro_arm1.wipe(obj_coffee)", "endPlanning()"]

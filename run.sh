@@ -9,11 +9,15 @@ UV_VERSION=0.13.14
 
 find_python() {
     local candidates=()
-    [ -n "${PYTHON:-}" ] && candidates+=("$PYTHON")
-    candidates+=(python3.12)
-    for d in "$HOME"/.pyenv/versions/3.12*/bin/python3.12 /usr/local/bin/python3.12 /usr/bin/python3.12; do
-        [ -x "$d" ] && candidates+=("$d")
-    done
+    if [ -n "${PYTHON:-}" ]; then
+        candidates+=("$PYTHON")  # an override is the only choice: never fall back silently
+    else
+        candidates+=(python3.12)
+        for d in "$HOME"/.pyenv/versions/3.12*/bin/python3.12 /usr/local/bin/python3.12 \
+                 /usr/bin/python3.12; do
+            [ -x "$d" ] && candidates+=("$d")
+        done
+    fi
     for c in "${candidates[@]}"; do
         if "$c" -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 12) else 1)' >/dev/null 2>&1; then
             command -v "$c" 2>/dev/null || echo "$c"

@@ -264,14 +264,22 @@ class FleetRegistry:
         if name is not None and sample.kind == zenoh.SampleKind.PUT:
             self._take_card(name, sample.payload.to_bytes(), None)
 
-    def _take_card(self, name: str, data: bytes, epoch: int | None) -> None:
+    @staticmethod
+    def _from(name: str, data: bytes, cls: type[RobotCard] | type[RobotState], what: str):
+        """A robot's own message from its own key, or None (logged) for anything else."""
         try:
-            card = decode(data, RobotCard)
+            msg = decode(data, cls)
         except DecodeError as exc:
-            log.warning("registry: bad card from %s dropped: %s", name, exc)
-            return
-        if card.name != name:
-            log.warning("registry: card for %s arrived on %s's key, dropped", card.name, name)
+            log.warning("registry: bad %s from %s dropped: %s", what, name, exc)
+            return None
+        if msg.name != name:
+            log.warning("registry: %s for %s arrived on %s's key, dropped", what, msg.name, name)
+            return None
+        return msg
+
+    def _take_card(self, name: str, data: bytes, epoch: int | None) -> None:
+        card = self._from(name, data, RobotCard, "card")
+        if card is None:
             return
         with self._lock:
             entry = self._robots.get(name)
@@ -287,13 +295,8 @@ class FleetRegistry:
         name = self._robot_of(sample.key_expr, "state")
         if name is None or sample.kind != zenoh.SampleKind.PUT:
             return
-        try:
-            state = decode(sample.payload.to_bytes(), RobotState)
-        except DecodeError as exc:
-            log.warning("registry: bad state from %s dropped: %s", name, exc)
-            return
-        if state.name != name:
-            log.warning("registry: state for %s arrived on %s's key, dropped", state.name, name)
+        state = self._from(name, sample.payload.to_bytes(), RobotState, "state")
+        if state is None:
             return
         with self._lock:
             entry = self._robots.get(name)

@@ -1,9 +1,12 @@
 """Planner backends and judges by name, imported only when asked for.
 
-A spec is `NAME` or `NAME,key=value,key=value`: NAME is a registered name or `package.module:attr`
-(any factory returning a loop.Backend, or a Judge); the options become keyword arguments
-(`true`/`false`, integers and decimals are converted, anything else stays text). The option
-`label=...` names the planner's row in tables instead of the spec.
+A spec is `NAME` or `NAME,key=value,key=value`: NAME is a registered name or, on a local command
+line only, `package.module:attr` (any factory returning a loop.Backend, or a Judge); the options
+become keyword arguments (`true`/`false`, integers and decimals are converted, anything else stays
+text). The option `label=...` names the planner's row in tables instead of the spec.
+
+Specs are written by the person who starts a command, never taken from the bus: the planner
+service builds only the specs its operator allowed at start, and a mission picks one by label.
 """
 
 from __future__ import annotations
@@ -62,10 +65,10 @@ def parse_spec(text: str) -> Spec:
     return Spec(name, options, label)
 
 
-def _factory(name: str, table: dict[str, str], what: str) -> Any:
-    target = table.get(name, name if ":" in name else "")
+def _factory(name: str, table: dict[str, str], what: str, allow_import: bool) -> Any:
+    target = table.get(name, name if allow_import and ":" in name else "")
     if not target:
-        raise SpecError(f"unknown {what} {name!r}; known: {', '.join(table)} (or package.module:attr)")
+        raise SpecError(f"unknown {what} {name!r}; known: {', '.join(table)}")
     module_name, _, attr = target.partition(":")
     try:
         module = importlib.import_module(module_name)
@@ -77,8 +80,8 @@ def _factory(name: str, table: dict[str, str], what: str) -> Any:
         raise SpecError(f"{what} {name!r}: {module_name} has no {attr}") from None
 
 
-def build(spec: Spec, table: dict[str, str], what: str) -> Any:
-    factory = _factory(spec.name, table, what)
+def build(spec: Spec, table: dict[str, str], what: str, allow_import: bool = False) -> Any:
+    factory = _factory(spec.name, table, what, allow_import)
     try:
         return factory(**spec.options)
     except FleetError:
@@ -87,11 +90,30 @@ def build(spec: Spec, table: dict[str, str], what: str) -> Any:
         raise SpecError(f"{what} {spec.label!r}: {exc}") from exc
 
 
-def create_backend(text: str) -> tuple[str, Any]:
-    """(label, backend) for a spec such as `symbolic` or `openai,model=qwen,label=qwen`."""
+def create_backend(text: str, *, allow_import: bool = False) -> tuple[str, Any]:
+    """(label, backend) for a spec such as `symbolic` or `openai,model=qwen,label=qwen`.
+    `allow_import` (a local command line's own spec only) also takes `package.module:attr`."""
     spec = parse_spec(text)
-    return spec.label, build(spec, BACKENDS, "backend")
+    return spec.label, build(spec, BACKENDS, "backend", allow_import)
 
 
-def create_judge(text: str) -> Any:
-    return build(parse_spec(text), JUDGES, "judge")
+def create_backend_from(spec: Spec) -> Any:
+    """A backend from a spec the operator allowed (see allowed_specs); registered names only."""
+    return build(spec, BACKENDS, "backend")
+
+
+def allowed_specs(texts: list[str]) -> dict[str, Spec]:
+    """The operator's backend specs by the name a mission may ask for: the label when one was
+    given, else the backend's name (`openai`), first one wins; only registered backends."""
+    table: dict[str, Spec] = {}
+    for text in texts:
+        spec = parse_spec(text)
+        if spec.name not in BACKENDS:
+            raise SpecError(f"unknown backend {spec.name!r}; known: {', '.join(BACKENDS)}")
+        name = spec.label if spec.label != str(text) else spec.name
+        table.setdefault(name, spec)
+    return table
+
+
+def create_judge(text: str, *, allow_import: bool = False) -> Any:
+    return build(parse_spec(text), JUDGES, "judge", allow_import)

@@ -17,7 +17,7 @@ import logging
 import queue
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -303,15 +303,25 @@ class MissionService:
             log.info("mission %s %s: %s", run.mission.mission_id, body.state, body.reason)
 
 
-def backend_factory(default: str, *, warm_up: bool = False) -> BackendFactory:
-    """Backend specs (backends.py) -> a fresh backend for each mission. With `warm_up`, the
-    default backend loads its models in the background now (the service answers at once; a
-    first mission that needs them waits only for what is left)."""
-    from .backends import SpecError, create_backend
+def backend_factory(default: str, *, allowed: Sequence[str] = (),
+                    warm_up: bool = False) -> BackendFactory:
+    """The backends a mission may use, fixed by the planner's operator at start: `default` and
+    each of `allowed` (specs, backends.py). A mission chooses one by its label or name, never by
+    a spec: nothing in a request is parsed as a spec or imported. With `warm_up`, the default
+    backend loads its models in the background now (the service answers at once; a first
+    mission that needs them waits only for what is left)."""
+    from .backends import SpecError, allowed_specs, create_backend_from
+
+    table = allowed_specs([default, *allowed])  # name -> Spec; SpecError at start-up
+    default_spec = table[next(iter(table))]
 
     def make(name: str | None) -> Backend:
+        spec = default_spec if not name else table.get(name)
+        if spec is None:
+            raise BackendUnavailable(f"backend {name!r} is not allowed on this planner; "
+                                     f"allowed: {', '.join(table)}")
         try:
-            return create_backend(name or default)[1]
+            return create_backend_from(spec)
         except SpecError as exc:
             raise BackendUnavailable(str(exc)) from exc
 

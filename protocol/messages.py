@@ -142,7 +142,8 @@ class GoalSpec(WireModel):
 class MissionRequest(WireModel):
     task: Annotated[str, Field(max_length=4096)] = ""
     goals: list[GoalSpec] = Field(default_factory=list, max_length=64)
-    backend: str | None = None
+    # A name from the planner's allowed list (never a spec or an import path: see backends.py).
+    backend: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.+-]{1,64}$")] | None = None
     max_steps: int = Field(default=40, ge=1, le=1000)
     reference_plan: list[Annotated[str, Field(max_length=512)]] | None = None
     requester: str | None = None  # user#k: where "me" is

@@ -115,12 +115,12 @@ def test_specs_and_registry():
     assert spec.name == "openai" and spec.label == "qwen-small"
     assert spec.options == {"model": "qwen", "temperature": 0.5, "strict": False}
     assert create_judge("rubric").label == "rubric"
-    label, backend = create_backend("eval_backends:Wrong")
+    label, backend = create_backend("eval_backends:Wrong", allow_import=True)
     assert label == "eval_backends:Wrong" and backend.name == "wrong"
     for bad, words in [("nosuch", "unknown backend"), ("openai,model", "not key=value"),
                        ("eval_backends:Missing", "has no Missing"), ("eval_backends:Wrong,x=1", "x")]:
         with pytest.raises(SpecError, match=words):
-            create_backend(bad)
+            create_backend(bad, allow_import=True)
 
 
 def test_on_error_fail_scores_the_record_as_failed_and_goes_on(tmp_path, data, refs):

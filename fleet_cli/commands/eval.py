@@ -97,10 +97,10 @@ def _run(data, backend, predictions, judge, options, limit, out, fresh):
     if not records:
         raise EvalError(f"{data} holds no readable record")
     check_unique_ids(records)
-    grader = create_judge(judge)
+    grader = create_judge(judge, allow_import=True)
     planners = [_prediction_planner(p) for p in predictions]
     for spec in backend:
-        label, instance = create_backend(spec)
+        label, instance = create_backend(spec, allow_import=True)
         planners.append(Planner(label, backend=instance))
     labels = [p.label for p in planners]
     if len(set(labels)) != len(labels):

@@ -116,8 +116,11 @@ def agent(
 def planner(
     site: str = typer.Option(..., "--site", help="site file (YAML/JSON), example site name, or "
                              "a MultiPlan+ record FILE.jsonl:N"),
-    backend: str = typer.Option("symbolic", "--backend", help="planning backend spec, e.g. "
+    backend: str = typer.Option("symbolic", "--backend", help="the default backend spec, e.g. "
                                 "symbolic or openai,model=NAME"),
+    allow_backend: list[str] = typer.Option([], "--allow-backend", help="another backend spec "
+                                            "a mission may choose by its label or name "
+                                            "(repeatable), e.g. openai,model=qwen,label=qwen"),
     connect: list[str] = _connect_opt(),
     namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
     zenoh_config: Path = _zenoh_file_opt(),
@@ -136,7 +139,7 @@ def planner(
 
     _logging()
     loaded_site = _load_site(site)
-    backends = backend_factory(backend, warm_up=warm_up)
+    backends = backend_factory(backend, allowed=allow_backend, warm_up=warm_up)
     stop = StopSignal().install()
     with open_session(_settings(connect, config_file=_path(zenoh_config))) as session:
         stop.arm()

@@ -22,10 +22,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from fleet_planner.datagen.generate import Config, generate  # noqa: E402
-from fleet_planner.evaluation.judge import RubricJudge  # noqa: E402
-from fleet_planner.evaluation.predictions import read_predictions  # noqa: E402
-from fleet_planner.evaluation.runner import (  # noqa: E402
+from fleet_lab.datagen.generate import Config, generate  # noqa: E402
+from fleet_lab.evaluation.judge import RubricJudge  # noqa: E402
+from fleet_lab.evaluation.predictions import read_predictions  # noqa: E402
+from fleet_lab.evaluation.runner import (  # noqa: E402
     Options,
     Planner,
     RunDir,
@@ -33,8 +33,8 @@ from fleet_planner.evaluation.runner import (  # noqa: E402
     quiet_gc,
     settle,
 )
-from fleet_planner.evaluation.scoring import prepare  # noqa: E402
-from fleet_planner.multiplan import load  # noqa: E402
+from fleet_lab.evaluation.scoring import prepare  # noqa: E402
+from fleet_lab.multiplan import load  # noqa: E402
 
 BUDGET_S = 20.0
 

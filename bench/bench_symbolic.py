@@ -1,6 +1,6 @@
 """The symbolic planner on generated MultiPlan+ tasks with known goals, against a baseline engine.
 
-Tasks come from the project's generator (fleet_planner.datagen, the same as `fleet data
+Tasks come from the project's generator (fleet_lab.datagen, the same as `fleet data
 generate`); each record's goal is what its verified reference plan reaches (evaluation.diagnose:
 final placements, object skills, or the impractical signal). By default only MultiPlan+-sized
 tasks are kept (at most 10 positions, 4 robots, 3 objects); `--all-sizes` keeps every one.
@@ -29,10 +29,10 @@ sys.path[:0] = [str(ROOT)]
 
 from rich.progress import track  # noqa: E402
 
-from fleet_planner.datagen.generate import Config, generate  # noqa: E402
-from fleet_planner.evaluation.diagnose import at_goal, reference_goal  # noqa: E402
+from fleet_lab.datagen.generate import Config, generate  # noqa: E402
+from fleet_lab.evaluation.diagnose import at_goal, reference_goal  # noqa: E402
+from fleet_lab.multiplan import Record, record_from_dict  # noqa: E402
 from fleet_planner.loop import InProcessExecutor, Mission, PlanningLoop  # noqa: E402
-from fleet_planner.multiplan import Record, record_from_dict  # noqa: E402
 from fleet_planner.symbolic.backend import SymbolicBackend  # noqa: E402
 from fleet_planner.symbolic.embeddings import default_embedder  # noqa: E402
 from fleet_planner.symbolic.solve import OPTIMAL, SATISFICING  # noqa: E402

@@ -15,11 +15,11 @@ from rich.live import Live
 from rich.markup import escape
 from rich.table import Table
 
-from fleet_planner.client import FleetClient
-from fleet_planner.registry import FleetRegistry, RobotEntry
-from fleet_planner.report import describe, gantt_png, rpas_figures, timeline
-from fleet_planner.store import Store
-from fleet_planner.zenoh_config import ZenohSettings, open_session
+from fleet_bus.client import FleetClient
+from fleet_bus.registry import FleetRegistry, RobotEntry
+from fleet_bus.zenoh_config import ZenohSettings, open_session
+from fleet_observer.report import describe, executed_plan, gantt_png, timeline
+from fleet_observer.store import Store
 from protocol import messages as M
 from protocol.keys import Keys
 
@@ -165,7 +165,13 @@ def print_report(db: Path, mission_id: str, out: Path | None) -> None:
     for media in ("mission.gif", "final.png"):  # a simulated run records beside its database
         if (db.parent / media).is_file():
             console.print(f"simulation {media.split('.')[1]}: {db.parent / media}", highlight=False)
-    figures = rpas_figures(mission, steps, events, env)
+    try:
+        from fleet_lab.evaluation.mission import mission_rpas
+    except ImportError as exc:
+        console.print(f"RPAS: not computed (evaluation code not available: {exc})", highlight=False)
+        return
+    figures = mission_rpas(mission.id, mission.task, mission.reference_plan, env,
+                           executed_plan(steps, events))
     if isinstance(figures, str):
         console.print(f"RPAS: not computed ({figures})", highlight=False)
         return

@@ -1,9 +1,10 @@
-"""Planner backends and judges by name, imported only when asked for.
+"""Planner backends by name, imported only when asked for.
 
 A spec is `NAME` or `NAME,key=value,key=value`: NAME is a registered name or, on a local command
-line only, `package.module:attr` (any factory returning a loop.Backend, or a Judge); the options
-become keyword arguments (`true`/`false`, integers and decimals are converted, anything else stays
-text). The option `label=...` names the planner's row in tables instead of the spec.
+line only, `package.module:attr` (any factory returning a loop.Backend; fleet_lab's judges take
+the same specs); the options become keyword arguments (`true`/`false`, integers and decimals are
+converted, anything else stays text). The option `label=...` names the planner's row in tables
+instead of the spec.
 
 Specs are written by the person who starts a command, never taken from the bus: the planner
 service builds only the specs its operator allowed at start, and a mission picks one by label.
@@ -21,10 +22,6 @@ BACKENDS: dict[str, str] = {
     "symbolic": "fleet_planner.symbolic.backend:SymbolicBackend",
     "openai": "fleet_planner.llm.openai_backend:OpenAIBackend",
     "hf": "fleet_planner.llm.hf_backend:HFBackend",
-}
-JUDGES: dict[str, str] = {
-    "rubric": "fleet_planner.evaluation.judge:RubricJudge",
-    "llm": "fleet_planner.llm.judge:LLMJudge",
 }
 
 
@@ -114,6 +111,3 @@ def allowed_specs(texts: list[str]) -> dict[str, Spec]:
         table.setdefault(name, spec)
     return table
 
-
-def create_judge(text: str, *, allow_import: bool = False) -> Any:
-    return build(parse_spec(text), JUDGES, "judge", allow_import)

@@ -16,6 +16,7 @@ import time
 
 import zenoh
 
+from fleet_bus.registry import FleetRegistry
 from protocol.actions import Action
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
@@ -30,7 +31,6 @@ from protocol.messages import (
 )
 
 from .loop import ExecResult
-from .registry import FleetRegistry
 
 log = logging.getLogger(__name__)
 

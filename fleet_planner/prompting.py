@@ -3,8 +3,8 @@
 A description is mission + environment + planning memory (the paper's state), plus the world
 state now and this step's rejected proposals when there are any. Training samples and live
 planning go through the same `describe`, so a fine-tune sees at run time exactly the text it
-was trained on: `describe_sample` replays a reference prefix in the world model to get the same
-'State now' section that the live loop has.
+was trained on: `replay` rebuilds a reference prefix in the world model to get the same 'State now'
+section that the live loop has (fleet_lab.datagen.sft uses it for training samples).
 """
 
 from __future__ import annotations
@@ -20,7 +20,6 @@ from protocol.site import RobotCard, Site
 from protocol.skills import signature_from_schema
 
 from .loop import Attempt, PlanningContext, StepRecord
-from .multiplan import Record, Sample
 from .world import WorldState
 
 MemoryItem = str | StepRecord
@@ -131,13 +130,6 @@ def replay(site: Site, robots: Sequence[RobotCard],
     return state, lines
 
 
-def describe_sample(record: Record, sample: Sample) -> str:
-    """describe() of a next-action training sample, with the memory and 'State now' that live
-    planning (and teacher-forced evaluation) would show after the same prefix."""
-    state, lines = replay(record.site, record.robots, sample.prefix)
-    return describe(record.task, record.site, record.robots, lines, state=state)
-
-
 def chat_messages(description: str, system: str | None = None) -> list[dict[str, str]]:
     return [{"role": "system", "content": system if system is not None else system_prompt()},
             {"role": "user", "content": description}]
@@ -150,11 +142,3 @@ def target_text(text: str) -> str:
         return str(parse_action(text))
     except ParseError:
         return text
-
-
-def sft_example(record: Record, sample: Sample) -> dict[str, Any]:
-    """One line of `fleet data sft`: chat messages whose last turn is the target action."""
-    messages = chat_messages(describe_sample(record, sample))
-    messages.append({"role": "assistant", "content": target_text(sample.target)})
-    return {"id": f"{sample.record_id}:{sample.step}", "record_id": sample.record_id,
-            "step": sample.step, "messages": messages}

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import zenoh
 
+from fleet_bus.registry import FleetRegistry
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
@@ -30,7 +31,6 @@ from protocol.site import Site
 
 from .dispatch import ZenohExecutor
 from .loop import Backend, Mission, PlanningLoop, WorldBelief
-from .registry import FleetRegistry
 from .world import WorldState
 
 log = logging.getLogger(__name__)

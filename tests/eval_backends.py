@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import os
 
+from fleet_lab.multiplan import load
 from fleet_planner.loop import Proposal
-from fleet_planner.multiplan import load
 
 
 def _key(task, site, robots):

@@ -2,7 +2,7 @@
 
 A `Fleet` is one test's world: a router endpoint on a free port, a unique namespace, robot files
 in the test's tmp dir, child processes with their logs, and client sessions for the test itself.
-Multicast scouting is off everywhere (the default of fleet_planner.zenoh_config).
+Multicast scouting is off everywhere (the default of fleet_bus.zenoh_config).
 """
 
 from __future__ import annotations
@@ -170,7 +170,7 @@ class Fleet:
         return proc.ready() if wait else proc
 
     def session(self, **settings: Any):
-        from fleet_planner.zenoh_config import open_session, settings_from
+        from fleet_bus.zenoh_config import open_session, settings_from
 
         values = {"connect": [self.endpoint], "connect_timeout_s": 10.0, **settings}
         session = open_session(settings_from(values, env={}))
@@ -178,7 +178,7 @@ class Fleet:
         return session
 
     def registry(self, namespace: str | None = None):
-        from fleet_planner.registry import FleetRegistry
+        from fleet_bus.registry import FleetRegistry
         from protocol.keys import Keys
 
         reg = FleetRegistry(self.session(), Keys(namespace or self.namespace)).start()

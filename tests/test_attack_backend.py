@@ -9,8 +9,8 @@ import pytest
 from fleetproc import Fleet
 from test_runtime_mission import ARM, CUP_TO_2, dog, run_mission, site_file
 
+from fleet_bus.client import FleetClient, PlannerError
 from fleet_planner.backends import SpecError, allowed_specs, create_backend
-from fleet_planner.client import FleetClient, PlannerError
 from protocol import messages as M
 from protocol.codec import VERSION, DecodeError, decode
 from protocol.keys import Keys

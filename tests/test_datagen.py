@@ -6,18 +6,18 @@ from collections import Counter
 
 import pytest
 
-from fleet_planner.datagen.catalogue import catalogue
-from fleet_planner.datagen.generate import Config, GenerationError, generate
-from fleet_planner.datagen.phrasings import DELIVER, TEMPLATES, spoken
-from fleet_planner.datagen.sft import SftStats, sft_lines
-from fleet_planner.evaluation.judge import RubricJudge
-from fleet_planner.evaluation.scoring import prepare, score
+from fleet_lab.datagen.catalogue import catalogue
+from fleet_lab.datagen.generate import Config, GenerationError, generate
+from fleet_lab.datagen.phrasings import DELIVER, TEMPLATES, spoken
+from fleet_lab.datagen.sft import SftStats, sft_lines
+from fleet_lab.evaluation.judge import RubricJudge
+from fleet_lab.evaluation.scoring import prepare, score
+from fleet_lab.multiplan import load, next_action_samples
+from fleet_lab.validate import validate_file
 from fleet_planner.llm.live import LiveNames
 from fleet_planner.llm.resolve import resolve_tool_call
 from fleet_planner.llm.tools import build_tools
 from fleet_planner.loop import Environment
-from fleet_planner.multiplan import load, next_action_samples
-from fleet_planner.validate import validate_file
 from fleet_planner.world import WorldState
 from protocol.actions import parse_action
 

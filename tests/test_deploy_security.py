@@ -3,7 +3,7 @@
 Certificates come from deploy/tls/make-certs.sh (openssl) in a tmp dir; each router and client
 config is the deploy file itself with only its certificate paths and endpoint pointed at the
 tmp dir and a free loopback port. Clients open their sessions through the fleet's one config
-builder (fleet_planner.zenoh_config) with `config_file`, as `--zenoh-config` does.
+builder (fleet_bus.zenoh_config) with `config_file`, as `--zenoh-config` does.
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ import yaml
 import zenoh
 from fleetproc import ROOT, Fleet, wait_until
 
-from fleet_planner.client import FleetClient
-from fleet_planner.store import Store
-from fleet_planner.zenoh_config import ConnectError, open_session, settings_from
+from fleet_bus.client import FleetClient
+from fleet_bus.zenoh_config import ConnectError, open_session, settings_from
+from fleet_observer.store import Store
 from protocol import messages as M
 from protocol.keys import Keys
 

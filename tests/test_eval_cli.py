@@ -87,7 +87,7 @@ def test_sft_file_is_read_by_the_trainer(tmp_path, data):
     out_path = tmp_path / "sft.jsonl"
     out = fleet("data", "sft", data, out_path)
     assert out.returncode == 0, out.stderr
-    from fleet_planner.llm.train import load_sft
+    from fleet_lab.training import load_sft
 
     examples = load_sft(out_path)
     lines = [json.loads(x) for x in out_path.read_text().splitlines()]

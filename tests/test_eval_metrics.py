@@ -3,10 +3,10 @@ computed by hand (the arithmetic is in the comments)."""
 
 import pytest
 
-from fleet_planner.evaluation import metrics as m
-from fleet_planner.evaluation.judge import RubricJudge
-from fleet_planner.evaluation.scoring import prepare, score
-from fleet_planner.multiplan import Record
+from fleet_lab.evaluation import metrics as m
+from fleet_lab.evaluation.judge import RubricJudge
+from fleet_lab.evaluation.scoring import prepare, score
+from fleet_lab.multiplan import Record
 from protocol.site import RobotCard, Site
 
 SITE = Site.model_validate({

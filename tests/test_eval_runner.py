@@ -6,13 +6,14 @@ import json
 import pytest
 from eval_backends import Flaky, Oracle, Wrong
 
-from fleet_planner.backends import SpecError, create_backend, create_judge, parse_spec
-from fleet_planner.datagen.generate import Config, generate
-from fleet_planner.evaluation.judge import RubricJudge
-from fleet_planner.evaluation.predictions import PredictionsError, read_predictions
-from fleet_planner.evaluation.runner import EvalError, Options, Planner, RunDir, evaluate_planner
-from fleet_planner.evaluation.scoring import prepare
-from fleet_planner.multiplan import load
+from fleet_lab.datagen.generate import Config, generate
+from fleet_lab.evaluation.judge import RubricJudge
+from fleet_lab.evaluation.judges import create_judge
+from fleet_lab.evaluation.predictions import PredictionsError, read_predictions
+from fleet_lab.evaluation.runner import EvalError, Options, Planner, RunDir, evaluate_planner
+from fleet_lab.evaluation.scoring import prepare
+from fleet_lab.multiplan import load
+from fleet_planner.backends import SpecError, create_backend, parse_spec
 
 
 @pytest.fixture(scope="module")

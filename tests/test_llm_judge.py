@@ -3,12 +3,12 @@
 import pytest
 from chatserver import ChatServer, completion, error, recorded
 
-from fleet_planner.backends import create_judge
-from fleet_planner.evaluation.diagnose import diagnose, reference_goal
-from fleet_planner.evaluation.judge import JudgeError, JudgeSample
+from fleet_lab.evaluation.diagnose import diagnose, reference_goal
+from fleet_lab.evaluation.judge import JudgeError, JudgeSample
+from fleet_lab.evaluation.judges import create_judge
+from fleet_lab.evaluation.llm_judge import LLMJudge, parse_scores
+from fleet_lab.multiplan import Record
 from fleet_planner.llm.client import ChatClient, ClientConfig, LLMHTTPError
-from fleet_planner.llm.judge import LLMJudge, parse_scores
-from fleet_planner.multiplan import Record
 from fleet_planner.world import WorldState
 from protocol.site import RobotCard, Site
 

@@ -10,8 +10,9 @@ pytest.importorskip("peft")
 from tinymodel import one_thread, tiny_model_dir  # noqa: E402
 
 from fleet_cli.main import main as fleet  # noqa: E402
-from fleet_planner.llm.hf_backend import HFBackend  # noqa: E402
-from fleet_planner.llm.train import (  # noqa: E402
+from fleet_lab.datagen.sft import sft_example  # noqa: E402
+from fleet_lab.multiplan import Record, next_action_samples  # noqa: E402
+from fleet_lab.training import (  # noqa: E402
     TrainConfig,
     TrainError,
     encode,
@@ -20,9 +21,8 @@ from fleet_planner.llm.train import (  # noqa: E402
     split,
     train_sft,
 )
+from fleet_planner.llm.hf_backend import HFBackend  # noqa: E402
 from fleet_planner.loop import Environment, Mission, PlanningContext  # noqa: E402
-from fleet_planner.multiplan import Record, next_action_samples  # noqa: E402
-from fleet_planner.prompting import sft_example  # noqa: E402
 from fleet_planner.world import WorldState  # noqa: E402
 from protocol.site import RobotCard, Site  # noqa: E402
 

@@ -3,8 +3,8 @@ from pathlib import Path
 
 import pytest
 
-from fleet_planner import multiplan as mp
-from fleet_planner.validate import validate_file
+from fleet_lab import multiplan as mp
+from fleet_lab.validate import validate_file
 
 QUIRKS = Path(__file__).parent / "data" / "quirks.jsonl"
 

@@ -8,8 +8,8 @@ import time
 import pytest
 from fleetproc import free_port, wait_until
 
-from fleet_planner.registry import Change, FleetRegistry
-from fleet_planner.zenoh_config import (
+from fleet_bus.registry import Change, FleetRegistry
+from fleet_bus.zenoh_config import (
     ZenohConfigError,
     ZenohSettings,
     build_config,

@@ -10,7 +10,7 @@ import pytest
 import yaml
 from fleetproc import Fleet, robot, wait_until
 
-from fleet_planner.client import FleetClient
+from fleet_bus.client import FleetClient
 from protocol import messages as M
 from protocol.codec import VERSION, decode, encode
 from protocol.keys import Keys

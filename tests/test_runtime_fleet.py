@@ -9,8 +9,8 @@ import pytest
 import yaml
 from fleetproc import Fleet, robot, wait_until
 
-from fleet_planner.client import FleetClient
-from fleet_planner.zenoh_config import DEFAULT_LEASE_S
+from fleet_bus.client import FleetClient
+from fleet_bus.zenoh_config import DEFAULT_LEASE_S
 from protocol import messages as M
 from protocol.codec import encode
 from protocol.keys import Keys

@@ -13,9 +13,9 @@ import pytest
 import yaml
 from fleetproc import ROOT, Fleet, child_env, robot, wait_until
 
-from fleet_planner.client import FleetClient
-from fleet_planner.store import Store
-from fleet_planner.zenoh_config import DEFAULT_LEASE_S
+from fleet_bus.client import FleetClient
+from fleet_bus.zenoh_config import DEFAULT_LEASE_S
+from fleet_observer.store import Store
 from protocol import messages as M
 from protocol.keys import Keys
 

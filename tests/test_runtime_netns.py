@@ -20,7 +20,7 @@ import uuid
 import pytest
 from fleetproc import Fleet, robot
 
-from fleet_planner.zenoh_config import DEFAULT_LEASE_S
+from fleet_bus.zenoh_config import DEFAULT_LEASE_S
 from protocol.codec import decode, encode
 from protocol.keys import Keys
 from protocol.messages import SkillResult, ToolCall
@@ -109,8 +109,8 @@ def test_router_and_agents_on_separate_network_namespaces(topo, tmp_path):
                              prefix=("ip", "netns", "exec", topo.agent_ns))
         assert agents.wait_log("agent(s) running"), agents.log()
 
-        from fleet_planner.registry import FleetRegistry
-        from fleet_planner.zenoh_config import open_session, settings_from
+        from fleet_bus.registry import FleetRegistry
+        from fleet_bus.zenoh_config import open_session, settings_from
 
         session = open_session(settings_from({"connect": [fleet_endpoint],
                                               "connect_timeout_s": 10}, env={}))

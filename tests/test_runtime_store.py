@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import random
-from dataclasses import replace
 
 import pytest
 
-from fleet_planner.report import bars, executed_plan, gantt_png, rpas_figures, timeline
-from fleet_planner.store import Store, StoreError
+from fleet_lab.evaluation.mission import mission_rpas
+from fleet_observer.report import bars, executed_plan, gantt_png, timeline
+from fleet_observer.store import Store, StoreError
 from protocol import messages as M
 from protocol.site import RobotCard, Site
 
@@ -125,9 +125,8 @@ def test_report_timeline_gantt_and_rpas(tmp_path):
     png = gantt_png(mission, steps, tmp_path / "g.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert executed_plan(steps, evs) == PLAN + ["endPlanning()"]
-    pytest.importorskip("fleet_planner.evaluation.scoring")
-    figures = rpas_figures(mission, steps, evs, env)
+    plan = executed_plan(steps, evs)
+    figures = mission_rpas(mission.id, mission.task, mission.reference_plan, env, plan)
     assert figures.asr == 100.0 and figures.goal_reached
     assert figures.rpas == pytest.approx((figures.asr + figures.expert) / 2)
-    assert "no reference plan" in rpas_figures(replace(mission, reference_plan=None), steps,
-                                               evs, env)
+    assert "no reference plan" in mission_rpas(mission.id, mission.task, None, env, plan)

@@ -37,8 +37,8 @@ def generate(
     """Records in the MultiPlan+ format, each reference plan produced and checked with the world model."""
     from collections import Counter
 
-    from fleet_planner.datagen.generate import Config
-    from fleet_planner.datagen.generate import generate as run
+    from fleet_lab.datagen.generate import Config
+    from fleet_lab.datagen.generate import generate as run
 
     from ..output import console
 
@@ -67,8 +67,8 @@ def sft(
 ) -> None:
     """Next-action samples in chat format: system, user (mission + environment + memory),
     assistant (one tool call)."""
-    from fleet_planner.datagen.sft import SftStats, sft_lines
-    from fleet_planner.multiplan import load
+    from fleet_lab.datagen.sft import SftStats, sft_lines
+    from fleet_lab.multiplan import load
 
     from ..output import console, err_console
 

@@ -95,9 +95,9 @@ def _run_fleet(run: Path, seed: int, fps: float, timeout_s: float) -> list[tuple
 
 
 def _missions(endpoint: str, ns: str, timeout_s: float) -> list[tuple[str, str, list]]:
-    from fleet_planner.client import FleetClient
-    from fleet_planner.registry import FleetRegistry
-    from fleet_planner.zenoh_config import open_session, settings_from
+    from fleet_bus.client import FleetClient
+    from fleet_bus.registry import FleetRegistry
+    from fleet_bus.zenoh_config import open_session, settings_from
     from protocol.keys import Keys
 
     from ..output import console
@@ -146,7 +146,7 @@ def _one_mission(client, task: str, goals: list[str], timeout_s: float):
 def _show(body) -> None:
     from rich.markup import escape
 
-    from fleet_planner.report import describe
+    from fleet_observer.report import describe
 
     from ..output import console
 

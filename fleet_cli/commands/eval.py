@@ -37,8 +37,8 @@ def _progress():
 
 
 def _prediction_planner(spec: str):
-    from fleet_planner.evaluation.predictions import read_predictions
-    from fleet_planner.evaluation.runner import Planner
+    from fleet_lab.evaluation.predictions import read_predictions
+    from fleet_lab.evaluation.runner import Planner
 
     label, eq, path = spec.partition("=")
     if not eq:
@@ -73,7 +73,7 @@ def run(
     """Run backends free-running (and teacher-forced) or score predictions files; one table for all.
 
     Samples are written as they are scored: run the same command again to resume."""
-    from fleet_planner.evaluation.runner import EvalError, Options, quiet_gc
+    from fleet_lab.evaluation.runner import EvalError, Options, quiet_gc
 
     if not backend and not predictions:
         raise EvalError("name at least one --backend or --predictions file")
@@ -85,10 +85,11 @@ def run(
 
 
 def _run(data, backend, predictions, judge, options, limit, out, fresh):
-    from fleet_planner.backends import create_backend, create_judge
-    from fleet_planner.evaluation.runner import EvalError, Planner, RunDir, check_unique_ids
-    from fleet_planner.evaluation.scoring import prepare
-    from fleet_planner.multiplan import load
+    from fleet_lab.evaluation.judges import create_judge
+    from fleet_lab.evaluation.runner import EvalError, Planner, RunDir, check_unique_ids
+    from fleet_lab.evaluation.scoring import prepare
+    from fleet_lab.multiplan import load
+    from fleet_planner.backends import create_backend
 
     from ..output import console, err_console
 
@@ -123,7 +124,7 @@ def _run(data, backend, predictions, judge, options, limit, out, fresh):
 
 
 def _evaluate(run_dir, records, planners, grader, options, prepare):
-    from fleet_planner.evaluation.runner import evaluate_planner, settle
+    from fleet_lab.evaluation.runner import evaluate_planner, settle
 
     with _progress() as progress:
         job = progress.add_task("references", total=len(records))
@@ -145,7 +146,7 @@ def _evaluate(run_dir, records, planners, grader, options, prepare):
 def _report(run_dir, result, judge_label, planners, records, console) -> None:
     from rich.console import Console
 
-    from fleet_planner.evaluation import charts, tables
+    from fleet_lab.evaluation import charts, tables
 
     summaries, broken = result
     # a pipe or a log gets the whole table, not 80 columns of ellipses
@@ -189,7 +190,7 @@ def show(
     """Reference, predictions and world-model verdicts of one sample, side by side."""
     from rich.console import Console
 
-    from fleet_planner.evaluation.show import sample_view
+    from fleet_lab.evaluation.show import sample_view
 
     from ..output import console
 

@@ -54,7 +54,7 @@ def _inputs(record, site, robots, task, fail) -> dict[str, Any]:
     if record is not None and (site is not None or robots is not None):
         fail("UsageError", "give either --record FILE.jsonl:N or --site and --robots, not both")
     if record is not None:
-        from fleet_planner.multiplan import load_record
+        from fleet_lab.multiplan import load_record
 
         rec = load_record(record)
         return {"site": rec.site, "robots": rec.robots, "task": rec.task, "reference": rec.plan,

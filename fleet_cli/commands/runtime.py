@@ -1,7 +1,7 @@
 """The distributed runtime: `fleet router | agent | planner | observer | up` (processes) and
 `fleet robots | mission | missions | cancel | report` (the operator's view).
 
-Every zenoh session is built by fleet_planner.zenoh_config from these options, the file's
+Every zenoh session is built by fleet_bus.zenoh_config from these options, the file's
 `zenoh:` section and FLEET_ZENOH_* variables (CLI wins). Packages are imported inside the
 commands so `fleet --help` stays fast.
 """
@@ -44,7 +44,7 @@ def _namespace(value: str | None) -> str:
 
 
 def _settings(connect: list[str] | None = None, section: dict | None = None, **cli: Any):
-    from fleet_planner.zenoh_config import settings_from
+    from fleet_bus.zenoh_config import settings_from
 
     return settings_from({"connect": connect or None, **cli}, section)
 
@@ -71,7 +71,7 @@ def router(
     lease_s: float = typer.Option(None, "--lease-s", help="transport lease in seconds (default 3)"),
 ) -> None:
     """Run a zenoh router (the fleet's rendezvous point) until SIGTERM or Ctrl-C."""
-    from fleet_planner.zenoh_config import open_session
+    from fleet_bus.zenoh_config import open_session
 
     from ..signals import StopSignal
 
@@ -93,7 +93,7 @@ def agent(
     zenoh_config: Path = _zenoh_file_opt(),
 ) -> None:
     """Run robot agents: liveliness token, card, skills, cancel, state; stop on SIGTERM."""
-    from fleet_planner.zenoh_config import open_session
+    from fleet_bus.zenoh_config import open_session
     from robot_agent.config import load_agent_config
     from robot_agent.host import run_agents
 
@@ -132,8 +132,8 @@ def planner(
                                  help="load the backend's models at start, in the background"),
 ) -> None:
     """Serve mission submit/status/cancel and run missions over the live fleet."""
+    from fleet_bus.zenoh_config import open_session
     from fleet_planner.service import backend_factory, serve_planner
-    from fleet_planner.zenoh_config import open_session
 
     from ..signals import StopSignal
 
@@ -151,7 +151,7 @@ def _load_site(spec: str):
     import re
 
     if re.search(r"\.jsonl:\d+$", spec):
-        from fleet_planner.multiplan import load_record
+        from fleet_lab.multiplan import load_record
 
         return load_record(spec).site
     from ..sitefiles import load_site
@@ -170,8 +170,8 @@ def observer(
     zenoh_config: Path = _zenoh_file_opt(),
 ) -> None:
     """Record missions, steps, events and robots into SQLite (WAL)."""
-    from fleet_planner.observer import serve_observer
-    from fleet_planner.zenoh_config import open_session
+    from fleet_bus.zenoh_config import open_session
+    from fleet_observer.observer import serve_observer
 
     from ..signals import StopSignal
 

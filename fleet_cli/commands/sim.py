@@ -59,7 +59,7 @@ def sim(
 
 
 def _serve(world, options, connect: list[str] | None, zenoh_config: Path | None) -> None:
-    from fleet_planner.zenoh_config import open_session, settings_from
+    from fleet_bus.zenoh_config import open_session, settings_from
     from sim_world.server import WorldServer
 
     from ..signals import StopSignal

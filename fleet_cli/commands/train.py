@@ -42,7 +42,7 @@ def sft(
     """Train a LoRA adapter; the held-out share is scored before and after (loss, exact answers).
 
     Load the result with the hf backend: `--backend hf,model_dir=OUT/adapter`."""
-    from fleet_planner.llm.train import TrainConfig, train_sft
+    from fleet_lab.training import TrainConfig, train_sft
 
     from ..output import console
 

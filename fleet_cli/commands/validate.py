@@ -23,7 +23,7 @@ def validate(
     Exit 0 when every plan is valid, 1 when violations were found, 2 on unreadable input."""
     from rich.table import Table
 
-    from fleet_planner.validate import validate_file
+    from fleet_lab.validate import validate_file
 
     from ..output import console
 

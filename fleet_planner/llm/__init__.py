@@ -1,9 +1,10 @@
 """Language-model planners: an OpenAI-compatible HTTP backend and a local transformers backend,
-both constrained to the names registered now, plus the LLM judge and LoRA fine-tuning.
+both constrained to the names registered now (the LLM judge and LoRA fine-tuning that build on
+them live in fleet_lab).
 
 Modules: client (HTTP, retries, usage), live (the names of one step), tools (tool schemas with
 enums), grammar (the xgrammar EBNF of the callable actions), resolve (answer -> Action),
-openai_backend, hf_backend, judge, train. Heavy libraries (httpx, torch, transformers,
+openai_backend, hf_backend. Heavy libraries (httpx, torch, transformers,
 xgrammar, peft) load only in the modules that use them, never from this package's import.
 
 Against a served model (vLLM, Ollama, llama.cpp, a hosted API):

@@ -23,10 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
-from protocol.actions import ParseError, parse_action
-from protocol.errors import FleetError
-
-from ..loop import (
+from fleet_planner.loop import (
     Attempt,
     Backend,
     Environment,
@@ -37,6 +34,9 @@ from ..loop import (
     PlanningLoop,
     StepRecord,
 )
+from protocol.actions import ParseError, parse_action
+from protocol.errors import FleetError
+
 from ..multiplan import Record
 from . import metrics as m
 from .judge import Judge

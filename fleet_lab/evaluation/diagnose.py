@@ -22,7 +22,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..world import WorldState
+from fleet_planner.world import WorldState
+
 from .metrics import MRED_TYPES, parsed
 
 PARSE = "SE_parse"

@@ -78,7 +78,7 @@ def _scenario(raw: object) -> Scenario:
 
 @cache
 def catalogue() -> tuple[Scenario, ...]:
-    text = resources.files("fleet_planner.datagen").joinpath("scenarios.yaml").read_text(encoding="utf-8")
+    text = resources.files("fleet_lab.datagen").joinpath("scenarios.yaml").read_text(encoding="utf-8")
     scenarios = tuple(_scenario(raw) for raw in yaml.safe_load(text) or [])
     names = [s.name for s in scenarios]
     if len(set(names)) != len(names):

@@ -109,42 +109,8 @@ def gantt_png(mission: MissionRow, steps: list[StepRow], out: str | Path) -> Pat
     return out
 
 
-@dataclass(frozen=True, slots=True)
-class RpasFigures:
-    asr: float  # 0-100
-    expert: float  # 0-100
-    expert_label: str
-    rpas: float
-    goal_reached: bool
-    exact_env: bool  # False: the environment was captured late (observer catch-up)
-    plan: tuple[str, ...]
-
-
 def executed_plan(steps: list[StepRow], events: list[M.MissionEvent]) -> list[str]:
     """The actions that ran successfully, in order, then the closing signal if any."""
     plan = [s.action for s in steps if s.ok and s.action]
     signals = [e.event.signal for e in events if isinstance(e.event, M.Signalled)]
     return plan + [f"{signals[-1]}()"] if signals else plan
-
-
-def rpas_figures(mission: MissionRow, steps: list[StepRow], events: list[M.MissionEvent],
-                 env: tuple | None) -> RpasFigures | str:
-    """RPAS of the executed plan against the mission's reference plan; a reason when it
-    cannot be computed. Uses fleet_planner.evaluation (the offline rubric judge)."""
-    if not mission.reference_plan:
-        return "no reference plan was submitted with this mission"
-    if env is None or env[0] is None:
-        return "the observer has no record of the mission's environment (site and robots)"
-    try:
-        from .evaluation.judge import RubricJudge
-        from .evaluation.scoring import prepare, score
-        from .multiplan import Record
-    except ImportError as exc:
-        return f"evaluation code not available: {exc}"
-    site, robots, exact = env
-    plan = executed_plan(steps, events)
-    record = Record(id=mission.id, scenario="", task=mission.task, site=site, robots=robots,
-                    plan=list(mission.reference_plan))
-    result, diag = score(prepare(record), plan, None, RubricJudge())
-    return RpasFigures(100.0 * result.asr, result.expert, result.expert_label, result.rpas,
-                       result.gcs, exact, tuple(plan))

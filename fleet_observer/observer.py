@@ -18,12 +18,12 @@ from pathlib import Path
 
 import zenoh
 
+from fleet_bus.registry import Change, FleetRegistry, RegistryEvent
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
 from protocol.site import Site
 
-from .registry import Change, FleetRegistry, RegistryEvent
 from .store import Store
 
 log = logging.getLogger(__name__)

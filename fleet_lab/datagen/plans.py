@@ -16,10 +16,9 @@ from __future__ import annotations
 import random
 from collections.abc import Sequence
 
+from fleet_planner.world import RobotInfo, WorldState
 from protocol import names as N
 from protocol.actions import Action
-
-from ..world import RobotInfo, WorldState
 
 Goal = tuple[str, str, str]
 MAX_CANDIDATES = 12

@@ -15,10 +15,11 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from ..evaluation.judge import Grade, JudgeError, JudgeSample
-from ..prompting import environment_json, prompt_file
-from .client import ChatClient, ClientConfig
-from .resolve import answer_text
+from fleet_planner.llm.client import ChatClient, ClientConfig
+from fleet_planner.llm.resolve import answer_text
+from fleet_planner.prompting import environment_json, prompt_file
+
+from .judge import Grade, JudgeError, JudgeSample
 
 WEIGHTS = {"logical_consistency": 0.3, "feasibility": 0.3, "efficiency": 0.2, "robustness": 0.2}
 _OBJECT = re.compile(r"\{.*\}", re.S)

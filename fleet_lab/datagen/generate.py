@@ -18,6 +18,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from typing import Any
 
+from fleet_planner.world import WorldState
 from protocol.actions import Action
 from protocol.errors import FleetError
 from protocol.site import RobotCard
@@ -26,7 +27,6 @@ from protocol.skills import signature_from_schema
 from ..evaluation.diagnose import reference_goal
 from ..multiplan import Record, record_from_dict, record_to_dict
 from ..validate import check_record
-from ..world import WorldState
 from . import plans
 from .catalogue import Scenario, catalogue
 from .intents import (

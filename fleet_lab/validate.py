@@ -6,10 +6,10 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from fleet_planner.world import WorldState
 from protocol.actions import ParseError
 
 from .multiplan import Record, RecordError, load
-from .world import WorldState
 
 PARSE = "parse"  # a plan step that is not an action at all
 

@@ -1,7 +1,7 @@
 """LoRA fine-tuning (peft) of a local causal LM on next-action samples (`fleet data sft`).
 
 Data: JSON lines, each `{"messages": [..., {"role": "assistant", "content": ACTION}]}` (what
-prompting.sft_example writes) or `{"prompt": TEXT, "completion": ACTION}`; the loss is on the
+datagen.sft.sft_example writes) or `{"prompt": TEXT, "completion": ACTION}`; the loss is on the
 answer tokens only. A held-out share, split by record so that steps of one mission never sit
 on both sides, is scored before and after training (loss, and the share of answers predicted
 exactly token by token under teacher forcing). Checkpoints (adapter, optimizer, scheduler, RNG,
@@ -22,10 +22,9 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from fleet_planner.llm.hf_backend import has_template, load_model, render_prompt
+from fleet_planner.prompting import chat_messages
 from protocol.errors import FleetError
-
-from ..prompting import chat_messages
-from .hf_backend import has_template, load_model, render_prompt
 
 IGNORE = -100
 MAX_LINE = 1_000_000

@@ -1,6 +1,6 @@
 """`fleet data sft`: next-action samples in chat format, ready for fine-tuning.
 
-Each line is prompting.sft_example (system prompt from prompts/system.md, the user turn of
+Each line is sft_example (system prompt from prompts/system.md, the user turn of
 mission + environment + planning memory + state, the assistant turn with the target action as
 text, which `fleet train sft` reads) with the assistant's ONE tool call added, plus the tools of
 that step (one per robot skill and signal, as the openai backend offers them), so a chat
@@ -16,12 +16,12 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
+from fleet_planner.llm.live import LiveNames
+from fleet_planner.llm.tools import ToolSet, build_tools
+from fleet_planner.prompting import chat_messages, describe, replay, target_text
 from protocol.actions import ParseError, parse_action
 
-from ..llm.live import LiveNames
-from ..llm.tools import ToolSet, build_tools
-from ..multiplan import Record, next_action_samples
-from ..prompting import sft_example
+from ..multiplan import Record, Sample, next_action_samples
 
 
 @dataclass(slots=True)
@@ -29,6 +29,21 @@ class SftStats:
     records: int = 0
     samples: int = 0
     text_only: int = 0
+
+
+def describe_sample(record: Record, sample: Sample) -> str:
+    """describe() of a next-action training sample, with the memory and 'State now' that live
+    planning (and teacher-forced evaluation) would show after the same prefix."""
+    state, lines = replay(record.site, record.robots, sample.prefix)
+    return describe(record.task, record.site, record.robots, lines, state=state)
+
+
+def sft_example(record: Record, sample: Sample) -> dict[str, Any]:
+    """One line of `fleet data sft`: chat messages whose last turn is the target action."""
+    messages = chat_messages(describe_sample(record, sample))
+    messages.append({"role": "assistant", "content": target_text(sample.target)})
+    return {"id": f"{sample.record_id}:{sample.step}", "record_id": sample.record_id,
+            "step": sample.step, "messages": messages}
 
 
 def tool_call(tools: ToolSet, target: str, call_id: str) -> dict[str, Any] | None:

@@ -10,8 +10,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from fleet_planner.world import WorldState
+
 from ..multiplan import Record, Sample, next_action_samples
-from ..world import WorldState
 from . import metrics as m
 from .diagnose import Diagnosis, Goal, diagnose, reference_goal
 from .judge import Judge, JudgeSample

@@ -62,6 +62,36 @@ class Keys:
     def robot_cancel(self, robot: str) -> str:
         return f"{self.namespace}/robot/{_chunk(robot, 'robot name')}/cancel"
 
+    def robot_result(self, robot: str, call_id: str) -> str:
+        """The outcome of a recent call, asked for after a link loss (the agent keeps them)."""
+        robot = _chunk(robot, "robot name")
+        return f"{self.namespace}/robot/{robot}/result/{_chunk(call_id, 'call id')}"
+
+    def any_robot_result(self, robot: str) -> str:
+        return f"{self.namespace}/robot/{_chunk(robot, 'robot name')}/result/*"
+
+    # readiness and the planner pair
+    def ready(self, role: str, member: str) -> str:
+        """Liveliness token of one ready member of a role (planner: able to plan)."""
+        return f"{self.namespace}/{_chunk(role, 'role')}/ready/{_chunk(member, 'member id')}"
+
+    def any_ready(self, role: str) -> str:
+        return f"{self.namespace}/{_chunk(role, 'role')}/ready/*"
+
+    def planner_leader(self, candidate: str) -> str:
+        """A planner's candidacy token; the oldest live candidate is the active planner."""
+        return f"{self.namespace}/planner/leader/{_chunk(candidate, 'planner id')}"
+
+    def any_planner_leader(self) -> str:
+        return f"{self.namespace}/planner/leader/*"
+
+    def planner_info(self) -> str:
+        return f"{self.namespace}/planner/info"
+
+    def planner_belief(self) -> str:
+        """The active planner's world belief: put on change, and a queryable for catch-up."""
+        return f"{self.namespace}/planner/belief"
+
     # missions
     def mission_submit(self) -> str:
         return f"{self.namespace}/mission/submit"

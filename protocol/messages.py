@@ -68,6 +68,7 @@ class RobotState(WireModel):
     pose: list[float] | None = Field(default=None, max_length=16)  # x, y, z[, yaw...]
     health: Health = Health.OK
     battery: float | None = Field(default=None, ge=0.0, le=1.0)
+    up_since: float | None = None  # when the agent joined (its token's declaration)
     seq: int = Field(default=0, ge=0)
     stamp: float = Field(default_factory=now)
 
@@ -168,6 +169,7 @@ class MissionState(StrEnum):
     FAILED = "failed"
     CANCELLED = "cancelled"
     STEP_LIMIT = "step_limit"
+    ROBOT_LOST = "robot_lost"  # robots it needed dropped out and did not come back in time
 
     @property
     def finished(self) -> bool:
@@ -239,6 +241,43 @@ class MissionStatus(WireModel):
     updated: float = Field(default_factory=now)
     events: list[MissionEvent] = Field(default_factory=list)  # the full history, for catch-up
     reference_plan: list[Text] | None = None
+    request: MissionRequest | None = None  # what was asked: a standby can resume from it
+    planner: Annotated[str, Field(max_length=64)] | None = None  # the planner that answered
+
+
+class PlannerInfo(WireModel):
+    """The active planner's answer on `NS/planner/info`: who it is and what it knows."""
+
+    planner: Annotated[str, Field(max_length=64)]
+    ready: bool  # able to plan (the backend warmed up)
+    missions: int = Field(ge=0)
+    running: int = Field(ge=0)
+    started: float
+    restored: int = Field(default=0, ge=0)  # missions restored from its store at start
+
+
+class PlacedObject(WireModel):
+    name: ObjectName
+    position: PositionName | None = None  # None while held
+    held_by: RobotName | None = None
+    on: RobotName | None = None
+    done: list[SkillName] = Field(default_factory=list, max_length=64)
+
+
+class PlacedRobot(WireModel):
+    name: RobotName
+    position: PositionName
+    holding: ObjectName | None = None
+
+
+class BeliefSnapshot(WireModel):
+    """The planner's world belief (objects and robots as it believes them), for a standby and
+    for the planner's own restart."""
+
+    objects: list[PlacedObject] = Field(default_factory=list, max_length=4096)
+    robots: list[PlacedRobot] = Field(default_factory=list, max_length=4096)
+    version: int = Field(default=0, ge=0)
+    stamp: float = Field(default_factory=now)
 
 
 class StatusQuery(WireModel):

@@ -10,6 +10,8 @@ driver: {type: kinematic, durations: {moveto: 0.5}, default_s: 0.2}
 namespace: fleet/default
 state_period_s: 1.0            # state published this often, and on every change
 stop_grace_s: 2.0              # on SIGTERM a running skill gets this long, then is cancelled
+on_disconnect: stop            # link to the router lost mid-skill: stop | finish
+                               # (default: motion skills stop, other skills finish)
 zenoh: {mode: client, connect: [tcp/127.0.0.1:7447]}   # read by the CLI, not here
 ```
 """
@@ -17,7 +19,7 @@ zenoh: {mode: client, connect: [tcp/127.0.0.1:7447]}   # read by the CLI, not he
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
@@ -57,6 +59,7 @@ class AgentConfig(BaseModel):
     namespace: str = DEFAULT_NAMESPACE
     state_period_s: float = Field(default=1.0, gt=0.01, le=60)
     stop_grace_s: float = Field(default=2.0, ge=0, le=300)
+    on_disconnect: Literal["stop", "finish"] | None = None
     zenoh: dict[str, Any] = Field(default_factory=dict)
     software_version: str = "0.1.0"
 

@@ -35,7 +35,8 @@ def run_agents(configs: Sequence[AgentConfig], open_session: SessionFactory,
             driver = build_driver(config.driver.type, config.driver.options)
             session = stack.enter_context(open_session(config))
             agent = Agent(session, config.card(), driver, namespace=config.namespace,
-                          state_period_s=config.state_period_s, stop_grace_s=config.stop_grace_s)
+                          state_period_s=config.state_period_s, stop_grace_s=config.stop_grace_s,
+                          on_disconnect=config.on_disconnect)
             agents.append(agent.start())
             stack.callback(agent.stop)  # runs before this agent's session closes
         log.info("%d agent(s) running: %s", len(agents), ", ".join(a.name for a in agents))

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import zenoh
 from pydantic import BaseModel, ValidationError
 
+from fleet_bus.provenance import Stamp
 from protocol import names as N
 from protocol.codec import DEFAULT_MAX_BYTES, DecodeError, decode, encode
 from protocol.keys import DEFAULT_NAMESPACE, Keys
@@ -37,6 +38,7 @@ from protocol.messages import (
 from protocol.site import RobotCard
 
 from .driver import Driver, SkillOutcome
+from .linkloss import LinkWatch, RecentResults, policy_for
 
 log = logging.getLogger(__name__)
 
@@ -57,6 +59,7 @@ class _Job:
     done: threading.Event = field(default_factory=threading.Event)
     timed_out: bool = False
     cancel_reason: str = ""
+    link_policy: str = ""  # "stop" or "finish" once the link was lost during the call
 
 
 def payload_bytes(query: zenoh.Query) -> bytes:
@@ -88,8 +91,14 @@ class Agent:
 
     def __init__(self, session: zenoh.Session, card: RobotCard, driver: Driver, *,
                  namespace: str = DEFAULT_NAMESPACE, state_period_s: float = 1.0,
-                 stop_grace_s: float = 2.0, max_payload: int = DEFAULT_MAX_BYTES) -> None:
+                 stop_grace_s: float = 2.0, max_payload: int = DEFAULT_MAX_BYTES,
+                 on_disconnect: str | None = None) -> None:
         self.card = card
+        self._on_disconnect = on_disconnect  # None: motion stops, other skills finish
+        self._recent = RecentResults()
+        self._link: LinkWatch | None = None
+        self._outage: list[str] = []  # what the agent did while the link was down
+        self._up_since: float | None = None
         self.keys = Keys(namespace)
         self._session = session
         self._driver = driver
@@ -127,9 +136,11 @@ class Agent:
         self._started = True
         keys, name, s = self.keys, self.name, self._session
         self._publisher = s.declare_publisher(keys.robot_state(name))
+        self._stamp = Stamp(self._publisher)  # receivers take our state/card only from us
         self._entities.append(self._publisher)
-        for skill in self.card.skill_names:
-            self._declare(keys.robot_skill(name, skill), "skill", skill)
+        # One queryable for every skill key, so a skill this robot lacks gets not_found at once.
+        self._declare(keys.any_robot_skill(name), "skill", "")
+        self._declare(keys.any_robot_result(name), "result", "")
         self._declare(keys.robot_card(name), "card", "")
         self._declare(keys.robot_cancel(name), "cancel", "")
         for target, label in ((self._serve, "serve"), (self._work, "work"),
@@ -137,9 +148,11 @@ class Agent:
             thread = threading.Thread(target=target, name=f"{name}-{label}", daemon=True)
             thread.start()
             self._threads.append(thread)
-        s.put(keys.robot_card(name), encode(self.current_card()))
+        s.put(keys.robot_card(name), encode(self.current_card()), source_info=self._stamp())
         self._publish_state()
+        self._up_since = time.time()
         self._token = s.liveliness().declare_token(keys.robot_alive(name))
+        self._link = LinkWatch(s, name, self._link_lost, self._link_back).start()
         log.info("%s ready: %d skills on %s", name, len(self.card.skills), keys.namespace)
         return self
 
@@ -154,6 +167,8 @@ class Agent:
         if not self._started or self._stopping.is_set():
             return
         self._stopping.set()
+        if self._link is not None:
+            self._link.stop()
         job = self._running
         if job is not None and not job.done.wait(self._grace):
             job.cancel_reason = "agent stopping"
@@ -191,7 +206,8 @@ class Agent:
     # serving
 
     def _serve(self) -> None:
-        handlers = {"skill": self._on_skill, "card": self._on_card, "cancel": self._on_cancel}
+        handlers = {"skill": self._on_skill, "card": self._on_card, "cancel": self._on_cancel,
+                    "result": self._on_result}
         while (item := self._inbox.get()) is not None:
             kind, arg, query = item
             try:
@@ -219,7 +235,11 @@ class Agent:
         reply(query, self.keys.robot_cancel(self.name),
               Ack(ok=True, message=f"cancelling {job.call.call_id} ({job.call.skill})"))
 
-    def _on_skill(self, skill: str, query: zenoh.Query) -> None:
+    def _on_skill(self, _arg: str, query: zenoh.Query) -> None:
+        skill = str(query.key_expr).rsplit("/", 1)[-1]
+        if self.card.skill(skill) is None:
+            return reply_error(query, ErrorCode.NOT_FOUND, f"{self.name} has no skill {skill!r}; "
+                               f"it has {', '.join(self.card.skill_names)}", "d.skill")
         try:
             call = decode(payload_bytes(query), ToolCall, max_bytes=self._max_payload)
         except DecodeError as exc:
@@ -268,9 +288,12 @@ class Agent:
             result = self._result(job, outcome, time.monotonic() - started)
             with self._lock:
                 self._running = None
+                waiting = self._recent.add(result)
             self._changed.set()
             job.done.set()
             reply(job.query, job.key, result)
+            for query in waiting:  # planners that lost the link meanwhile and asked again
+                reply(query, self.keys.robot_result(self.name, result.call_id), result)
             log.info("%s: %s(%s) -> %s in %.3f s", self.name, job.call.skill,
                      ", ".join(job.call.args), "ok" if result.ok else result.code,
                      result.duration_s)
@@ -298,7 +321,45 @@ class Agent:
                                         f"{job.call.skill} ran past {job.call.timeout_s} s")
         if job.cancel.is_set() and not outcome.ok and job.cancel_reason:
             outcome.message = f"{outcome.message} ({job.cancel_reason})".strip()
+        if job.link_policy:
+            outcome.message = (f"{outcome.message} [link lost during the call; on_disconnect: "
+                               f"{job.link_policy}]").strip()
         return outcome
+
+    # link loss (LinkWatch thread)
+
+    def _on_result(self, _arg: str, query: zenoh.Query) -> None:
+        """The outcome of a recent call, by id; the running call answers when it ends."""
+        call_id = str(query.key_expr).rsplit("/", 1)[-1]
+        job = self._running
+        with self._lock:
+            found = self._recent.get_or_wait(call_id, job.call.call_id if job else None, query)
+        if found is None:
+            return reply_error(query, ErrorCode.NOT_FOUND,
+                               f"{self.name} has no recent call {call_id!r}")
+        if found != "waiting":
+            reply(query, self.keys.robot_result(self.name, call_id), found)
+
+    def _link_lost(self) -> None:
+        job = self._running
+        if job is None:
+            log.warning("%s: link to the router lost (idle)", self.name)
+            self._outage = ["was idle"]
+            return
+        job.link_policy = policy_for(job.call.skill, self._on_disconnect)
+        log.warning("%s: link to the router lost during %s (call %s): on_disconnect %s",
+                    self.name, job.call.skill, job.call.call_id, job.link_policy)
+        self._outage = [f"{job.link_policy} call {job.call.call_id} ({job.call.skill})"]
+        if job.link_policy == "stop":
+            job.cancel_reason = "link lost, stopped (on_disconnect: stop)"
+            job.cancel.set()
+
+    def _link_back(self, outage_s: float) -> None:
+        done = "; ".join(self._outage) or "nothing to do"
+        log.warning("%s: link to the router back after %.1f s; meanwhile: %s", self.name,
+                    outage_s, done)
+        self._outage = []
+        self._changed.set()  # publish the state at once
 
     def _result(self, job: _Job, outcome: SkillOutcome, elapsed: float) -> SkillResult:
         try:
@@ -327,7 +388,7 @@ class Agent:
         return RobotState(name=self.name, position=s.position, holding=s.holding,
                           busy=self.busy if busy is None else busy,
                           call_id=job.call.call_id if job and busy is not False else None,
-                          pose=s.pose, battery=s.battery, seq=self._seq)
+                          pose=s.pose, battery=s.battery, up_since=self._up_since, seq=self._seq)
 
     def _publish_state(self) -> None:
         try:
@@ -335,7 +396,7 @@ class Agent:
             with self._pub_lock:
                 if self._publisher not in self._entities:
                     return  # withdrawn: the agent is stopping
-                self._publisher.put(encode(state))
+                self._publisher.put(encode(state), source_info=self._stamp())
                 self._seq += 1
         except (ValidationError, zenoh.ZError) as exc:
             log.warning("%s: state not published: %s", self.name, exc)

@@ -164,6 +164,7 @@ class MissionAccepted(WireModel):
 class MissionState(StrEnum):
     QUEUED = "queued"
     RUNNING = "running"
+    WAITING = "waiting"  # for a robot or object another mission holds, or a busy robot
     SUCCEEDED = "succeeded"
     IMPRACTICAL = "impractical"
     FAILED = "failed"
@@ -173,7 +174,7 @@ class MissionState(StrEnum):
 
     @property
     def finished(self) -> bool:
-        return self not in (MissionState.QUEUED, MissionState.RUNNING)
+        return self not in (MissionState.QUEUED, MissionState.RUNNING, MissionState.WAITING)
 
 
 class Planned(WireModel):
@@ -212,6 +213,19 @@ class Signalled(WireModel):
     reason: Text = ""
 
 
+class Waiting(WireModel):
+    """The mission waits before `step`: for robots/objects another mission holds (`holder`), or
+    for a robot that answered `busy` (holder None). `reason` reads "waiting for ro_arm1 (mission
+    X)"; the next dispatched event ends the wait."""
+
+    type: Literal["waiting"] = "waiting"
+    step: int = Field(ge=0)
+    resources: list[Annotated[str, Field(max_length=128)]] = Field(default_factory=list,
+                                                                   max_length=64)
+    holder: Id | None = None
+    reason: Text = ""
+
+
 class Ended(WireModel):
     type: Literal["ended"] = "ended"
     state: MissionState
@@ -220,7 +234,8 @@ class Ended(WireModel):
 
 
 EventBody = Annotated[
-    Planned | Dispatched | Result | Rejected | Signalled | Ended, Field(discriminator="type")
+    Planned | Dispatched | Result | Rejected | Signalled | Waiting | Ended,
+    Field(discriminator="type")
 ]
 
 

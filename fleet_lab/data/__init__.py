@@ -1,0 +1,1 @@
+"""Data sets that ship with the project (hand-written, small): see humanset."""

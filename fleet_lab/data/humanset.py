@@ -1,0 +1,131 @@
+"""The hand-written development set: tasks worded as people write them, with their goals.
+
+Sources (ours, hand-written, not from fleet_lab/datagen): `human/sites.yaml` (sites and teams in
+a compact form) and `human/tasks.txt` (`site | goals | task` per line). `build()` expands them
+into MultiPlan+ records: the reference plan is the symbolic planner's plan for the annotated
+goals (structured, no grounding), or the annotated impractical signal, checked against the
+feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
+uses for goal-condition success. Every fourth task is held out (`heldout.jsonl`); the rest is
+`dev.jsonl`.
+
+    python -m fleet_lab.data.humanset   # rewrites fleet_lab/data/human/{dev,heldout}.jsonl
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fleet_planner.loop import InProcessExecutor, Mission, PlanningLoop
+from fleet_planner.symbolic.backend import SymbolicBackend
+from fleet_planner.symbolic.feasibility import assess
+from fleet_planner.symbolic.goals import from_specs
+from fleet_planner.world import WorldState
+from protocol.errors import FleetError
+from protocol.messages import GoalSpec
+from protocol.site import RobotCard, Site, kind_from_name
+
+from ..multiplan import record_to_dict
+
+HERE = Path(__file__).parent / "human"
+SIGNALS = {"LoO": "LoOError", "LoS": "LoSError", "LoL": "LoLError", "LoA": "LoAError"}
+HELD_OUT_EVERY = 4  # task k (0-based) with k % 4 == 3 is held out
+
+
+class HumanSetError(FleetError):
+    """A site or task line of the hand-written set that does not hold together."""
+
+
+@dataclass(slots=True)
+class Task:
+    line: int
+    site: str
+    goals: list[str]  # GoalSpec texts, or one impractical signal name (LoOError...)
+    text: str
+
+
+def _signature(skill: str) -> str:
+    return {"moveto": "moveto(name, position#x)", "place": "place(position#x)"}.get(
+        skill, f"{skill}(name)")
+
+
+def site_from(name: str, raw: dict[str, Any]) -> tuple[Site, list[RobotCard]]:
+    workspaces = [{"name": ws, "positions": [f"position#{k}" for k in ks]}
+                  for ws, ks in raw["workspaces"].items()]
+    objects = [{"name": o, "position": f"position#{spec.split()[0]}", "weight": int(spec.split()[1])}
+               for o, spec in raw["objects"].items()]
+    users = [{"name": u, "position": f"position#{p}"} for u, p in raw.get("users", {}).items()]
+    site = Site.model_validate({"name": name, "workspaces": workspaces, "objects": objects,
+                                "users": users})
+    robots = []
+    for robot, spec in raw["robots"].items():
+        pos, workload, *skills = spec.split()
+        robots.append(RobotCard(name=robot, kind=kind_from_name(robot), workload=int(workload),
+                                skills=[_signature(s) for s in skills], position=f"position#{pos}",
+                                software_version="multiplan", driver="kinematic"))
+    return site, robots
+
+
+def read_tasks(path: Path = HERE / "tasks.txt") -> list[Task]:
+    out = []
+    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        parts = [p.strip() for p in line.split("|", 2)]
+        if len(parts) != 3:
+            raise HumanSetError(f"tasks.txt line {number}: write 'site | goals | task'")
+        site, goals, text = parts
+        names = [SIGNALS[goals]] if goals in SIGNALS else [g.strip() for g in goals.split(";")]
+        out.append(Task(number, site, names, text))
+    return out
+
+
+def reference_plan(site: Site, robots: list[RobotCard], task: Task) -> list[str]:
+    """The annotated goals' plan (symbolic planner, structured goals) or the signal, checked."""
+    state = WorldState.build(site, robots)
+    if task.goals[0].endswith("Error"):
+        return [f"{task.goals[0]}()"]
+    specs = [GoalSpec.parse(g) for g in task.goals]
+    verdict = assess(state, from_specs(specs, state, "user#1"))
+    if not verdict.ok:
+        raise HumanSetError(f"tasks.txt line {task.line}: goals {task.goals} are impractical "
+                            f"({verdict.signal}: {verdict.reason})")
+    loop = PlanningLoop(SymbolicBackend(), InProcessExecutor(), site, lambda: robots)
+    record = loop.run(Mission(task.text, goals=specs, requester="user#1", max_steps=60))
+    if record.state.value != "succeeded":
+        raise HumanSetError(f"tasks.txt line {task.line}: no plan for {task.goals} "
+                            f"({record.state.value}: {record.reason})")
+    return [s for s in record.plan_text() if s != "endPlanning()"]
+
+
+def build(out_dir: Path = HERE) -> tuple[int, int]:
+    sites = yaml.safe_load((HERE / "sites.yaml").read_text(encoding="utf-8"))
+    built = {name: site_from(name, raw) for name, raw in sites.items()}
+    dev, held, errors = [], [], []
+    for k, task in enumerate(read_tasks()):
+        if task.site not in built:
+            raise HumanSetError(f"tasks.txt line {task.line}: no site {task.site!r}")
+        site, robots = built[task.site]
+        try:
+            plan = reference_plan(site, robots, task)
+        except (HumanSetError, FleetError) as exc:
+            errors.append(str(exc))
+            continue
+        row = record_to_dict(site, robots, plan, task=task.text, scenario=task.site,
+                             record_id=f"human-{k + 1:03d}-{task.site}")
+        row["Goals"] = [] if task.goals[0].endswith("Error") else task.goals
+        (held if k % HELD_OUT_EVERY == HELD_OUT_EVERY - 1 else dev).append(json.dumps(row))
+    if errors:
+        raise HumanSetError("\n".join(errors))
+    (out_dir / "dev.jsonl").write_text("\n".join(dev) + "\n", encoding="utf-8")
+    (out_dir / "heldout.jsonl").write_text("\n".join(held) + "\n", encoding="utf-8")
+    return len(dev), len(held)
+
+
+if __name__ == "__main__":
+    n_dev, n_held = build()
+    print(f"wrote {n_dev} dev and {n_held} held-out records to {HERE}")

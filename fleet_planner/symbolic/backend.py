@@ -213,6 +213,14 @@ class SymbolicBackend:
         meta.update(plan_step=self._cursor, plan_len=len(self._plan))
         return Proposal(str(nxt), nxt, meta)
 
+    def plan_ahead(self) -> list[Action]:
+        """The rest of the current plan, from the step just proposed (that one first): what the
+        loop reserves and, in parallel mode, dispatches along its dependency graph. Empty when
+        the last proposal was no plan step (a signal)."""
+        if not 0 < self._cursor <= len(self._plan):
+            return []
+        return [p.action for p in self._plan[self._cursor - 1:]]
+
     def _from_plan(self, state: WorldState) -> Action | None:
         """The planned step for the world as it is now (the next one, or the last one again
         after it failed); None when the world is not what the plan expected."""

@@ -26,7 +26,6 @@ from fleetproc import Fleet, robot  # noqa: E402
 from rich.progress import track  # noqa: E402
 
 from fleet_planner.dispatch import ZenohExecutor  # noqa: E402
-from protocol.actions import parse_action  # noqa: E402
 from protocol.codec import decode, encode  # noqa: E402
 from protocol.keys import Keys  # noqa: E402
 from protocol.messages import SkillResult, ToolCall  # noqa: E402
@@ -58,7 +57,6 @@ def main() -> None:
         session = fleet.sessions[-1]
         executor = ZenohExecutor(session, Keys(fleet.namespace), registry)
         key = Keys(fleet.namespace).robot_skill("ro_arm1", SKILL)
-        action = parse_action(f"ro_arm1.{SKILL}(obj_x)")
         never = threading.Event()
         stack, raw = [], []
         n = 0
@@ -69,7 +67,7 @@ def main() -> None:
                     call = ToolCall(call_id=f"c{n}", robot="ro_arm1", skill=SKILL, args=["obj_x"])
                     t0 = time.perf_counter()
                     if path == "stack":
-                        ok = executor.execute(call, action, None, never).ok
+                        ok = executor.execute(call, never).ok
                     else:
                         ok = raw_call(session, key, call).ok
                     (stack if path == "stack" else raw).append(time.perf_counter() - t0)

@@ -18,10 +18,11 @@ from rich.table import Table
 from fleet_bus.client import FleetClient
 from fleet_bus.registry import FleetRegistry, RobotEntry
 from fleet_bus.zenoh_config import ZenohSettings, open_session
-from fleet_observer.report import describe, executed_plan, gantt_png, timeline
+from fleet_observer.report import describe, gantt_png, timeline
 from fleet_observer.store import Store
 from protocol import messages as M
 from protocol.keys import Keys
+from protocol.results import executed_plan
 
 from .output import console, fail
 
@@ -171,7 +172,7 @@ def print_report(db: Path, mission_id: str, out: Path | None) -> None:
         console.print(f"RPAS: not computed (evaluation code not available: {exc})", highlight=False)
         return
     figures = mission_rpas(mission.id, mission.task, mission.reference_plan, env,
-                           executed_plan(steps, events))
+                           executed_plan(e.event for e in events))
     if isinstance(figures, str):
         console.print(f"RPAS: not computed ({figures})", highlight=False)
         return

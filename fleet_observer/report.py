@@ -108,9 +108,3 @@ def gantt_png(mission: MissionRow, steps: list[StepRow], out: str | Path) -> Pat
     plt.close(fig)
     return out
 
-
-def executed_plan(steps: list[StepRow], events: list[M.MissionEvent]) -> list[str]:
-    """The actions that ran successfully, in order, then the closing signal if any."""
-    plan = [s.action for s in steps if s.ok and s.action]
-    signals = [e.event.signal for e in events if isinstance(e.event, M.Signalled)]
-    return plan + [f"{signals[-1]}()"] if signals else plan

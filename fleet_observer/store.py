@@ -17,6 +17,7 @@ from typing import Any
 
 from protocol import messages as M
 from protocol.errors import FleetError
+from protocol.results import SkillOutcome
 from protocol.site import RobotCard, Site
 
 SCHEMA = """
@@ -60,10 +61,11 @@ class StepRow:
     planned_at: float | None
     dispatched_at: float | None
     finished_at: float | None
-    ok: bool | None
-    code: str | None
-    message: str | None
-    duration_s: float | None
+    result: SkillOutcome | None  # None: no result recorded
+
+    @property
+    def ok(self) -> bool | None:
+        return None if self.result is None else self.result.ok
 
 
 @dataclass(frozen=True, slots=True)
@@ -262,8 +264,7 @@ class Store:
             "finished_at, ok, code, message, duration_s FROM steps WHERE mission_id = ? "
             "ORDER BY step", (mission_id,))
         return [StepRow(r[0], r[1], r[2], r[3], json.loads(r[4]) if r[4] else [], r[5], r[6],
-                        r[7], r[8], None if r[9] is None else bool(r[9]), r[10], r[11], r[12])
-                for r in rows]
+                        r[7], r[8], _outcome(r[9:])) for r in rows]
 
     def robots(self) -> list[dict[str, Any]]:
         cur = self._db.execute("SELECT name, kind, alive, joined, left_at, position, holding, "
@@ -275,6 +276,14 @@ class Store:
         if table not in ("missions", "events", "steps", "robots"):
             raise ValueError(f"no table {table}")
         return self._db.execute(f"SELECT count(*) FROM {table}").fetchone()[0]
+
+
+def _outcome(cols: tuple) -> SkillOutcome | None:
+    ok, code, message, duration_s = cols
+    if ok is None:
+        return None
+    return SkillOutcome(bool(ok), M.SkillErrorCode(code) if code else None, message or "",
+                        duration_s=duration_s or 0.0)
 
 
 def _json(value: Iterable[str] | None) -> str | None:

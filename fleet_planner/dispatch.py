@@ -17,7 +17,6 @@ import time
 import zenoh
 
 from fleet_bus.registry import FleetRegistry
-from protocol.actions import Action
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
 from protocol.messages import (
@@ -29,8 +28,7 @@ from protocol.messages import (
     SkillResult,
     ToolCall,
 )
-
-from .loop import ExecResult
+from protocol.results import SkillOutcome
 
 log = logging.getLogger(__name__)
 
@@ -50,8 +48,8 @@ _REFUSALS = {
 }
 
 
-def _fail(code: SkillErrorCode, message: str) -> ExecResult:
-    return ExecResult(False, code.value, message)
+def _fail(code: SkillErrorCode, message: str) -> SkillOutcome:
+    return SkillOutcome.failure(code, message)
 
 
 class ZenohExecutor:
@@ -66,13 +64,11 @@ class ZenohExecutor:
         self._margin = reply_margin_s
         self._cancel_grace = cancel_grace_s
 
-    def execute(self, call: ToolCall, action: Action, state: object,
-                cancel: threading.Event) -> ExecResult:
-        card = self.registry.card(call.robot)
-        if card is None:
+    def execute(self, call: ToolCall, cancel: threading.Event) -> SkillOutcome:
+        # The world model checked the skill and its arguments, the agent checks them again at
+        # its boundary (its answer maps to BAD_ARGS/UNKNOWN_SKILL): nothing to check here.
+        if self.registry.card(call.robot) is None:
             return _fail(SkillErrorCode.ROBOT_LOST, f"{call.robot} is not in the fleet now")
-        if card.skill(call.skill) is None:
-            return _fail(SkillErrorCode.UNKNOWN_SKILL, f"{call.robot} has no skill {call.skill}")
         inbox: queue.SimpleQueue[tuple[str, zenoh.Reply | None]] = queue.SimpleQueue()
         unwatch = self.registry.watch(call.robot, lambda _n: inbox.put(("lost", None)))
         try:
@@ -90,7 +86,7 @@ class ZenohExecutor:
             unwatch()
 
     def _await(self, call: ToolCall, inbox: queue.SimpleQueue,
-               cancel: threading.Event) -> ExecResult:
+               cancel: threading.Event) -> SkillOutcome:
         started = time.monotonic()
         cancelled_at: float | None = None
         while True:
@@ -110,7 +106,7 @@ class ZenohExecutor:
                 return self._lost(call)
             return self._no_reply(call, inbox, started)
 
-    def _no_reply(self, call: ToolCall, inbox: queue.SimpleQueue, started: float) -> ExecResult:
+    def _no_reply(self, call: ToolCall, inbox: queue.SimpleQueue, started: float) -> SkillOutcome:
         """The query finished without an answer: a lost robot, or a timeout."""
         deadline = started + call.timeout_s + self._margin
         # Ended early: the robot's queryable went away. Its token's withdrawal is on its way
@@ -134,11 +130,11 @@ class ZenohExecutor:
                      f"{call.timeout_s + self._margin:.1f} s")
 
     @staticmethod
-    def _lost(call: ToolCall) -> ExecResult:
+    def _lost(call: ToolCall) -> SkillOutcome:
         return _fail(SkillErrorCode.ROBOT_LOST, f"{call.robot}'s liveliness token vanished "
                      f"during {call.skill}")
 
-    def _read_reply(self, call: ToolCall, rep: zenoh.Reply) -> ExecResult:
+    def _read_reply(self, call: ToolCall, rep: zenoh.Reply) -> SkillOutcome:
         try:
             if rep.ok is not None:
                 result = decode(rep.ok.payload.to_bytes(), SkillResult)
@@ -152,8 +148,7 @@ class ZenohExecutor:
         if result.call_id != call.call_id:
             return _fail(SkillErrorCode.INTERNAL, f"{call.robot} answered call {result.call_id} "
                          f"to call {call.call_id}")
-        return ExecResult(result.ok, result.code.value if result.code else None, result.message,
-                          result.duration_s, dict(result.measured))
+        return SkillOutcome.from_wire(result)
 
     def cancel_on_robot(self, call: ToolCall, reason: str) -> bool:
         """Ask the robot to cancel this call; True if it said it is cancelling."""

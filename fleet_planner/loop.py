@@ -21,6 +21,7 @@ from typing import Any, Protocol
 
 from protocol import messages as M
 from protocol.actions import Action, ParseError, parse_action
+from protocol.results import SkillOutcome, executed_plan
 from protocol.site import RobotCard, Site
 
 from .world import WorldState
@@ -67,15 +68,6 @@ class Attempt:
 
 
 @dataclass(slots=True)
-class ExecResult:
-    ok: bool
-    code: str | None = None  # a SkillErrorCode value when it failed
-    message: str = ""
-    duration_s: float = 0.0
-    measured: dict[str, float] = field(default_factory=dict)
-
-
-@dataclass(slots=True)
 class StepRecord:
     """Structured memory of one step: every proposal, the verdicts, what ran and how it went."""
 
@@ -83,7 +75,7 @@ class StepRecord:
     attempts: list[Attempt] = field(default_factory=list)
     action: Action | None = None  # the accepted action or signal
     call_id: str | None = None
-    result: ExecResult | None = None
+    result: SkillOutcome | None = None
     execute_ms: float = 0.0
 
     @property
@@ -100,7 +92,11 @@ class PlanningContext:
 
     def executed(self) -> list[Action]:
         """Actions that ran successfully so far, in order."""
-        return [s.action for s in self.memory if s.executed_ok and s.action is not None]
+        return executed_actions(self.memory)
+
+
+def executed_actions(steps: Sequence[StepRecord]) -> list[Action]:
+    return [s.action for s in steps if s.executed_ok and s.action is not None]
 
 
 class Backend(Protocol):
@@ -114,22 +110,19 @@ class Backend(Protocol):
 
 
 class Executor(Protocol):
-    def execute(self, call: M.ToolCall, action: Action, state: WorldState,
-                cancel: threading.Event) -> ExecResult:
-        """Run one tool call; block until it finished, failed or was cancelled."""
+    def execute(self, call: M.ToolCall, cancel: threading.Event) -> SkillOutcome:
+        """Run one tool call; block until it finished, failed or was cancelled. The call was
+        checked against the world model already: an executor does not check it again."""
 
 
 class InProcessExecutor:
-    """Executes by applying the world model: dry runs, evaluation, tests of the loop."""
+    """Every call succeeds at once (the loop applies it to the world model): dry runs,
+    evaluation, tests of the loop."""
 
-    def execute(self, call: M.ToolCall, action: Action, state: WorldState,
-                cancel: threading.Event) -> ExecResult:
+    def execute(self, call: M.ToolCall, cancel: threading.Event) -> SkillOutcome:
         if cancel.is_set():
-            return ExecResult(False, M.SkillErrorCode.CANCELLED.value, "cancelled")
-        verdict = state.check(action)
-        if not verdict:
-            return ExecResult(False, M.SkillErrorCode.PRECONDITION.value, verdict.message)
-        return ExecResult(True)
+            return SkillOutcome.failure(M.SkillErrorCode.CANCELLED, "cancelled")
+        return SkillOutcome.success()
 
 
 @dataclass(slots=True)
@@ -140,14 +133,14 @@ class MissionRecord:
     reason: str
     final: WorldState
     signal: str | None = None
+    events: list[M.EventBody] = field(default_factory=list)  # what the loop emitted, in order
 
     def executed(self) -> list[Action]:
-        return [s.action for s in self.steps if s.executed_ok and s.action is not None]
+        return executed_actions(self.steps)
 
     def plan_text(self) -> list[str]:
         """The executed actions plus the closing signal, MultiPlan+ style."""
-        out = [str(a) for a in self.executed()]
-        return out + [f"{self.signal}()"] if self.signal else out
+        return executed_plan(self.events)
 
 
 class WorldBelief:
@@ -192,6 +185,7 @@ class PlanningLoop:
     def run(self, mission: Mission, cancel: threading.Event | None = None,
             initial: WorldState | None = None) -> MissionRecord:
         cancel = cancel or threading.Event()
+        self._events: list[M.EventBody] = []  # this run's; a loop runs one mission at a time
         state = initial or self._current(None)
         self.backend.start(mission, self._env(state))
         memory: list[StepRecord] = []
@@ -277,14 +271,13 @@ class PlanningLoop:
         record.call_id = call.call_id
         self._emit(M.Dispatched(step=record.step, call=call))
         t0 = time.perf_counter()
-        result = self.executor.execute(call, action, state, cancel)
+        result = self.executor.execute(call, cancel)
         record.execute_ms = (time.perf_counter() - t0) * 1e3
+        if not result.ok and result.code is None:
+            result.code = M.SkillErrorCode.INTERNAL
+        result.message, result.duration_s = result.message[:4096], max(result.duration_s, 0.0)
         record.result = result
-        self._emit(M.Result(step=record.step, result=M.SkillResult(
-            call_id=call.call_id, ok=result.ok,
-            code=None if result.ok else (result.code or M.SkillErrorCode.INTERNAL.value),
-            message=result.message[:4096], duration_s=max(result.duration_s, 0.0),
-            measured=result.measured)))
+        self._emit(M.Result(step=record.step, result=result.to_wire(call.call_id)))
         if not result.ok:
             return state, True
         if self.belief is not None:
@@ -295,8 +288,9 @@ class PlanningLoop:
              outcome: M.MissionState, reason: str, signal: str | None = None) -> MissionRecord:
         executed = sum(s.executed_ok for s in memory)
         self._emit(M.Ended(state=outcome, reason=reason[:4096], steps=executed))
-        return MissionRecord(mission, memory, outcome, reason, state, signal)
+        return MissionRecord(mission, memory, outcome, reason, state, signal, self._events)
 
     def _emit(self, event: M.EventBody) -> None:
+        self._events.append(event)
         if self.on_event is not None:
             self.on_event(event)

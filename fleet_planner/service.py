@@ -27,6 +27,7 @@ from fleet_bus.registry import FleetRegistry
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
+from protocol.results import executed_plan
 from protocol.site import Site
 
 from .dispatch import ZenohExecutor
@@ -67,19 +68,18 @@ class MissionRun:
     state: M.MissionState = M.MissionState.QUEUED
     reason: str = ""
     events: list[M.MissionEvent] = field(default_factory=list)
-    executed: list[str] = field(default_factory=list)
     created: float = field(default_factory=time.time)
     updated: float = field(default_factory=time.time)
     cancel: threading.Event = field(default_factory=threading.Event)
     done: threading.Event = field(default_factory=threading.Event)
     lock: threading.Lock = field(default_factory=threading.Lock)
-    dispatched: dict[int, str] = field(default_factory=dict)  # step -> action (display form)
 
     def status(self, with_events: bool) -> M.MissionStatus:
         with self.lock:
             return M.MissionStatus(
                 mission_id=self.mission.mission_id, task=self.mission.task[:4096],
-                state=self.state, reason=self.reason[:4096], executed=list(self.executed),
+                state=self.state, reason=self.reason[:4096],
+                executed=executed_plan((e.event for e in self.events), signal=False),
                 created=self.created, updated=self.updated,
                 events=list(self.events) if with_events else [],
                 reference_plan=self.mission.reference_plan)
@@ -294,11 +294,7 @@ class MissionService:
 
     @staticmethod
     def _track(run: MissionRun, body: M.EventBody) -> None:
-        if isinstance(body, M.Planned):
-            run.dispatched[body.step] = body.action
-        elif isinstance(body, M.Result) and body.result.ok and body.step in run.dispatched:
-            run.executed.append(run.dispatched[body.step])
-        elif isinstance(body, M.Ended):
+        if isinstance(body, M.Ended):
             run.state, run.reason = body.state, body.reason
             log.info("mission %s %s: %s", run.mission.mission_id, body.state, body.reason)
 

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import threading
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from protocol.messages import SkillErrorCode
+from protocol.results import SkillOutcome
 from protocol.site import RobotCard
+
+__all__ = ["Driver", "DriverState", "SkillOutcome"]  # SkillOutcome: drivers return it
 
 
 @dataclass(slots=True)
@@ -21,22 +23,6 @@ class DriverState:
     holding: str | None = None
     pose: list[float] | None = None
     battery: float | None = None
-
-
-@dataclass(slots=True)
-class SkillOutcome:
-    ok: bool
-    code: SkillErrorCode | None = None
-    message: str = ""
-    measured: dict[str, float] = field(default_factory=dict)
-
-    @classmethod
-    def success(cls, message: str = "", **measured: float) -> SkillOutcome:
-        return cls(True, None, message, dict(measured))
-
-    @classmethod
-    def failure(cls, code: SkillErrorCode, message: str, **measured: float) -> SkillOutcome:
-        return cls(False, code, message, dict(measured))
 
 
 class Driver(ABC):

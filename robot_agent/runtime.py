@@ -362,11 +362,9 @@ class Agent:
         self._changed.set()  # publish the state at once
 
     def _result(self, job: _Job, outcome: SkillOutcome, elapsed: float) -> SkillResult:
+        outcome.message, outcome.duration_s = outcome.message[:4000], elapsed
         try:
-            return SkillResult(call_id=job.call.call_id, ok=outcome.ok, code=outcome.code,
-                               message=outcome.message[:4000], duration_s=elapsed,
-                               end_state=self.state_message(busy=False),
-                               measured=outcome.measured)
+            return outcome.to_wire(job.call.call_id, self.state_message(busy=False))
         except ValidationError as exc:
             return SkillResult(call_id=job.call.call_id, ok=False, code=SkillErrorCode.INTERNAL,
                                message=f"driver returned an invalid outcome: {exc.errors()[0]}",

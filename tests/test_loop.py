@@ -6,7 +6,6 @@ from dataclasses import dataclass, field
 from small_world import ARM, DOG, PLAN, SITE
 
 from fleet_planner.loop import (
-    ExecResult,
     InProcessExecutor,
     Mission,
     PlanningContext,
@@ -14,6 +13,7 @@ from fleet_planner.loop import (
     Proposal,
 )
 from protocol import messages as M
+from protocol.results import SkillOutcome
 
 
 @dataclass
@@ -80,11 +80,11 @@ class FailingExecutor:
     def __init__(self, fail_first):
         self.fail_first = fail_first
 
-    def execute(self, call, action, state, cancel):
+    def execute(self, call, cancel):
         if self.fail_first:
             self.fail_first -= 1
-            return ExecResult(False, "unreachable", "path blocked")
-        return ExecResult(True)
+            return SkillOutcome.failure(M.SkillErrorCode.UNREACHABLE, "path blocked")
+        return SkillOutcome.success()
 
 
 def test_execution_failure_is_remembered_and_replanned():

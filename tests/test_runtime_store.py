@@ -7,9 +7,10 @@ import random
 import pytest
 
 from fleet_lab.evaluation.mission import mission_rpas
-from fleet_observer.report import bars, executed_plan, gantt_png, timeline
+from fleet_observer.report import bars, gantt_png, timeline
 from fleet_observer.store import Store, StoreError
 from protocol import messages as M
+from protocol.results import executed_plan
 from protocol.site import RobotCard, Site
 
 SITE = Site.model_validate({
@@ -124,8 +125,8 @@ def test_report_timeline_gantt_and_rpas(tmp_path):
     assert all(b.end > b.start for b in chart)
     png = gantt_png(mission, steps, tmp_path / "g.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert executed_plan(steps, evs) == PLAN + ["endPlanning()"]
-    plan = executed_plan(steps, evs)
+    plan = executed_plan(e.event for e in evs)
+    assert plan == PLAN + ["endPlanning()"]
     figures = mission_rpas(mission.id, mission.task, mission.reference_plan, env, plan)
     assert figures.asr == 100.0 and figures.goal_reached
     assert figures.rpas == pytest.approx((figures.asr + figures.expert) / 2)

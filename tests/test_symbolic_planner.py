@@ -5,13 +5,14 @@ import threading
 
 import pytest
 
-from fleet_planner.loop import ExecResult, InProcessExecutor, Mission, PlanningLoop, WorldBelief
+from fleet_planner.loop import InProcessExecutor, Mission, PlanningLoop, WorldBelief
 from fleet_planner.symbolic.backend import SymbolicBackend
 from fleet_planner.symbolic.embeddings import LexicalEmbedder
 from fleet_planner.symbolic.solve import available
 from fleet_planner.world import WorldState
 from protocol import messages as M
 from protocol.actions import parse_action
+from protocol.results import SkillOutcome
 from protocol.site import RobotCard, Site
 
 pytestmark = pytest.mark.skipif(not available(), reason="up-fast-downward is not installed")
@@ -80,11 +81,11 @@ class FailOnce:
     def __init__(self):
         self.failed = False
 
-    def execute(self, call, action, state, cancel):
-        if not self.failed and action.skill == "pick":
+    def execute(self, call, cancel):
+        if not self.failed and call.skill == "pick":
             self.failed = True
-            return ExecResult(False, "grasp_failed", "slipped")
-        return ExecResult(True)
+            return SkillOutcome.failure(M.SkillErrorCode.GRASP_FAILED, "slipped")
+        return SkillOutcome.success()
 
 
 def test_a_failed_step_is_retried_without_replanning():
@@ -166,11 +167,11 @@ class OtherMission:
         self.belief = belief
         self.done = False
 
-    def execute(self, call, action, state, cancel):
+    def execute(self, call, cancel):
         if not self.done:
             self.done = True
             self.belief.record(parse_action("ro_dog.moveto(none, position#1)"))
-        return ExecResult(True)
+        return SkillOutcome.success()
 
 
 def test_changes_by_another_mission_to_other_things_need_no_replanning():

@@ -27,15 +27,17 @@ from fleet_planner.loop import (
     Attempt,
     Backend,
     Environment,
-    ExecResult,
     InProcessExecutor,
     Mission,
     PlanningContext,
     PlanningLoop,
     StepRecord,
 )
+from fleet_planner.world import Verdict
 from protocol.actions import ParseError, parse_action
 from protocol.errors import FleetError
+from protocol.messages import SkillErrorCode
+from protocol.results import SkillOutcome
 
 from ..multiplan import Record
 from . import metrics as m
@@ -91,11 +93,9 @@ def play_free(backend: Backend, record: Record, *, retries: int = 0,
     limit = max_steps or 2 * len(record.plan) + 5
     t0 = time.perf_counter()
     result = loop.run(Mission(record.task, max_steps=limit, reference_plan=None))
-    plan = [str(a) for a in result.executed()]
+    plan = result.plan_text()
     last = result.steps[-1] if result.steps else None
-    if result.signal:
-        plan.append(f"{result.signal}()")
-    elif last is not None and last.action is None and last.attempts:
+    if not result.signal and last is not None and last.action is None and last.attempts:
         plan.append(last.attempts[-1].action or last.attempts[-1].raw)
     rejected = sum(1 for s in result.steps for a in s.attempts if a.code is not None)
     return Played(plan, None, rejected, str(result.state), time.perf_counter() - t0)
@@ -115,10 +115,17 @@ def prefix_context(ref: Reference, prefix: Sequence[str]) -> tuple[Mission, Plan
         verdict, state = state.step(action)
         code = None if verdict else str(verdict.code)
         memory.append(StepRecord(i, [Attempt(text, str(action), code, verdict.message)], action,
-                                 f"tf-{i}", ExecResult(bool(verdict), code, verdict.message)))
+                                 f"tf-{i}", _teacher_outcome(verdict)))
     mission = Mission(record.task, max_steps=2 * len(record.plan) + 5)
     return mission, PlanningContext(mission, Environment(record.site, list(record.robots), state),
                                     memory, [])
+
+
+def _teacher_outcome(verdict: Verdict) -> SkillOutcome:
+    """A reference step the world model rejects is remembered as a failed precondition."""
+    if verdict:
+        return SkillOutcome.success()
+    return SkillOutcome.failure(SkillErrorCode.PRECONDITION, f"{verdict.code}: {verdict.message}")
 
 
 def play_teacher(backend: Backend, ref: Reference) -> list[str | None]:

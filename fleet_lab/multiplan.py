@@ -48,6 +48,7 @@ class Record:
     robots: list[RobotCard]
     plan: list[str]  # as written in the file
     line: int = 0
+    goals: list[str] = field(default_factory=list)  # annotated goals (GoalSpec texts), if any
 
     def parsed_plan(self) -> list[Action | ParseError]:
         out: list[Action | ParseError] = []
@@ -155,8 +156,9 @@ def record_from_dict(data: Any, line: int = 0) -> Record:
         task = _key(mission, "task")
         if not isinstance(task, str) or not task.strip():
             raise ValueError("Mission.Task is missing or empty")
+        goals = [str(g) for g in _as_list(_key(data, "goals"), "Goals")]
         return Record(rid, str(_key(mission, "scenario") or ""), task.strip(), site, robots,
-                      plan, line)
+                      plan, line, goals)
     except ValidationError as exc:
         err = exc.errors()[0]
         loc = ".".join(str(p) for p in err["loc"])
@@ -233,8 +235,11 @@ def record_to_dict(site: Site, robots: Iterable[RobotCard], plan: Iterable[str],
 
 
 def dump_record(record: Record) -> str:
-    return json.dumps(record_to_dict(record.site, record.robots, record.plan, task=record.task,
-                                     scenario=record.scenario, record_id=record.id))
+    row = record_to_dict(record.site, record.robots, record.plan, task=record.task,
+                         scenario=record.scenario, record_id=record.id)
+    if record.goals:
+        row["Goals"] = list(record.goals)
+    return json.dumps(row)
 
 
 def write(path: str | Path, records: Iterable[Record]) -> int:

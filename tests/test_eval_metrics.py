@@ -124,7 +124,8 @@ def test_impractical_signals():
     assert (wrong.asr, wrong.gcs, wrong.ending, wrong.expert) == (
         0.0, False, "wrong impractical signal", 40.0)
     missing, _ = run(["endPlanning()"], plan=["LoAError()"])
-    assert (missing.asr, missing.ending, missing.expert) == (0.0, "missing impractical signal", 25.0)
+    # an empty plan on an impractical task earns nothing (no feasibility credit either)
+    assert (missing.asr, missing.ending, missing.expert) == (0.0, "missing impractical signal", 0.0)
     feasible, _ = run(["LoLError()"])
     assert (feasible.gcs, feasible.ending, feasible.expert) == (
         False, "impractical signal on a feasible task", 0.0)

@@ -65,6 +65,7 @@ class Diagnosis:
     issued: int  # action steps before the first signal
     accepted: int
     signal: str | None  # the first signal given, if any
+    final: WorldState | None = None  # the state the plan leaves (annotated-goal checks)
 
 
 def _type_of(code: str) -> str:
@@ -151,7 +152,7 @@ def diagnose(state: WorldState, plan: Sequence[str], goal: Goal) -> Diagnosis:
     types = {_type_of(c) for c in codes} | ({"EE"} if ending else set())
     return Diagnosis(tuple(verdicts), tuple(t for t in MRED_TYPES if t in types),
                      tuple(sorted({c for c in codes if c.startswith("UE") or c == PARSE})),
-                     ending, success, fraction, issued, accepted, signal)
+                     ending, success, fraction, issued, accepted, signal, state)
 
 
 def _ending(state: WorldState, goal: Goal, signal: str | None, after_signal: bool, went_on: bool,

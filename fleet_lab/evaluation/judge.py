@@ -11,8 +11,9 @@ be resumed.
 RubricJudge (label "rubric", deterministic, computed from the world model; it stands in for the
 paper's expert and is labelled as such in every table and file):
 - feasibility: share of the predicted steps before the first signal that the world model accepts
-  (unparsable steps count as rejected); with no step at all: 100 if the reference needed none
-  (impractical, or nothing to do), else 0;
+  (unparsable steps count as rejected); with no step at all: 100 for an impractical signal on an
+  impractical task, or when the reference needed no step, else 0 (an empty plan with no signal
+  on an impractical task earns nothing);
 - goal: share of the objects the reference changes that end in their goal state; impractical
   reference: 100 for its signal, 25 for another impractical signal, else 0;
 - efficiency: goal x min(1, (reference steps + 1) / (predicted steps + 1)), the +1 counting the
@@ -75,7 +76,8 @@ class RubricJudge:
         if steps:
             feasibility = 100.0 * diag.accepted / steps
         else:
-            feasibility = 100.0 if goal.signal is not None or goal.steps == 0 else 0.0
+            right = diag.signal in IMPRACTICAL if goal.signal is not None else goal.steps == 0
+            feasibility = 100.0 if right else 0.0
         goal_part = 100.0 * diag.goal_fraction
         if goal.signal is not None and diag.signal in IMPRACTICAL and diag.signal != goal.signal:
             goal_part = 25.0

@@ -112,7 +112,7 @@ class SampleScore:
     id: str
     asr: float  # [0, 1]
     exact: bool
-    gcs: bool  # goal-condition success
+    gcs: bool | None  # goal-condition success; None: the reference is broken (flagged, left out)
     types: tuple[str, ...]  # MRED types shown, in MRED_TYPES order
     subtypes: tuple[str, ...]
     ending: str  # "" or why the ending is wrong
@@ -143,13 +143,14 @@ class Summary:
     exact: float
     tf_accuracy: float | None  # None: no teacher-forced predictions
     tf_samples: int
+    flagged: int = 0  # samples left out of goal-condition success (broken reference)
 
     def as_dict(self) -> dict[str, object]:
         return {"planner": self.planner, "n": self.n, "ASR": self.asr, "expert": self.expert,
                 "expert_label": self.expert_label, **self.rates, "RPAS": self.rpas,
                 "goal_condition_success": self.gcs, "exact_match": self.exact,
                 "teacher_forced_accuracy": self.tf_accuracy, "teacher_forced_samples": self.tf_samples,
-                "subtypes": dict(self.subtype_rates)}
+                "gcs_flagged": self.flagged, "subtypes": dict(self.subtype_rates)}
 
 
 def summarise(planner: str, scores: Sequence[SampleScore], subtypes: Iterable[str] = ()) -> Summary:
@@ -163,6 +164,8 @@ def summarise(planner: str, scores: Sequence[SampleScore], subtypes: Iterable[st
     labels = sorted({s.expert_label for s in scores}) or ["-"]
     tf_total = sum(s.tf_total for s in scores)
     tf_acc = 100.0 * sum(s.tf_correct for s in scores) / tf_total if tf_total else None
+    judged = [s.gcs for s in scores if s.gcs is not None]
+    gcs = 100.0 * sum(judged) / len(judged) if judged else 0.0
     return Summary(planner, n, asr_mean, expert, "+".join(labels), rates, sub,
-                   (asr_mean + expert) / 2.0, sum(s.gcs for s in scores) * pct,
-                   sum(s.exact for s in scores) * pct, tf_acc, tf_total)
+                   (asr_mean + expert) / 2.0, gcs, sum(s.exact for s in scores) * pct, tf_acc,
+                   tf_total, n - len(judged))

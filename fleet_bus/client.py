@@ -71,6 +71,10 @@ class FleetClient:
     def site(self) -> Site:
         return self._one(self.keys.site(), None, Site, "site")
 
+    def planner_info(self) -> M.PlannerInfo:
+        """Which planner is active and what it knows; PlannerError when none answers."""
+        return self._one(self.keys.planner_info(), None, M.PlannerInfo, "planner info")
+
     @contextmanager
     def events(self) -> Iterator[EventFeed]:
         """Every mission's events as they come, while open."""

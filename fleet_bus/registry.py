@@ -21,6 +21,7 @@ from enum import StrEnum
 
 import zenoh
 
+from fleet_bus.badinput import BadInput
 from protocol.codec import DecodeError, decode
 from protocol.keys import Keys
 from protocol.messages import RobotState
@@ -31,6 +32,7 @@ log = logging.getLogger(__name__)
 
 CARD_TIMEOUT_S = 2.0
 CARD_TRIES = 3
+BAD_INPUT = BadInput(log)  # every registry of the process counts into one
 
 
 class Change(StrEnum):
@@ -54,6 +56,7 @@ class RobotEntry:
     card: RobotCard | None = None
     state: RobotState | None = None
     epoch: int = 0  # bumps on every (re)join, so stale card replies are ignored
+    last_heard: float = 0.0  # time.time() of its latest card or state
 
     @property
     def ready(self) -> bool:
@@ -270,10 +273,11 @@ class FleetRegistry:
         try:
             msg = decode(data, cls)
         except DecodeError as exc:
-            log.warning("registry: bad %s from %s dropped: %s", what, name, exc)
+            BAD_INPUT.report(name, f"registry: bad {what} from {name} dropped: {exc}")
             return None
         if msg.name != name:
-            log.warning("registry: %s for %s arrived on %s's key, dropped", what, msg.name, name)
+            BAD_INPUT.report(name, f"registry: {what} for {msg.name} arrived on {name}'s key, "
+                             "dropped")
             return None
         return msg
 
@@ -286,6 +290,7 @@ class FleetRegistry:
             if entry is None or (epoch is not None and entry.epoch != epoch):
                 return
             joined, entry.card = not entry.ready, card
+            entry.last_heard = time.time()
             self._lock.notify_all()
         if joined:
             log.info("registry: %s joined (%s, %d skills)", name, card.kind, len(card.skills))
@@ -302,7 +307,7 @@ class FleetRegistry:
             entry = self._robots.get(name)
             if entry is None or (entry.state is not None and _older(state, entry.state)):
                 return
-            entry.state = state
+            entry.state, entry.last_heard = state, time.time()
             ready = entry.ready
         if ready:
             self._emit(Change.STATE, name)

@@ -6,6 +6,7 @@ or store, and renders with rich. Imported only when one of these commands runs.
 
 from __future__ import annotations
 
+import json
 import time
 from datetime import datetime
 from pathlib import Path
@@ -15,7 +16,8 @@ from rich.live import Live
 from rich.markup import escape
 from rich.table import Table
 
-from fleet_bus.client import FleetClient
+from fleet_bus.client import FleetClient, PlannerError
+from fleet_bus.readiness import wait_ready
 from fleet_bus.registry import FleetRegistry, RobotEntry
 from fleet_bus.zenoh_config import ZenohSettings, open_session
 from fleet_observer.report import describe, gantt_png, timeline
@@ -33,31 +35,69 @@ def _clock(stamp: float | None) -> str:
     return datetime.fromtimestamp(stamp).strftime("%H:%M:%S") if stamp else "-"
 
 
-def robots_table(robots: dict[str, RobotEntry], namespace: str) -> Table:
+def robot_row(e: RobotEntry, weights: dict[str, int], now: float) -> dict:
+    """One robot as the operator sees it (the table's row and the --json record)."""
+    card, state = e.card_now(), e.state
+    holding = state.holding if state else None
+    return {
+        "robot": e.name, "kind": card.kind.value,
+        "call": (state.call_id or "busy") if state and state.busy else "idle",
+        "position": card.position, "holding": holding,
+        "load_g": weights.get(holding) if holding else 0, "workload_g": card.workload,
+        "health": state.health.value if state else None,
+        "battery": state.battery if state else None,
+        "joined_at": (state.up_since if state and state.up_since else e.alive_since),
+        "last_heard_s": round(now - e.last_heard, 1) if e.last_heard else None,
+        "skills": card.skill_names,
+    }
+
+
+def robots_table(robots: dict[str, RobotEntry], namespace: str,
+                 weights: dict[str, int] | None = None) -> Table:
     table = Table(title=f"robots in {namespace} ({len(robots)})")
-    for col in ("robot", "kind", "position", "holding"):
+    for col in ("robot", "kind", "call", "position", "load g", "holding", "health", "battery",
+                "joined", "heard"):
         table.add_column(col, no_wrap=True)
-    for col in ("busy", "load g", "skills", "since"):
-        table.add_column(col)
-    for name, e in sorted(robots.items()):
-        card, state = e.card_now(), e.state
-        table.add_row(name, card.kind.value, card.position, (state.holding if state else None) or "-",
-                      "busy" if state and state.busy else "", str(card.workload),
-                      ", ".join(card.skill_names), _clock(e.alive_since))
+    now = time.time()
+    for _, e in sorted(robots.items()):
+        r = robot_row(e, weights or {}, now)
+        load = "?" if r["load_g"] is None else str(r["load_g"])
+        table.add_row(r["robot"], r["kind"], r["call"], r["position"],
+                      f"{load}/{r['workload_g']}", r["holding"] or "-", r["health"] or "-",
+                      "-" if r["battery"] is None else f"{r['battery']:.0%}",
+                      _clock(r["joined_at"]),
+                      "-" if r["last_heard_s"] is None else f"{r['last_heard_s']:.1f}s ago")
     return table
 
 
-def show_robots(settings: ZenohSettings, namespace: str, *, watch: bool, wait_s: float) -> None:
+def _weights(session, namespace: str) -> dict[str, int]:
+    """Object weights from the planner's site (for the carried load); {} without a planner."""
+    try:
+        site = FleetClient(session, Keys(namespace), timeout_s=1.0).site()
+    except PlannerError:
+        return {}
+    return {o.name: o.weight for o in site.objects}
+
+
+def show_robots(settings: ZenohSettings, namespace: str, *, watch: bool, wait_s: float,
+                as_json: bool = False) -> None:
     with open_session(settings) as session, FleetRegistry(session, Keys(namespace)) as reg:
         time.sleep(wait_s)  # liveliness history and cards arrive within a few round trips
-        if not watch:
-            console.print(robots_table(reg.robots(), namespace))
+        weights = _weights(session, namespace)
+        if as_json:
+            now = time.time()
+            rows = [robot_row(e, weights, now) for _, e in sorted(reg.robots().items())]
+            print(json.dumps(rows, indent=2))
             return
-        with Live(robots_table(reg.robots(), namespace), console=console, refresh_per_second=4) as live:
+        if not watch:
+            console.print(robots_table(reg.robots(), namespace, weights))
+            return
+        with Live(robots_table(reg.robots(), namespace, weights), console=console,
+                  refresh_per_second=4) as live:
             try:
                 while True:
                     time.sleep(0.5)
-                    live.update(robots_table(reg.robots(), namespace))
+                    live.update(robots_table(reg.robots(), namespace, weights))
             except KeyboardInterrupt:
                 return
 
@@ -78,25 +118,43 @@ def _request(task: str, goals: list[str], reference: Path | None, max_steps: int
 
 
 def submit_mission(settings: ZenohSettings, namespace: str, *, task: str, goals: list[str],
-                   wait: bool, reference: Path | None, max_steps: int) -> int:
+                   wait: bool, reference: Path | None, max_steps: int,
+                   timeout_s: float | None = None, ready_timeout_s: float = 120.0) -> int:
     request = _request(task, goals, reference, max_steps)
     with open_session(settings) as session:
-        client = FleetClient(session, Keys(namespace))
+        keys = Keys(namespace)
+        _wait_planner_ready(session, keys, ready_timeout_s)
+        client = FleetClient(session, keys)
         with client.events() as feed:
             accepted = client.submit(request)
             console.print(f"mission [bold]{accepted.mission_id}[/] accepted", highlight=False)
             if not wait:
                 return 0
-            return _follow(client, feed, accepted.mission_id)
+            return _follow(client, feed, accepted.mission_id, timeout_s)
 
 
-def _follow(client: FleetClient, feed, mission_id: str) -> int:
-    """Print the mission's events as they come; 0 if it succeeded, 1 otherwise."""
+def _wait_planner_ready(session, keys: Keys, timeout_s: float) -> None:
+    """A mission goes to a planner able to plan (its backend warmed up), with a visible wait."""
+    with console.status("waiting for a planner able to plan...") as status:
+        ready = wait_ready(session, keys, "planner", timeout_s, on_wait=lambda t: status.update(
+            f"waiting for a planner able to plan ({t:.0f}/{timeout_s:.0f} s; is `fleet planner` "
+            f"running in {keys.namespace}?)"))
+    if not ready:
+        fail("PlannerError", f"no planner was ready in {keys.namespace} within {timeout_s:g} s")
+
+
+def _follow(client: FleetClient, feed, mission_id: str, timeout_s: float | None = None) -> int:
+    """Print the mission's events as they come, across a planner failover; 0 if it succeeded,
+    1 if it ended otherwise, 3 if `timeout_s` passed first (the mission goes on)."""
     seen: set[int] = set()
     t0: list[float] = []  # the first event's stamp, once seen
-    last_heard = time.monotonic()
-    with console.status(f"mission {mission_id} running..."):
+    started = last_heard = time.monotonic()
+    with console.status(f"mission {mission_id} running...") as spinner:
         while True:
+            if timeout_s is not None and time.monotonic() - started > timeout_s:
+                console.print(f"gave up following {mission_id} after {timeout_s:g} s; it goes "
+                              f"on (see `fleet missions`)", highlight=False)
+                return 3
             event = feed.get(0.5)
             if event is not None and event.mission_id == mission_id:
                 last_heard = time.monotonic()
@@ -105,7 +163,12 @@ def _follow(client: FleetClient, feed, mission_id: str) -> int:
                 continue
             if time.monotonic() - last_heard > STATUS_POLL_S:  # events may have been missed
                 last_heard = time.monotonic()
-                status = client.status(mission_id, with_events=True)
+                try:
+                    status = client.status(mission_id, with_events=True)
+                except PlannerError as exc:  # a failover, or an outage: keep following
+                    spinner.update(f"mission {mission_id}: no planner answers ({exc}); waiting")
+                    continue
+                spinner.update(f"mission {mission_id} running on planner {status.planner}...")
                 ended = [e for e in status.events if _show(e, seen, t0)]
                 if ended or status.state.finished:
                     return 0 if status.state == M.MissionState.SUCCEEDED else 1
@@ -129,8 +192,15 @@ def _show(event: M.MissionEvent, seen: set[int], t0: list[float]) -> bool:
 
 def show_missions(settings: ZenohSettings, namespace: str) -> None:
     with open_session(settings) as session:
-        found = FleetClient(session, Keys(namespace)).missions()
-    table = Table(title=f"missions in {namespace} ({len(found)})")
+        client = FleetClient(session, Keys(namespace))
+        try:
+            info = client.planner_info()
+        except PlannerError as exc:  # an outage is not an empty history
+            fail("PlannerError", f"no planner answered, so no missions can be listed: {exc}")
+        found = client.missions()
+    restored = f", {info.restored} restored at its start" if info.restored else ""
+    table = Table(title=f"missions in {namespace} ({len(found)}), answered by planner "
+                        f"{info.planner}{restored}")
     for col in ("mission", "state", "task", "steps", "created", "reason"):
         table.add_column(col)
     for s in found:

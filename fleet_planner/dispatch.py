@@ -1,7 +1,8 @@
 """The Zenoh executor: a tool call goes to `NS/robot/{name}/skill/{skill}`, a SkillResult comes back.
 
 It implements the planning loop's Executor. A step fails (never hangs) when the robot's token
-vanishes while it runs (ROBOT_LOST, as soon as the registry hears it), when no reply comes by the
+vanishes while it runs and, given a LinkLoss (linkloss.py), it does not come back within the
+grace period or cannot say what became of the call (ROBOT_LOST), when no reply comes by the
 call's timeout plus a margin (TIMEOUT, and the robot is told to cancel), or when the robot refuses
 the call (its ErrorReply mapped to a SkillErrorCode). A cancelled mission cancels the call on the
 robot and waits briefly for its CANCELLED result.
@@ -30,6 +31,8 @@ from protocol.messages import (
 )
 from protocol.results import SkillOutcome
 
+from .linkloss import LinkLoss
+
 log = logging.getLogger(__name__)
 
 REPLY_MARGIN_S = 2.0  # on top of the call's own timeout: the agent's TIMEOUT reply comes first
@@ -57,7 +60,9 @@ class ZenohExecutor:
 
     def __init__(self, session: zenoh.Session, keys: Keys, registry: FleetRegistry, *,
                  reply_margin_s: float = REPLY_MARGIN_S,
-                 cancel_grace_s: float = CANCEL_GRACE_S) -> None:
+                 cancel_grace_s: float = CANCEL_GRACE_S,
+                 link_loss: LinkLoss | None = None) -> None:
+        self.link_loss = link_loss  # None: a robot lost mid-call fails the step at once
         self._session = session
         self.keys = keys
         self.registry = registry
@@ -103,7 +108,7 @@ class ZenohExecutor:
             if kind == "reply":
                 return self._read_reply(call, rep)
             if kind == "lost":
-                return self._lost(call)
+                return self._lost(call, started, cancel)
             return self._no_reply(call, inbox, started)
 
     def _no_reply(self, call: ToolCall, inbox: queue.SimpleQueue, started: float) -> SkillOutcome:
@@ -117,22 +122,32 @@ class ZenohExecutor:
             if kind == "reply":
                 return self._read_reply(call, rep)
             if kind == "lost":
-                return self._lost(call)
+                return self._lost(call, started)
         except queue.Empty:
             pass
-        if not self.registry.alive(call.robot):
-            return self._lost(call)
-        if time.monotonic() < deadline - _POLL_S:
+        early = time.monotonic() < deadline - _POLL_S
+        if not self.registry.alive(call.robot) or (early and self.link_loss is not None):
+            return self._lost(call, started)  # a dropped query: the call may still be running
+        if early:
             return _fail(SkillErrorCode.INTERNAL, f"{call.robot} dropped the call to "
                          f"{call.skill} without an answer")
         self.cancel_on_robot(call, "no reply in time")
         return _fail(SkillErrorCode.TIMEOUT, f"no reply from {call.robot} within "
                      f"{call.timeout_s + self._margin:.1f} s")
 
-    @staticmethod
-    def _lost(call: ToolCall) -> SkillOutcome:
-        return _fail(SkillErrorCode.ROBOT_LOST, f"{call.robot}'s liveliness token vanished "
-                     f"during {call.skill}")
+    def _lost(self, call: ToolCall, started: float,
+              cancel: threading.Event | None = None) -> SkillOutcome:
+        """The robot dropped out during the call: with a LinkLoss, wait its grace period for
+        the robot and take the call's real outcome; without one, the step fails."""
+        if self.link_loss is None:
+            return _fail(SkillErrorCode.ROBOT_LOST, f"{call.robot}'s liveliness token vanished "
+                         f"during {call.skill}")
+        deadline = started + call.timeout_s + self._margin + self.link_loss.grace_s
+        outcome = self.link_loss.recover(call, deadline, cancel)
+        if isinstance(outcome, str):
+            return _fail(SkillErrorCode.ROBOT_LOST, f"{call.robot} lost during {call.skill}: "
+                         f"{outcome}")
+        return SkillOutcome.from_wire(outcome)
 
     def _read_reply(self, call: ToolCall, rep: zenoh.Reply) -> SkillOutcome:
         try:

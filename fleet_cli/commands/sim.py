@@ -1,4 +1,5 @@
-"""`fleet sim --site SITE`: the world process that owns one site's physics (sim_world)."""
+"""`fleet sim --site SITE`: the world process that owns one site's physics (sim_world);
+`fleet sim record`: demonstrations from the scripted controllers as a LeRobotDataset."""
 
 from __future__ import annotations
 
@@ -8,13 +9,18 @@ from pathlib import Path
 
 import typer
 
+sim_app = typer.Typer(name="sim", invoke_without_command=True,
+                      help="The MuJoCo world process; `fleet sim record` records demonstrations.")
+
 
 def register(app: typer.Typer) -> None:
-    app.command("sim")(sim)
+    app.add_typer(sim_app, name="sim")
 
 
+@sim_app.callback()
 def sim(
-    site: str = typer.Option(..., "--site", help="site file (YAML/JSON) or example site name"),
+    ctx: typer.Context,
+    site: str = typer.Option(None, "--site", help="site file (YAML/JSON) or example site name"),
     rtf: float = typer.Option(1.0, "--rtf", min=0.0, max=1000.0,
                               help="real-time factor to step at; 0 = as fast as possible"),
     fast: bool = typer.Option(False, "--fast", help="same as --rtf 0 (tests, benchmarks, demo)"),
@@ -31,6 +37,10 @@ def sim(
     zenoh_config: Path = typer.Option(None, "--zenoh-config", help="zenoh JSON5 config file"),
 ) -> None:
     """Step a MuJoCo world of SITE and serve it on NS/sim/...; robots join while it runs."""
+    if ctx.invoked_subcommand is not None:
+        return
+    if site is None:
+        raise typer.BadParameter("give the site to simulate", param_hint="--site")
     from sim_world.render import ensure_gl_backend
 
     ensure_gl_backend()
@@ -71,3 +81,44 @@ def _serve(world, options, connect: list[str] | None, zenoh_config: Path | None)
             WorldServer(session, world, options, stop.event) as server:
         stop.arm()
         server.run()
+
+
+@sim_app.command("record")
+def record(
+    site: str = typer.Option(..., "--site", help="site file (YAML/JSON) or example site name"),
+    skill: str = typer.Option(..., "--skill", help="pick, place, handoff or wipe"),
+    episodes: int = typer.Option(..., "--episodes", min=1, max=100_000,
+                                 help="successful demonstrations to keep"),
+    out: Path = typer.Option(..., "--out", help="new folder for the LeRobotDataset"),
+    seed: int = typer.Option(0, "--seed", help="first episode's seed (episode k uses seed+k)"),
+    workspace: str = typer.Option(None, "--workspace", help="the arm's workspace (default: the "
+                                  "first furniture workspace with a suitable object)"),
+    cameras: bool = typer.Option(False, "--cameras", help="also record a camera's frames"),
+    height: int = typer.Option(96, "--height", min=16, max=720, help="camera image height"),
+    width: int = typer.Option(128, "--width", min=16, max=1280, help="camera image width"),
+) -> None:
+    """Record scripted demonstrations with randomized object poses and masses and arm starts,
+    in a world in this process, as a LeRobotDataset (lerobot's format) at the control rate."""
+    from rich.progress import Progress
+
+    from sim_world.render import ensure_gl_backend
+
+    ensure_gl_backend()
+    from sim_world.scene import CONTROL_DT
+
+    from ..episodes import EpisodeFactory, record_dataset
+    from ..output import console
+    from ..sitefiles import load_site
+
+    factory = EpisodeFactory(load_site(site), skill, workspace)
+    with Progress(console=console, transient=True) as bar:
+        task = bar.add_task(f"recording {skill}", total=episodes)
+        result = record_dataset(factory, out, episodes, seed, round(1 / CONTROL_DT),
+                                ("front",) if cameras else (), (height, width),
+                                advance=lambda: bar.advance(task))
+    for s, why in result.failed:
+        console.print(f"seed {s}: demonstration failed, skipped: {why}")
+    console.print(f"{result.kept} episodes, {result.frames} frames at "
+                  f"{round(1 / CONTROL_DT)} Hz in {result.seconds:.1f} s -> {out}")
+    if result.kept < episodes:
+        raise typer.Exit(1)

@@ -1,4 +1,4 @@
-"""`fleet train sft --data SFT.jsonl --model DIR --out DIR`: LoRA fine-tuning on next-action samples."""
+"""`fleet train sft`: LoRA fine-tuning on next-action samples; `fleet train act`: lerobot ACT."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-train_app = typer.Typer(name="train", help="Fine-tune planners.", no_args_is_help=True)
+train_app = typer.Typer(name="train", help="Fine-tune planners, train robot policies.", no_args_is_help=True)
 
 
 def register(app: typer.Typer) -> None:
@@ -61,3 +61,54 @@ def sft(
         if stats is not None:
             console.print(f"{name}: loss {stats.loss:.4f}, exact answers {100 * stats.exact:.1f}%")
     console.print(f"adapter: {result.adapter}; metrics: {Path(out) / 'metrics.json'}")
+
+
+@train_app.command("act")
+def act(
+    dataset: Path = typer.Option(..., "--dataset", help="LeRobotDataset folder (fleet sim record)"),
+    out: Path = typer.Option(..., "--out", help="policy folder (lerobot saved-policy format)"),
+    steps: int = typer.Option(2000, "--steps", min=1, help="optimizer steps in all"),
+    batch_size: int = typer.Option(32, "--batch-size", min=1),
+    lr: float = typer.Option(1e-4, "--lr", min=0.0),
+    chunk_size: int = typer.Option(20, "--chunk-size", min=1, help="actions predicted per call"),
+    n_action_steps: int = typer.Option(10, "--n-action-steps", min=1,
+                                       help="actions executed per prediction"),
+    dim_model: int = typer.Option(128, "--dim-model", min=8),
+    layers: int = typer.Option(2, "--layers", min=1, help="transformer encoder layers"),
+    images: bool = typer.Option(True, "--images/--state-only",
+                                help="use the dataset's camera frames when it has any"),
+    eval_fraction: float = typer.Option(0.1, "--eval-fraction", help="share of episodes held out"),
+    save_every: int = typer.Option(500, "--save-every", min=1, help="checkpoint every N steps"),
+    seed: int = typer.Option(0, "--seed"),
+    device: str = typer.Option("auto", "--device", help="auto, cpu, cuda, cuda:1..."),
+    resume: bool = typer.Option(True, "--resume/--no-resume", help="continue from OUT/checkpoint"),
+) -> None:
+    """Train lerobot's ACT policy on demonstrations; the held-out episodes are scored before
+    and after. Run it with a robot file's `policies: {pick: OUT}`."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from robot_agent.policies.act_train import ActTrainConfig, train_act
+
+    from ..output import console
+
+    cfg = ActTrainConfig(dataset=dataset, out=out, steps=steps, batch_size=batch_size, lr=lr,
+                         chunk_size=chunk_size, n_action_steps=n_action_steps,
+                         dim_model=dim_model, n_heads=4 if dim_model % 4 == 0 else 1,
+                         dim_feedforward=4 * dim_model, n_encoder_layers=layers,
+                         use_images=images, eval_fraction=eval_fraction, save_every=save_every,
+                         seed=seed, device=device, resume=resume)
+    with Progress(TextColumn("training ACT"), BarColumn(), TextColumn("{task.completed}/"
+                  "{task.total} loss {task.fields[loss]:.4f}"), TimeRemainingColumn(),
+                  console=console, transient=True) as bar:
+        task = bar.add_task("train", total=steps, loss=float("nan"))
+        result = train_act(cfg, lambda step, _total, loss: bar.update(task, completed=step,
+                                                                      loss=loss))
+    if result.resumed_from:
+        console.print(f"resumed from step {result.resumed_from}")
+    console.print(f"{result.steps} steps on {result.device} in {result.seconds:.1f} s; "
+                  f"{result.train_episodes} episodes ({result.train_frames} frames) trained on, "
+                  f"{result.eval_episodes} held out; final training loss {result.train_loss:.4f}")
+    if result.eval_loss_after is not None:
+        console.print(f"held-out L1 action loss: {result.eval_loss_before:.4f} before, "
+                      f"{result.eval_loss_after:.4f} after")
+    console.print(f"policy: {out}; metrics: {Path(out) / 'metrics.json'}")

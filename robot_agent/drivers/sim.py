@@ -7,9 +7,12 @@ sim_world/server.py). The agent code above this driver is the code that drives a
 Robot file:
 
 ```yaml
-driver: {type: sim, connect: [tcp/127.0.0.1:7447], namespace: fleet/default}
+driver: {type: sim, connect: [tcp/127.0.0.1:7447], namespace: fleet/default,
+         policies: {pick: policies/act_pick}, policy_device: cpu}
 ```
 `connect` defaults to FLEET_ZENOH_CONNECT or the local router; `mode` is client or peer.
+`policies` names the skills a learned policy runs (a lerobot saved-policy folder each, loaded
+when the robot opens; needs the [policy] extra); the other skills stay scripted.
 """
 
 from __future__ import annotations
@@ -39,7 +42,8 @@ class SimDriver(Driver):
     def __init__(self, connect: Sequence[str] | str | None = None, mode: str = "client",
                  listen: Sequence[str] | str | None = None,
                  namespace: str = DEFAULT_NAMESPACE, query_timeout_s: float = 10.0,
-                 robot_kind: str | None = None) -> None:
+                 robot_kind: str | None = None, policies: dict[str, str] | None = None,
+                 policy_device: str = "cpu") -> None:
         self._connect = _endpoints(connect, "connect") if connect is not None \
             else default_connect()
         self._listen = _endpoints(listen, "listen") if listen is not None else []
@@ -56,6 +60,8 @@ class SimDriver(Driver):
         self._cancel = threading.Event()
         self._deadline = 0.0
         self._card: RobotCard | None = None
+        self._policy_dirs = _policy_dirs(policies)
+        self._policy_device = policy_device
 
     # --- lifecycle -----------------------------------------------------------------------------
     def open(self, card: RobotCard) -> None:
@@ -77,7 +83,20 @@ class SimDriver(Driver):
         self._skills = SimSkills(reply.description, reply.layout, self._session, card.position)
         self._skills.probe = link.probe
         self._skills.holding = _held(reply.first, card.name)
+        self._skills.policies = self._load_policies()
         log.info("%s joined world %s as a %s", card.name, reply.layout.site, kind)
+
+    def _load_policies(self) -> dict:
+        if not self._policy_dirs:
+            return {}
+        from ..policies.lerobot_runner import LerobotPolicy
+
+        loaded = {}
+        for skill, path in self._policy_dirs.items():
+            loaded[skill] = LerobotPolicy(path, self._policy_device)
+            log.info("%s: %s runs the %s policy of %s", self._card.name, skill,
+                     loaded[skill].type, path)
+        return loaded
 
     def close(self) -> None:
         if self._link is not None:
@@ -111,6 +130,8 @@ class SimDriver(Driver):
                 return SkillOutcome.failure(SkillErrorCode.BAD_ARGS,
                                             "moveto takes an object or none, and a position")
             return s.moveto(args[0], args[1])
+        if skill in s.policies:
+            return s.run_policy(skill, args[0])
         if skill == "pick":
             return s.pick(args[0])
         if skill == "place":
@@ -134,6 +155,24 @@ class SimDriver(Driver):
 def _held(obs, robot: str) -> str | None:
     both = set(obs.touching.get("finger_l", [])) & set(obs.touching.get("finger_r", []))
     return sorted(both)[0] if both else None
+
+
+def _policy_dirs(value) -> dict[str, str]:
+    from ..policies.features import MANIPULATION_SKILLS
+
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ValueError("policies: give a mapping of skill to policy folder")
+    out = {}
+    for skill, path in value.items():
+        if skill not in MANIPULATION_SKILLS:
+            raise ValueError(f"policies: {skill!r} cannot run a learned policy here; "
+                             f"give one of {', '.join(MANIPULATION_SKILLS)}")
+        if not isinstance(path, str) or not path:
+            raise ValueError(f"policies: {skill}: give the policy folder as a path")
+        out[skill] = path
+    return out
 
 
 def _endpoints(value: Sequence[str] | str, what: str) -> list[str]:

@@ -4,7 +4,8 @@ Every skill reads what it needs from observations (object poses, contacts, joint
 commands the robot tick by tick, and judges its own success from what the physics did: an
 object really rose with the gripper, really rests where it was put, the tool really slid over
 the spill. Failures carry the reason and the measurement behind it. Arm skills live in
-sim_arm.py, locomotion and flight in sim_mobile.py; this class holds what they share.
+sim_arm.py, locomotion and flight in sim_mobile.py, learned policies in sim_policy.py; this
+class holds what they share.
 """
 
 from __future__ import annotations
@@ -18,11 +19,12 @@ from .sim_arm import OBJECT_SKILLS, ArmSkills, fail
 from .sim_control import ArmModel
 from .sim_link import Lockstep
 from .sim_mobile import MobileSkills
+from .sim_policy import PolicySkills
 
 __all__ = ["OBJECT_SKILLS", "SimSkills"]
 
 
-class SimSkills(ArmSkills, MobileSkills):
+class SimSkills(ArmSkills, MobileSkills, PolicySkills):
     """Skill routines for one robot; `session()` opens the lockstep around each."""
 
     def __init__(self, desc: RobotDescription, layout: Layout,
@@ -36,6 +38,7 @@ class SimSkills(ArmSkills, MobileSkills):
         self.arm_cmd: list[float] | None = None
         self.grasp_dz = 0.0
         self.probe = None  # set by the driver: (position, ignore) -> ProbeReply
+        self.policies = {}  # skill -> a loaded learned policy that runs it instead
 
     def _object(self, obs: Observation, name: str) -> list[float]:
         o = obs.objects.get(name)

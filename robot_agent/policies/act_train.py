@@ -1,0 +1,243 @@
+"""Train lerobot's ACT policy on a recorded LeRobotDataset (`fleet train act`).
+
+The last `eval_fraction` of the episodes is held out and scored (ACT's L1 action loss) before and
+after training. State-only by default; when the dataset has camera features ACT takes them too
+(its ResNet backbone starts from scratch: nothing downloads). CPU or CUDA.
+
+Output folder OUT is a lerobot saved-policy folder (`save_pretrained`: config.json,
+model.safetensors, the pre/post-processor pipelines with the dataset's normalization stats),
+loadable with `from_pretrained` by lerobot's own tools and by our runner; OUT/checkpoint/ holds
+the latest checkpoint (the same files plus the optimizer state and step) that a rerun resumes
+from; OUT/metrics.json the figures.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from .lerobot_env import PolicyError, pick_device, require
+
+STATE_FILE = "training_state.pt"
+
+
+@dataclass(slots=True)
+class ActTrainConfig:
+    dataset: Path
+    out: Path
+    steps: int = 2000
+    batch_size: int = 32
+    lr: float = 1e-4
+    chunk_size: int = 20
+    n_action_steps: int = 10
+    dim_model: int = 128
+    n_heads: int = 4
+    dim_feedforward: int = 512
+    n_encoder_layers: int = 2
+    n_decoder_layers: int = 1
+    use_vae: bool = True
+    use_images: bool = True  # when the dataset has any
+    eval_fraction: float = 0.1
+    save_every: int = 500
+    seed: int = 0
+    device: str = "auto"
+    resume: bool = True
+    num_workers: int = 0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.eval_fraction < 0.9:
+            raise PolicyError(f"eval_fraction {self.eval_fraction}: give 0 to 0.9")
+        if self.n_action_steps > self.chunk_size:
+            raise PolicyError(f"n_action_steps {self.n_action_steps} exceeds chunk_size "
+                              f"{self.chunk_size}")
+        if self.dim_model % self.n_heads:
+            raise PolicyError(f"dim_model {self.dim_model} is not a multiple of n_heads "
+                              f"{self.n_heads}")
+
+
+@dataclass(slots=True)
+class ActTrainResult:
+    steps: int
+    resumed_from: int
+    train_episodes: int
+    eval_episodes: int
+    train_frames: int
+    eval_loss_before: float | None
+    eval_loss_after: float | None
+    train_loss: float
+    seconds: float
+    device: str
+    out: str
+    history: list[tuple[int, float]] = field(default_factory=list)
+
+
+def load_dataset(root: Path, episodes: list[int] | None = None, delta: dict | None = None):
+    require()
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    root = Path(root)
+    if not (root / "meta" / "info.json").is_file():
+        raise PolicyError(f"{root} is not a LeRobotDataset (no meta/info.json); record one with "
+                          "`fleet sim record`")
+    try:
+        return LeRobotDataset(f"local/{root.name}", root=root, episodes=episodes,
+                              delta_timestamps=delta, video_backend="pyav")
+    except (OSError, ValueError, KeyError) as exc:
+        raise PolicyError(f"{root}: cannot read the dataset: {exc}") from None
+
+
+def _split(n: int, fraction: float) -> tuple[list[int], list[int]]:
+    held = min(n - 1, math.ceil(n * fraction)) if fraction > 0 and n > 1 else 0
+    return list(range(n - held)), list(range(n - held, n))
+
+
+def _policy_config(cfg: ActTrainConfig, device: str, meta):
+    from lerobot.policies.act.configuration_act import ACTConfig
+
+    from .features import IMAGE_PREFIX
+
+    act = ACTConfig(chunk_size=cfg.chunk_size, n_action_steps=cfg.n_action_steps,
+                    dim_model=cfg.dim_model, n_heads=cfg.n_heads,
+                    dim_feedforward=cfg.dim_feedforward, n_encoder_layers=cfg.n_encoder_layers,
+                    n_decoder_layers=cfg.n_decoder_layers, use_vae=cfg.use_vae,
+                    pretrained_backbone_weights=None, device=device, push_to_hub=False)
+    if not cfg.use_images:
+        from lerobot.datasets.feature_utils import dataset_to_policy_features
+
+        feats = dataset_to_policy_features(meta.features)
+        act.input_features = {k: f for k, f in feats.items()
+                              if k != "action" and not k.startswith(IMAGE_PREFIX)}
+    return act
+
+
+def train_act(cfg: ActTrainConfig,
+              progress: Callable[[int, int, float], None] | None = None) -> ActTrainResult:
+    """Train (or resume) and save; `progress(step, total, loss)` after every step."""
+    require()
+    import torch
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.policies.factory import get_policy_class, make_policy, make_pre_post_processors
+
+    t0 = time.monotonic()
+    device = pick_device(cfg.device)
+    torch.manual_seed(cfg.seed)
+    full = load_dataset(cfg.dataset)
+    fps = full.meta.fps
+    train_eps, eval_eps = _split(full.meta.total_episodes, cfg.eval_fraction)
+    delta = {"action": [i / fps for i in range(cfg.chunk_size)]}
+    train_ds = load_dataset(cfg.dataset, train_eps, delta)
+    eval_ds = load_dataset(cfg.dataset, eval_eps, delta) if eval_eps else None
+    ckpt = Path(cfg.out) / "checkpoint"
+    start = 0
+    if cfg.resume and (ckpt / STATE_FILE).is_file():
+        pcfg = PreTrainedConfig.from_pretrained(ckpt)
+        pcfg.device = device
+        policy = get_policy_class(pcfg.type).from_pretrained(ckpt, config=pcfg)
+        pre, post = make_pre_post_processors(pcfg, pretrained_path=str(ckpt),
+                                             preprocessor_overrides={
+                                                 "device_processor": {"device": device}})
+        state = torch.load(ckpt / STATE_FILE, map_location=device, weights_only=False)
+        start = int(state["step"])
+    else:
+        pcfg = _policy_config(cfg, device, full.meta)
+        policy = make_policy(pcfg, ds_meta=full.meta)
+        pre, post = make_pre_post_processors(pcfg, dataset_stats=full.meta.stats)
+        state = None
+    opt = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=1e-4)
+    if state is not None:
+        opt.load_state_dict(state["optimizer"])
+    before = _eval_loss(policy, pre, eval_ds, cfg) if eval_ds is not None else None
+    history, loss = _loop(policy, pre, opt, train_ds, cfg, start, device, progress,
+                          lambda step: _save(policy, pre, post, opt, ckpt, step))
+    after = _eval_loss(policy, pre, eval_ds, cfg) if eval_ds is not None else None
+    _save(policy, pre, post, opt, ckpt, max(start, cfg.steps))
+    for part in (policy, pre, post):
+        part.save_pretrained(cfg.out)
+    _sidecar(Path(cfg.out), full.meta)
+    result = ActTrainResult(steps=max(start, cfg.steps), resumed_from=start,
+                            train_episodes=len(train_eps), eval_episodes=len(eval_eps),
+                            train_frames=len(train_ds), eval_loss_before=before,
+                            eval_loss_after=after, train_loss=loss,
+                            seconds=time.monotonic() - t0, device=device, out=str(cfg.out),
+                            history=history)
+    meta = {"config": {k: str(v) if isinstance(v, Path) else v for k, v in asdict(cfg).items()},
+            "result": asdict(result)}
+    (Path(cfg.out) / "metrics.json").write_text(json.dumps(meta, indent=1))
+    return result
+
+
+def _batches(ds, cfg: ActTrainConfig, shuffle: bool, seed: int):
+    import torch
+
+    gen = torch.Generator().manual_seed(seed)
+    return torch.utils.data.DataLoader(ds, batch_size=cfg.batch_size, shuffle=shuffle,
+                                       drop_last=False, num_workers=cfg.num_workers,
+                                       generator=gen)
+
+
+def _loop(policy, pre, opt, ds, cfg: ActTrainConfig, start: int, device: str, progress, save
+          ) -> tuple[list[tuple[int, float]], float]:
+    import torch
+
+    policy.train()
+    step, loss_v, history, epoch = start, float("nan"), [], start
+    while step < cfg.steps:
+        for batch in _batches(ds, cfg, True, cfg.seed + epoch):
+            loss, _ = policy.forward(pre(batch))
+            opt.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), 10.0)
+            opt.step()
+            step += 1
+            loss_v = float(loss.detach())
+            if step % 50 == 0 or step == cfg.steps:
+                history.append((step, loss_v))
+            if progress is not None:
+                progress(step, cfg.steps, loss_v)
+            if step % cfg.save_every == 0 and step < cfg.steps:
+                save(step)
+            if step >= cfg.steps:
+                break
+        epoch += 1
+    return history, loss_v
+
+
+def _eval_loss(policy, pre, ds, cfg: ActTrainConfig) -> float:
+    """Mean L1 action loss on the held-out episodes (the VAE off: as at run time)."""
+    import torch
+
+    policy.eval()
+    total, n = 0.0, 0
+    with torch.no_grad():
+        for batch in _batches(ds, cfg, False, 0):
+            _, parts = policy.forward(pre(batch))
+            k = len(batch["index"])
+            total += parts["l1_loss"] * k
+            n += k
+    policy.train()
+    return total / max(n, 1)
+
+
+def _sidecar(out: Path, meta) -> None:
+    """The step budget of a skill run by this policy: twice a demonstration's mean length."""
+    from .lerobot_runner import SIDECAR
+
+    mean = meta.total_frames / max(1, meta.total_episodes)
+    info = {"max_steps": round(2 * mean), "fps": meta.fps, "robot_type": meta.robot_type,
+            "dataset": str(meta.root)}
+    (out / SIDECAR).write_text(json.dumps(info, indent=1))
+
+
+def _save(policy, pre, post, opt, ckpt: Path, step: int) -> None:
+    import torch
+
+    ckpt.mkdir(parents=True, exist_ok=True)
+    for part in (policy, pre, post):
+        part.save_pretrained(ckpt)
+    tmp = ckpt / (STATE_FILE + ".tmp")
+    torch.save({"step": step, "optimizer": opt.state_dict()}, tmp)
+    tmp.replace(ckpt / STATE_FILE)

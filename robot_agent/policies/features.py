@@ -1,0 +1,87 @@
+"""The feature layout of manipulation policies: what a recorded frame holds and what a policy
+is fed at run time, one definition for both (lerobot feature names, float32 vectors).
+
+- `observation.state`: the arm's five joint angles and two finger openings (7).
+- `observation.environment_state`: the skill's target in the arm's own frame (rotated by the
+  mount's yaw, relative to the shoulder foot): the object's centre (3), cos and sin of twice its
+  yaw (a two-finger grasp is symmetric under a half turn), its half height and half width, then
+  where it goes (3): the object's own spot for pick and wipe, the probed spot for place (10).
+- `action`: the seven joint targets the arm is commanded at the control rate.
+
+No torch here: the sim driver imports this without the [policy] extra.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from protocol.sim import ArmSpec, Observation
+
+STATE = "observation.state"
+ENV = "observation.environment_state"
+ACTION = "action"
+IMAGE_PREFIX = "observation.images."
+STATE_NAMES = ("j1", "j2", "j3", "j4", "j5", "finger_l", "finger_r")
+ENV_NAMES = ("obj_x", "obj_y", "obj_z", "obj_cos2yaw", "obj_sin2yaw", "obj_half_height",
+             "obj_half_width", "goal_x", "goal_y", "goal_z")
+ACTION_NAMES = tuple(f"{j}.target" for j in STATE_NAMES)
+MANIPULATION_SKILLS = ("pick", "place", "wipe")
+
+
+@dataclass(frozen=True, slots=True)
+class Target:
+    """What a manipulation skill acts on: an object and where it goes (world frame)."""
+
+    obj: str
+    goal: tuple[float, float, float]
+
+
+def features(cameras: Sequence[str] = (), height: int = 0, width: int = 0) -> dict:
+    """The LeRobotDataset feature specification of a recording."""
+    out = {
+        STATE: {"dtype": "float32", "shape": (len(STATE_NAMES),), "names": list(STATE_NAMES)},
+        ENV: {"dtype": "float32", "shape": (len(ENV_NAMES),), "names": list(ENV_NAMES)},
+        ACTION: {"dtype": "float32", "shape": (len(ACTION_NAMES),), "names": list(ACTION_NAMES)},
+    }
+    for cam in cameras:
+        out[IMAGE_PREFIX + cam] = {"dtype": "image", "shape": (height, width, 3),
+                                   "names": ["height", "width", "channels"]}
+    return out
+
+
+def state_vector(obs: Observation) -> list[float]:
+    if len(obs.q) < len(STATE_NAMES):
+        raise ValueError(f"{obs.robot}: the observation has no arm joints")
+    return [float(v) for v in obs.q[:len(STATE_NAMES)]]
+
+
+def arm_frame(spec: ArmSpec, base: Sequence[float], on_base: bool
+              ) -> tuple[tuple[float, float, float], float]:
+    """Origin and yaw of the arm's frame in the world (the shoulder-yaw foot)."""
+    if not on_base:
+        return spec.mount, spec.mount_yaw
+    w, x, y, z = base[3:7]
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    mx, my, mz = spec.mount
+    c, s = math.cos(yaw), math.sin(yaw)
+    return (base[0] + c * mx - s * my, base[1] + s * mx + c * my, base[2] + mz), \
+        yaw + spec.mount_yaw
+
+
+def env_vector(obs: Observation, spec: ArmSpec, target: Target, on_base: bool = False
+               ) -> list[float]:
+    o = obs.objects.get(target.obj)
+    if o is None:
+        raise ValueError(f"there is no object {target.obj} in this world")
+    origin, yaw = arm_frame(spec, obs.base, on_base)
+    c, s = math.cos(-yaw), math.sin(-yaw)
+
+    def local(p: Sequence[float]) -> list[float]:
+        dx, dy, dz = (p[i] - origin[i] for i in range(3))
+        return [c * dx - s * dy, s * dx + c * dy, dz]
+
+    x, y, z, oyaw, hh, hw = o[:6]
+    rel = 2 * (oyaw - yaw)
+    return [*local((x, y, z)), math.cos(rel), math.sin(rel), hh, hw, *local(target.goal)]

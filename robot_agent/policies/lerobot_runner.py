@@ -1,0 +1,80 @@
+"""Run any lerobot policy saved in its saved-policy folder (config.json with the policy `type`,
+model.safetensors, policy_preprocessor.json / policy_postprocessor.json), closed loop.
+
+The type is read from the folder and the class found by lerobot's own factory, so ACT,
+Diffusion, VQ-BeT... load the same way; `select_action` is called once per control tick and the
+policy's own action queue does the chunking its config asks for (`n_action_steps`, or temporal
+ensembling). `fleet_policy.json` beside them (written by `fleet train act`) gives the skill's step
+budget; without it the call's timeout bounds the run.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .features import ACTION, ENV, IMAGE_PREFIX, STATE
+from .lerobot_env import PolicyError, pick_device, require
+
+SIDECAR = "fleet_policy.json"
+_LOAD_LOCK = threading.Lock()  # lerobot's registries are not made for concurrent first loads
+
+
+class LerobotPolicy:
+    def __init__(self, path: str | Path, device: str = "cpu") -> None:
+        require()
+        from lerobot.configs.policies import PreTrainedConfig
+        from lerobot.policies.factory import get_policy_class, make_pre_post_processors
+
+        self.path = Path(path)
+        if not (self.path / "config.json").is_file():
+            raise PolicyError(f"{self.path}: not a saved lerobot policy (no config.json)")
+        self.device = pick_device(device)
+        with _LOAD_LOCK:
+            try:
+                cfg = PreTrainedConfig.from_pretrained(self.path)
+                cfg.device = self.device
+                self.policy = get_policy_class(cfg.type).from_pretrained(self.path, config=cfg)
+                self.pre, self.post = make_pre_post_processors(
+                    cfg, pretrained_path=str(self.path),
+                    preprocessor_overrides={"device_processor": {"device": self.device}})
+            except (OSError, ValueError, KeyError, TypeError) as exc:
+                raise PolicyError(f"{self.path}: cannot load the policy: {exc}") from None
+        self.policy.eval()
+        self.type = cfg.type
+        self.inputs = set(cfg.input_features)
+        self.cameras = sorted(k.removeprefix(IMAGE_PREFIX) for k in self.inputs
+                              if k.startswith(IMAGE_PREFIX))
+        self.action_dim = cfg.output_features[ACTION].shape[0]
+        side = self.path / SIDECAR
+        self.info = json.loads(side.read_text()) if side.is_file() else {}
+        self.max_steps = int(self.info.get("max_steps", 0)) or None
+        self.last_latency_s = 0.0
+
+    def reset(self) -> None:
+        self.policy.reset()
+
+    def act(self, state: list[float], env: list[float],
+            images: dict[str, np.ndarray] | None = None) -> list[float]:
+        """One control tick: the action (joint targets) for this observation."""
+        import torch
+
+        t = time.perf_counter()
+        obs: dict = {}
+        if STATE in self.inputs:
+            obs[STATE] = torch.tensor(state, dtype=torch.float32)
+        if ENV in self.inputs:
+            obs[ENV] = torch.tensor(env, dtype=torch.float32)
+        for cam in self.cameras:
+            img = (images or {}).get(cam)
+            if img is None:
+                raise PolicyError(f"the policy needs camera {cam!r}, which this robot lacks")
+            obs[IMAGE_PREFIX + cam] = torch.from_numpy(img).permute(2, 0, 1).float() / 255.0
+        with torch.inference_mode():
+            action = self.post(self.policy.select_action(self.pre(obs)))
+        self.last_latency_s = time.perf_counter() - t
+        return action.reshape(-1).cpu().tolist()

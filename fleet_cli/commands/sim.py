@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 from pathlib import Path
@@ -35,6 +36,9 @@ def sim(
     namespace: str = typer.Option(None, "--namespace", "-n", help="fleet namespace "
                                   "(env FLEET_NAMESPACE, default fleet/default)"),
     zenoh_config: Path = typer.Option(None, "--zenoh-config", help="zenoh JSON5 config file"),
+    mavlink: list[str] = typer.Option(
+        None, "--mavlink", help="serve a simulated drone as a MAVLink vehicle (ArduCopter), e.g. "
+        "ro_drone1=tcp:127.0.0.1:5760,udpout:127.0.0.1:14550,at=position#3 (repeatable)"),
 ) -> None:
     """Step a MuJoCo world of SITE and serve it on NS/sim/...; robots join while it runs."""
     if ctx.invoked_subcommand is not None:
@@ -65,10 +69,11 @@ def sim(
     ns = validate_namespace(namespace or os.environ.get("FLEET_NAMESPACE") or DEFAULT_NAMESPACE)
     options = ServerOptions(namespace=ns, rtf=0.0 if fast else rtf, record=record, fps=fps,
                             cmd_timeout_s=cmd_timeout_s)
-    _serve(world, options, connect, zenoh_config)
+    _serve(world, options, connect, zenoh_config, mavlink or [])
 
 
-def _serve(world, options, connect: list[str] | None, zenoh_config: Path | None) -> None:
+def _serve(world, options, connect: list[str] | None, zenoh_config: Path | None,
+           mavlink: list[str] = ()) -> None:
     from fleet_bus.zenoh_config import open_session, settings_from
     from sim_world.server import WorldServer
 
@@ -77,10 +82,45 @@ def _serve(world, options, connect: list[str] | None, zenoh_config: Path | None)
     settings = settings_from({"connect": connect or None,
                               "config_file": str(zenoh_config) if zenoh_config else None})
     stop = StopSignal().install()
+    vehicle_specs = _vehicle_specs(mavlink)
     with open_session(settings) as session, \
-            WorldServer(session, world, options, stop.event) as server:
+            WorldServer(session, world, options, stop.event) as server, \
+            _vehicles(vehicle_specs, settings, options.namespace, world):
         stop.arm()
         server.run()
+
+
+def _vehicle_specs(values):
+    if not values:
+        return []
+    from sim_world.mavlink_vehicle import parse_vehicle_specs
+
+    return parse_vehicle_specs(list(values))
+
+
+@contextlib.contextmanager
+def _vehicles(specs, settings, namespace: str, world):
+    """MAVLink vehicles, each a world client over its own session (sim_world.mavlink_vehicle)."""
+    if not specs:
+        yield []
+        return
+    from fleet_bus.zenoh_config import build_config
+    from protocol.keys import Keys
+    from robot_agent.drivers.sim_control import DroneController
+    from robot_agent.drivers.sim_link import Lockstep, SimLink
+    from sim_world.mavlink_vehicle import start_vehicles
+
+    # a peer world that only listens is reached on its listen endpoints
+    vehicle_settings = settings.with_overrides(
+        connect=settings.endpoints or settings.listen_endpoints, listen=())
+    vehicles = start_vehicles(specs, lambda: SimLink(Keys(namespace), build_config(
+        vehicle_settings, attempt_s=5.0)), Lockstep,
+                              DroneController, world.site.position_names()[0])
+    try:
+        yield vehicles
+    finally:
+        for v in vehicles:
+            v.close()
 
 
 @sim_app.command("record")

@@ -244,6 +244,11 @@ class Store:
             "FROM missions WHERE id = ?", (mission_id,)).fetchone()
         return _mission_row(row) if row else None
 
+    def close_mission(self, mission_id: str, state: M.MissionState, reason: str) -> None:
+        """End a mission the events never ended (no planner knows it any more)."""
+        self._db.execute("UPDATE missions SET state = ?, reason = ? WHERE id = ? AND state IN "
+                         "('queued', 'running')", (state.value, reason[:4096], mission_id))
+
     def unfinished(self) -> list[str]:
         rows = self._db.execute("SELECT id FROM missions WHERE state IN ('queued', 'running')")
         return [r[0] for r in rows]

@@ -3,6 +3,10 @@
 A `Fleet` is one test's world: a router endpoint on a free port, a unique namespace, robot files
 in the test's tmp dir, child processes with their logs, and client sessions for the test itself.
 Multicast scouting is off everywhere (the default of fleet_bus.zenoh_config).
+
+Readiness is read from the bus, as `fleet up` reads it: a planner is ready when its
+`NS/planner/ready/*` token is up (it can plan), an observer its `NS/observer/ready/*`, an agent
+process when each of its robots' liveliness tokens is; the router (no namespace) by its line.
 """
 
 from __future__ import annotations
@@ -70,10 +74,16 @@ class Proc:
     popen: subprocess.Popen
     log_path: Path
     ready_text: str = ""
+    ready_check: Callable[[], bool] | None = None  # its readiness token(s) on the bus
 
     def ready(self, timeout: float = 45.0) -> Proc:
-        """Wait for the process's ready line; fail the test with its log if it never comes."""
-        assert self.wait_log(self.ready_text, timeout), f"{self.name} not ready:\n{self.log()}"
+        """Wait for the process's readiness token (else its ready line); fail the test with
+        its log if it never comes."""
+        if self.ready_check is None:
+            assert self.wait_log(self.ready_text, timeout), f"{self.name} not ready:\n{self.log()}"
+            return self
+        ok = wait_until(lambda: not self.alive() or self.ready_check(), timeout, step=0.1)
+        assert ok and self.alive(), f"{self.name} not ready:\n{self.log()}"
         return self
 
     def log(self) -> str:
@@ -115,14 +125,15 @@ class Fleet:
         return f"tcp/127.0.0.1:{self.port}"
 
     def spawn(self, name: str, *args: str, env: dict[str, str] | None = None,
-              prefix: tuple[str, ...] = (), role: str = "") -> Proc:
+              prefix: tuple[str, ...] = (), role: str = "",
+              ready_check: Callable[[], bool] | None = None) -> Proc:
         """Run `fleet ARGS` (after `prefix`, e.g. `ip netns exec NS`) with its log in tmp."""
         log_path = self.tmp / f"{name}-{len(self.procs)}.log"
         with log_path.open("wb") as fh:
             popen = subprocess.Popen([*prefix, sys.executable, "-m", "fleet_cli", *args], cwd=ROOT,
                                      stdout=fh, stderr=subprocess.STDOUT, env=env or child_env(),
                                      start_new_session=True)
-        proc = Proc(name, popen, log_path, READY.get(role or args[0], ""))
+        proc = Proc(name, popen, log_path, READY.get(role or args[0], ""), ready_check)
         self.procs.append(proc)
         return proc
 
@@ -155,19 +166,55 @@ class Fleet:
         for spec in specs:
             args += ["--config", str(self.robot_file(spec, namespace))]
         label = specs[0]["name"] + (f"+{len(specs) - 1}" if len(specs) > 1 else "")
-        proc = self.spawn(f"agent-{label}", *args)
+        names = [spec["name"] for spec in specs]
+        proc = self.spawn(f"agent-{label}", *args, ready_check=None if namespace else
+                          lambda: self.robots_alive(names))
         return proc.ready() if wait else proc
 
-    def planner(self, site: Path, *extra: str, wait: bool = True) -> Proc:
+    def planner(self, site: Path, *extra: str, wait: bool = True, standby: bool = False) -> Proc:
+        """A planner; `standby`: one started while another is active (ready once it says it
+        stands by: only the active planner declares itself ready)."""
         # Missions in these tests give structured goals: loading MiniLM would only burn CPU.
         proc = self.spawn("planner", "planner", "--site", str(site), "--connect", self.endpoint,
-                          "--namespace", self.namespace, "--no-warm-up", *extra)
+                          "--namespace", self.namespace, "--no-warm-up", *extra,
+                          ready_check=None if standby else lambda: bool(self.ready_now("planner")))
+        if standby:
+            proc.ready_text = "standing by"
         return proc.ready() if wait else proc
 
     def observer(self, db: Path, *, wait: bool = True) -> Proc:
         proc = self.spawn("observer", "observer", "--db", str(db), "--connect", self.endpoint,
-                          "--namespace", self.namespace)
+                          "--namespace", self.namespace,
+                          ready_check=lambda: bool(self.ready_now("observer")))
         return proc.ready() if wait else proc
+
+    # readiness on the bus
+
+    def _probe(self):
+        """The harness's own session for readiness queries (opened once the router is up)."""
+        if getattr(self, "_probe_session", None) is None:
+            self._probe_session = self.session()
+        return self._probe_session
+
+    def ready_now(self, role: str) -> list[str]:
+        from fleet_bus.readiness import ready_members
+        from protocol.keys import Keys
+
+        try:
+            return ready_members(self._probe(), Keys(self.namespace), role, timeout=0.5)
+        except Exception:  # no router yet: not ready
+            return []
+
+    def robots_alive(self, names: list[str]) -> bool:
+        from protocol.keys import Keys
+
+        keys = Keys(self.namespace)
+        try:
+            alive = {str(r.ok.key_expr) for r in self._probe().liveliness().get(
+                keys.any_robot_alive(), timeout=0.5) if r.ok is not None}
+        except Exception:  # no router yet: not ready
+            return False
+        return all(keys.robot_alive(n) in alive for n in names)
 
     def session(self, **settings: Any):
         from fleet_bus.zenoh_config import open_session, settings_from

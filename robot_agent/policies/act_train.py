@@ -20,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from .lerobot_env import PolicyError, pick_device, require
+from .lerobot_env import PolicyError, pick_device, quiet, require
 
 STATE_FILE = "training_state.pt"
 
@@ -83,6 +83,7 @@ def load_dataset(root: Path, episodes: list[int] | None = None, delta: dict | No
     if not (root / "meta" / "info.json").is_file():
         raise PolicyError(f"{root} is not a LeRobotDataset (no meta/info.json); record one with "
                           "`fleet sim record`")
+    quiet()
     try:
         return LeRobotDataset(f"local/{root.name}", root=root, episodes=episodes,
                               delta_timestamps=delta, video_backend="pyav")

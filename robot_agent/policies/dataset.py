@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .features import features
-from .lerobot_env import PolicyError, require
+from .lerobot_env import PolicyError, quiet, require
 
 ROBOT_TYPE = "fleet_sim_arm"
 
@@ -34,6 +34,7 @@ class DemoWriter:
         self.episodes = 0
 
     def add_episode(self, rows: list[dict]) -> None:
+        quiet()
         for row in rows:
             self.dataset.add_frame(row)
         self.dataset.save_episode()

@@ -21,7 +21,6 @@ def offline() -> None:
     for var in ("HF_HUB_OFFLINE", "HF_DATASETS_OFFLINE", "TRANSFORMERS_OFFLINE"):
         os.environ.setdefault(var, "1")
     os.environ.setdefault("HF_HUB_DISABLE_TELEMETRY", "1")
-    os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")
 
 
 def require() -> None:
@@ -33,6 +32,14 @@ def require() -> None:
         import torch  # noqa: F401
     except ImportError as exc:
         raise PolicyError(f"lerobot is not available ({exc}); {INSTALL_HINT}") from None
+
+
+def quiet() -> None:
+    """No per-episode progress bars of the datasets library (ours show the progress); lerobot
+    turns them back on after some operations, so this is called before each."""
+    from datasets.utils.logging import disable_progress_bar
+
+    disable_progress_bar()
 
 
 def pick_device(device: str) -> str:

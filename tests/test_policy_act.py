@@ -1,0 +1,121 @@
+"""ACT with lerobot end to end, small: record scripted demonstrations in a world in this process
+as a LeRobotDataset, train lerobot's ACT a few steps, load the saved policy back and run it
+closed loop against the physics; and the refusals of bad input on that path."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+pytest.importorskip("lerobot")
+pytest.importorskip("mujoco")
+
+import sim_world  # noqa: E402,F401  (the GL backend before MuJoCo loads)
+from fleet_cli.episodes import EpisodeFactory, record_dataset  # noqa: E402
+from protocol.site import Site  # noqa: E402
+from robot_agent.policies.features import ACTION, ENV, STATE  # noqa: E402
+from robot_agent.policies.lerobot_env import PolicyError  # noqa: E402
+
+SITE = Site.model_validate({
+    "name": "acttest",
+    "workspaces": [
+        {"name": "ws_ground", "positions": ["position#1", "position#2"]},
+        {"name": "ws_table", "furniture": "table",
+         "positions": [f"position#{i}" for i in range(10, 15)]},
+    ],
+    "objects": [{"name": "obj_box", "position": "position#10", "weight": 200},
+                {"name": "obj_cube", "position": "position#12", "weight": 150}],
+})
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    from robot_agent.policies.act_train import ActTrainConfig, train_act
+
+    tmp = tmp_path_factory.mktemp("act")
+    factory = EpisodeFactory(SITE, "pick")
+    rec = record_dataset(factory, tmp / "demos", 3, seed=0, fps=50)
+    cfg = ActTrainConfig(dataset=tmp / "demos", out=tmp / "policy", steps=4, batch_size=8,
+                         chunk_size=10, n_action_steps=5, dim_model=32, n_heads=2,
+                         dim_feedforward=64, n_encoder_layers=1, eval_fraction=0.3,
+                         save_every=2)
+    result = train_act(cfg)
+    return factory, rec, result, cfg
+
+
+@pytest.mark.slow
+def test_recorded_demonstrations_are_a_lerobot_dataset(trained):
+    from robot_agent.policies.act_train import load_dataset
+
+    _, rec, _, cfg = trained
+    assert rec.kept == 3 and not rec.failed
+    ds = load_dataset(cfg.dataset)
+    assert ds.meta.total_episodes == 3 and ds.meta.fps == 50 and len(ds) == rec.frames
+    item = ds[0]
+    assert item[STATE].shape == (7,) and item[ENV].shape == (10,) and item[ACTION].shape == (7,)
+    # the demonstration starts from the arm's randomized start, not from its rest pose
+    assert item["task"].startswith("pick up the obj_")
+
+
+@pytest.mark.slow
+def test_act_trains_resumes_and_runs_closed_loop_in_the_world(trained, tmp_path):
+    from robot_agent.policies.act_train import train_act
+    from robot_agent.policies.lerobot_runner import LerobotPolicy
+
+    factory, _, result, cfg = trained
+    assert result.steps == 4 and result.eval_episodes == 1 and result.train_episodes == 2
+    assert math.isfinite(result.eval_loss_after) and math.isfinite(result.train_loss)
+    assert (cfg.out / "config.json").is_file() and (cfg.out / "model.safetensors").is_file()
+    # resumable: a longer run continues from the checkpoint's step
+    cfg.steps = 6
+    again = train_act(cfg)
+    assert again.resumed_from == 4 and again.steps == 6
+
+    policy = LerobotPolicy(cfg.out)
+    assert policy.type == "act" and policy.action_dim == 7
+    policy.max_steps = 15  # a few closed-loop ticks: the untrained policy cannot succeed
+    ep = factory.build(7)
+    q0 = list(ep.world.observe("ro_arm1").q)
+    tick0 = ep.world.tick
+    out = ep.run_policy(policy)
+    assert not out.ok and out.code.value == "grasp_failed", out.message
+    assert "policy" in out.message
+    assert ep.world.tick - tick0 >= 15  # it stepped the physics once per action
+    moved = max(abs(a - b) for a, b in zip(q0, ep.world.observe("ro_arm1").q, strict=True))
+    assert moved > 1e-4
+    assert 0 < policy.last_latency_s < 1.0
+
+
+def test_same_seed_same_episode():
+    factory = EpisodeFactory(SITE, "pick")
+    a, b = factory.build(5), factory.build(5)
+    oa, ob = a.world.observe("ro_arm1"), b.world.observe("ro_arm1")
+    assert oa.q == ob.q and oa.objects == ob.objects and a.target == b.target
+    c = factory.build(6)
+    assert c.world.observe("ro_arm1").q != oa.q
+
+
+def test_bad_input_on_the_policy_path(tmp_path):
+    from robot_agent.drivers.sim import SimDriver
+    from robot_agent.policies.act_train import ActTrainConfig, train_act
+    from robot_agent.policies.dataset import DemoWriter
+    from robot_agent.policies.lerobot_runner import LerobotPolicy
+
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "keep.txt").write_text("recorded before")
+    with pytest.raises(PolicyError, match="not empty"):
+        DemoWriter(tmp_path / "full", 50, "local/full")
+    assert (tmp_path / "full" / "keep.txt").read_text() == "recorded before"
+    with pytest.raises(PolicyError, match="not a LeRobotDataset"):
+        train_act(ActTrainConfig(dataset=tmp_path / "full", out=tmp_path / "o", steps=1))
+    with pytest.raises(PolicyError, match="n_action_steps"):
+        ActTrainConfig(dataset=tmp_path, out=tmp_path, chunk_size=5, n_action_steps=10)
+    with pytest.raises(PolicyError, match="no config.json"):
+        LerobotPolicy(tmp_path / "full")
+    with pytest.raises(ValueError, match="moveto"):
+        SimDriver(policies={"moveto": str(tmp_path)})
+    with pytest.raises(ValueError, match="mapping"):
+        SimDriver(policies=["pick"])
+    with pytest.raises(ValueError, match="skill"):
+        EpisodeFactory(SITE, "juggle")

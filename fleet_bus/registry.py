@@ -5,6 +5,13 @@ at once) and cards (queried when a token appears, and put by agents on change). 
 of the environment once its card is in; it is gone the moment its token is withdrawn, which a
 crash, SIGKILL or a lost link causes within the robot's transport lease (zenoh_config.lease_s).
 
+Trust: a robot is bound to the session (ZenohId) that answers its card query; its cards and
+states are taken only from that session (fleet_bus.provenance). A card or state from another
+session, or a second session answering for it, marks the robot *conflicted*: logged, listed by
+`conflicted()` (and `fleet robots`), left out of `robots()`/`cards()` so it is never dispatched
+to. A conflicted robot is asked again every RECHECK_S; when one session alone answers and no
+stranger wrote meanwhile (the old session was gone: a restart), it is usable again.
+
 Zenoh callbacks only enqueue; one worker thread owns the tables. Readers get copies.
 """
 
@@ -22,6 +29,7 @@ from enum import StrEnum
 import zenoh
 
 from fleet_bus.badinput import BadInput
+from fleet_bus.provenance import replier, sender
 from protocol.codec import DecodeError, decode
 from protocol.keys import Keys
 from protocol.messages import RobotState
@@ -33,6 +41,7 @@ log = logging.getLogger(__name__)
 CARD_TIMEOUT_S = 2.0
 CARD_TRIES = 3
 BAD_INPUT = BadInput(log)  # every registry of the process counts into one
+RECHECK_S = 1.0  # how often a conflicted robot's card is asked again
 
 
 class Change(StrEnum):
@@ -40,6 +49,7 @@ class Change(StrEnum):
     LEFT = "left"
     CARD = "card"  # a new card from a robot already in
     STATE = "state"
+    CONFLICTED = "conflicted"  # another session spoke for it: out of the environment
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,10 +67,13 @@ class RobotEntry:
     state: RobotState | None = None
     epoch: int = 0  # bumps on every (re)join, so stale card replies are ignored
     last_heard: float = 0.0  # time.time() of its latest card or state
+    session: str | None = None  # the ZenohId that speaks for this robot
+    conflict: str | None = None  # why another session is thought to speak for it too
+    stranger_at: float = 0.0  # when another session last wrote or answered for it
 
     @property
     def ready(self) -> bool:
-        return self.card is not None
+        return self.card is not None and self.conflict is None
 
     def card_now(self) -> RobotCard | None:
         """The card, with the position of the latest state."""
@@ -87,6 +100,7 @@ class FleetRegistry:
         self._watchers: dict[str, dict[int, Callable[[str], None]]] = {}
         self._next_watch = 0
         self._epoch = 0
+        self._newly_conflicted: list[str] = []  # worker thread only
         self._entities: list = []
         self._thread: threading.Thread | None = None
 
@@ -142,6 +156,17 @@ class FleetRegistry:
             entry = self._robots.get(name)
             return entry.card_now() if entry else None
 
+    def conflicted(self) -> dict[str, RobotEntry]:
+        """Robots alive now that more than one session speaks for (copies): never dispatched."""
+        with self._lock:
+            return {n: replace(e) for n, e in self._robots.items() if e.conflict}
+
+    def session_of(self, name: str) -> str | None:
+        """The ZenohId bound to a usable robot, None if it is not usable now."""
+        with self._lock:
+            entry = self._robots.get(name)
+            return entry.session if entry and entry.ready else None
+
     def alive(self, name: str) -> bool:
         with self._lock:
             return name in self._robots
@@ -193,10 +218,24 @@ class FleetRegistry:
     def _run(self) -> None:
         handlers = {"alive": self._on_alive, "card_put": self._on_card_put,
                     "card_reply": self._on_card_reply, "card_done": self._on_card_done,
-                    "state": self._on_state}
-        while (item := self._inbox.get()) is not None:
+                    "state": self._on_state, "check_reply": self._on_check_reply,
+                    "check_done": self._on_check_done}
+        next_check = time.monotonic() + RECHECK_S
+        while True:
             try:
-                handlers[item[0]](*item[1:])
+                item = self._inbox.get(timeout=RECHECK_S)
+            except queue.Empty:
+                item = ("tick",)
+            if item is None:
+                return
+            try:
+                if item[0] != "tick":
+                    handlers[item[0]](*item[1:])
+                while self._newly_conflicted:
+                    self._emit(Change.CONFLICTED, self._newly_conflicted.pop(0))
+                if time.monotonic() >= next_check:
+                    next_check = time.monotonic() + RECHECK_S
+                    self._recheck()
             except Exception:  # one bad message must not stop the registry
                 log.exception("registry: %s failed", item[0])
 
@@ -240,8 +279,14 @@ class FleetRegistry:
         def on_done() -> None:
             self._inbox.put(("card_done", name, epoch, tries))
 
+        self._ask_card(name, on_reply, on_done)
+
+    def _ask_card(self, name: str, on_reply: Callable, on_done: Callable) -> None:
+        # Every queryable answers (target ALL, no consolidation): a second one is a stranger.
         try:
             self._session.get(self.keys.robot_card(name), zenoh.handlers.Callback(on_reply, on_done),
+                              target=zenoh.QueryTarget.ALL,
+                              consolidation=zenoh.ConsolidationMode.NONE,
                               timeout=self._card_timeout)
         except zenoh.ZError as exc:
             log.warning("registry: cannot ask %s for its card: %s", name, exc)
@@ -250,7 +295,7 @@ class FleetRegistry:
         if rep.ok is None:
             log.warning("registry: %s answered its card query with an error", name)
             return
-        self._take_card(name, rep.ok.payload.to_bytes(), epoch)
+        self._take_card(name, rep.ok.payload.to_bytes(), epoch, replier(rep))
 
     def _on_card_done(self, name: str, epoch: int, tries: int) -> None:
         with self._lock:
@@ -265,7 +310,7 @@ class FleetRegistry:
     def _on_card_put(self, sample: zenoh.Sample) -> None:
         name = self._robot_of(sample.key_expr, "card")
         if name is not None and sample.kind == zenoh.SampleKind.PUT:
-            self._take_card(name, sample.payload.to_bytes(), None)
+            self._take_card(name, sample.payload.to_bytes(), None, sender(sample))
 
     @staticmethod
     def _from(name: str, data: bytes, cls: type[RobotCard] | type[RobotState], what: str):
@@ -281,13 +326,15 @@ class FleetRegistry:
             return None
         return msg
 
-    def _take_card(self, name: str, data: bytes, epoch: int | None) -> None:
+    def _take_card(self, name: str, data: bytes, epoch: int | None, sid: str | None) -> None:
         card = self._from(name, data, RobotCard, "card")
         if card is None:
             return
         with self._lock:
             entry = self._robots.get(name)
             if entry is None or (epoch is not None and entry.epoch != epoch):
+                return
+            if not self._claim(entry, sid, "card"):
                 return
             joined, entry.card = not entry.ready, card
             entry.last_heard = time.time()
@@ -307,10 +354,64 @@ class FleetRegistry:
             entry = self._robots.get(name)
             if entry is None or (entry.state is not None and _older(state, entry.state)):
                 return
+            if not self._claim(entry, sender(sample), "state"):
+                return
             entry.state, entry.last_heard = state, time.time()
             ready = entry.ready
         if ready:
             self._emit(Change.STATE, name)
+
+    # trust: one session per robot
+
+    def _claim(self, entry: RobotEntry, sid: str | None, what: str) -> bool:
+        """Whether session `sid` may write entry's card or state (lock held).
+
+        The first stamped writer or answerer after the token is the robot's session; anyone
+        else makes the robot conflicted. Unstamped writes are never taken.
+        """
+        if entry.session is None and sid is not None:
+            entry.session = sid
+        if sid is not None and sid == entry.session:
+            return True
+        entry.stranger_at = time.time()
+        if entry.conflict is None:
+            entry.conflict = f"{what} from session {sid or '(unstamped)'}, bound to {entry.session}"
+            log.warning("registry: %s conflicted: %s; not dispatched to until one session "
+                        "alone speaks for it", entry.name, entry.conflict)
+            self._lock.notify_all()
+            if entry.card is not None:
+                self._newly_conflicted.append(entry.name)  # told after the lock is released
+        return False
+
+    def _recheck(self) -> None:
+        with self._lock:
+            names = [(n, e.epoch) for n, e in self._robots.items() if e.conflict]
+        for name, epoch in names:
+            answers: dict[str, bytes] = {}
+            started = time.time()
+            self._ask_card(name, lambda r, n=name, a=answers: self._inbox.put(
+                ("check_reply", r, a)), lambda n=name, e=epoch, a=answers, t=started:
+                self._inbox.put(("check_done", n, e, a, t)))
+
+    @staticmethod
+    def _on_check_reply(rep: zenoh.Reply, answers: dict[str, bytes]) -> None:
+        if rep.ok is not None:
+            answers[replier(rep) or "(unknown)"] = rep.ok.payload.to_bytes()
+
+    def _on_check_done(self, name: str, epoch: int, answers: dict[str, bytes],
+                       started: float) -> None:
+        card = None
+        if len(answers) == 1 and "(unknown)" not in answers:
+            card = self._from(name, next(iter(answers.values())), RobotCard, "card")
+        with self._lock:
+            entry = self._robots.get(name)
+            if card is None or entry is None or entry.epoch != epoch or \
+                    entry.stranger_at >= started:
+                return
+            entry.session, entry.conflict, entry.card = next(iter(answers)), None, card
+            self._lock.notify_all()
+        log.info("registry: %s usable again: session %s alone speaks for it", name, entry.session)
+        self._emit(Change.JOINED, name)
 
     def _emit(self, change: Change, name: str) -> None:
         event = RegistryEvent(change, name)

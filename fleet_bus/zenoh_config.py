@@ -8,7 +8,12 @@ may). sim_world keeps its own tiny equivalent because it cannot import this pack
 
 Precedence: defaults < zenoh JSON5 file < file section (robot.yaml `zenoh:`) < environment
 (FLEET_ZENOH_*) < CLI options. Multicast scouting is off unless asked for: a fleet names its
-endpoints explicitly.
+endpoints explicitly. Two exceptions, so that settings apply to the role they name: a zenoh file
+given on the command line or in the environment brings its own endpoints (a robot file's
+`connect:` does not replace the TLS file's `tls/` endpoint), and a router takes no
+FLEET_ZENOH_CONNECT / FLEET_ZENOH_MODE (those are for the clients) and never dials an endpoint
+it listens on. A file that allows only tls/ links with a plain endpoint is refused at once.
+A router listening without TLS anywhere but loopback is named by `plain_exposure()`.
 
 Lease: `lease_s` (default 3 s) is the transport lease this node announces. A peer that hears
 nothing from it for that long closes the link, which withdraws its liveliness tokens; a process
@@ -175,15 +180,61 @@ def settings_from(cli: Mapping[str, Any] | None = None, section: Mapping[str, An
                   *, env: Mapping[str, str] | None = None,
                   base: ZenohSettings | None = None) -> ZenohSettings:
     """Merge the sources in precedence order (see the module docstring)."""
-    values: dict[str, Any] = {}
-    values.update(_coerce(section or {}, "zenoh section"))
-    values.update(_from_env(os.environ if env is None else env))
-    values.update(_coerce({k: v for k, v in (cli or {}).items() if v not in (None, ())},
-                          "command line"))
+    file_values = _coerce(section or {}, "zenoh section")
+    env_values = _from_env(os.environ if env is None else env)
+    cli_values = _coerce({k: v for k, v in (cli or {}).items() if v not in (None, ())},
+                         "command line")
+    if "config_file" in env_values or "config_file" in cli_values:
+        for what in ("connect", "listen"):  # the zenoh file names the endpoints
+            if file_values.pop(what, None):
+                log.info("zenoh: the file section's %s is not used: the zenoh config file "
+                         "names the endpoints", what)
+    mode = cli_values.get("mode") or env_values.get("mode") or file_values.get("mode") or \
+        (base.mode if base else "client")
+    if mode == "router":
+        for what in ("connect", "mode"):
+            if env_values.pop(what, None):
+                log.info("zenoh: FLEET_ZENOH_%s is for clients; the router ignores it",
+                         what.upper())
+    values = {**file_values, **env_values, **cli_values}
     try:
-        return (base or ZenohSettings()).with_overrides(**values)
+        settings = (base or ZenohSettings()).with_overrides(**values)
     except TypeError as exc:
         raise ZenohConfigError(str(exc)) from None
+    return _checked(settings)
+
+
+def _checked(settings: ZenohSettings) -> ZenohSettings:
+    if settings.mode == "router" and set(settings.connect) & set(settings.listen_endpoints):
+        own = sorted(set(settings.connect) & set(settings.listen_endpoints))
+        log.warning("zenoh: the router listens on %s and will not dial it too", ", ".join(own))
+        settings = replace(settings, connect=tuple(e for e in settings.connect if e not in own))
+    if settings.config_file and _tls_only(settings.config_file):
+        plain = [e for e in (*settings.endpoints, *settings.listen_endpoints)
+                 if not e.startswith("tls/")]
+        if plain:
+            raise ZenohConfigError(
+                f"{settings.config_file} allows only tls/ links, but {', '.join(plain)} is "
+                "plain: write tls/HOST:PORT, or drop the --connect/--listen that names it")
+    return settings
+
+
+def _tls_only(path: str) -> bool:
+    try:
+        return json.loads(zenoh.Config.from_file(path).get_json("transport/link/protocols")) \
+            == ["tls"]
+    except (zenoh.ZError, ValueError):
+        return False
+
+
+_LOOPBACK = re.compile(r"^[a-z]+/(127\.\d+\.\d+\.\d+|localhost|\[::1\]):\d+$")
+
+
+def plain_exposure(settings: ZenohSettings) -> list[str]:
+    """The endpoints this node listens on without TLS beyond loopback (anyone who reaches them
+    can read every key, announce a robot or call a skill)."""
+    return [e for e in settings.listen_endpoints
+            if not e.startswith(("tls/", "quic/", "unixsock-stream/")) and not _LOOPBACK.match(e)]
 
 
 def build_config(settings: ZenohSettings, attempt_s: float = _ATTEMPT_S) -> zenoh.Config:

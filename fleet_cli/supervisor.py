@@ -10,6 +10,12 @@ agents:                      # one child process per entry
   - {name: ro_dog1, workload: 3000, position: position#1, skills: [...]}   # an inline robot
   - [deploy/robots/ro_car1.yaml, deploy/robots/ro_car2.yaml]              # several in one
 ```
+Secure mode: a `security: {certs: DIR}` section (DIR made by `fleet certs DIR --fleet FILE`)
+makes the router listen on tls/ only, with mutual TLS and an ACL generated from this file
+(fleet_bus.secure), and gives every child its own certificate; the certificates are checked
+before anything starts. `fleet join ROBOT.yaml --run LOGS` adds a robot to a running fleet: it
+is certified, the router restarts with the robot in its ACL, and its agent starts.
+
 Relative paths are relative to the fleet file. Children start in that order (each waits for
 the one before to say it is ready) and stop in the reverse order on Ctrl-C or SIGTERM: SIGTERM
 first, SIGKILL after `stop_timeout_s`.
@@ -27,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from protocol.errors import FleetError
 
@@ -54,20 +60,42 @@ class PlannerSpec(_Section):
     backend: str = "symbolic"
     max_missions: int = Field(default=4, ge=1, le=256)
     call_timeout_s: float = Field(default=60.0, gt=0, le=3600)
+    warm_up: bool = True  # load the backend's models before saying ready
 
 
 class ObserverSpec(_Section):
     db: str = "fleet.db"
 
 
+class SecuritySpec(_Section):
+    certs: str  # the folder `fleet certs` made: ca.crt, router.*, planner.*, ..., ro_X.*
+
+
 class FleetSpec(_Section):
     namespace: str = "fleet/default"
     router: RouterSpec | None = Field(default_factory=RouterSpec)
+    security: SecuritySpec | None = None
     planner: PlannerSpec | None = None
     observer: ObserverSpec | None = None
     agents: list[str | dict[str, Any] | list[str | dict[str, Any]]] = Field(default_factory=list)
     ready_timeout_s: float = Field(default=30.0, gt=0, le=600)
     stop_timeout_s: float = Field(default=10.0, gt=0, le=600)
+
+    @model_validator(mode="after")
+    def _secure_router(self) -> FleetSpec:
+        if self.security is None or self.router is None:
+            return self
+        if "listen" not in self.router.model_fields_set:
+            self.router.listen = [e.replace("tcp/", "tls/", 1) for e in self.router.listen]
+        plain = [e for e in self.router.listen if not e.startswith("tls/")]
+        if plain:
+            raise ValueError(f"router.listen {plain}: with a security section the router "
+                             "listens on tls/HOST:PORT only")
+        if any(isinstance(a, list) for a in self.agents):
+            raise ValueError("agents: with a security section every robot has its own "
+                             "certificate, so give each robot its own entry (no lists)")
+        return self
+
 
 
 def load_fleet_file(path: Path) -> FleetSpec:
@@ -82,6 +110,25 @@ def load_fleet_file(path: Path) -> FleetSpec:
         err = exc.errors()[0]
         where = ".".join(str(p) for p in err["loc"]) or "file"
         raise FleetFileError(f"{path}: {where}: {err['msg']}") from None
+
+
+def _robot_name(entry: str | dict[str, Any], base: Path) -> str:
+    if isinstance(entry, dict):
+        return str(entry.get("name", ""))
+    path = Path(entry) if Path(entry).is_absolute() else base / entry
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise FleetFileError(f"{path}: cannot read the robot file: {exc}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("name"), str):
+        raise FleetFileError(f"{path}: a robot file needs a name")
+    return data["name"]
+
+
+def fleet_robots(spec: FleetSpec, base: Path) -> list[str]:
+    """The names of the fleet file's robots, in order."""
+    entries = [e for a in spec.agents for e in (a if isinstance(a, list) else [a])]
+    return [_robot_name(e, base) for e in entries]
 
 
 def _connect_endpoint(listen: str) -> str:
@@ -117,6 +164,39 @@ class Supervisor:
         self.logs = logs
         self.children: list[Child] = []
         self.connect = _connect_endpoint(spec.router.listen[0]) if spec.router else None
+        self.robots = fleet_robots(spec, base)
+        self.certs = Path(self._path(spec.security.certs)) if spec.security else None
+
+    # the secure mode: checked certificates, generated router and client configs
+
+    def check_certs(self) -> None:
+        """Raise CertError (nothing is started) unless every certificate handed out is good."""
+        from fleet_bus.secure import ROLES
+
+        from .tlscerts import check
+
+        if self.certs is not None:
+            check(self.certs, [*ROLES, *self.robots])
+
+    def zenoh_file(self, name: str) -> Path:
+        """The generated zenoh config of `name` (router, a role or a robot), written now."""
+        from fleet_bus.secure import client_config, router_config, write_json5
+
+        assert self.certs is not None and self.spec.router is not None
+        if name == "router":
+            config = router_config(self.certs, self.spec.router.listen, self.spec.namespace,
+                                   self.robots)
+        else:
+            config = client_config(self.certs, name, [self.connect])
+        return write_json5(self.logs / "zenoh" / f"{name}.json5", config)
+
+    def _link(self, name: str) -> list[str]:
+        """How child `name` joins: its own certificate in secure mode, else the router's
+        endpoint."""
+        if self.certs is not None:
+            return ["--zenoh-config", str(self.zenoh_file(name)), "--connect", self.connect]
+        return ["--connect", self.connect] if self.connect else []
+
 
     def _path(self, value: str, *, example_ok: bool = False) -> str:
         """Relative paths are relative to the fleet file; a bare name may be an example site."""
@@ -128,29 +208,41 @@ class Supervisor:
             return value
         return str(candidate)
 
-    def _common(self) -> list[str]:
-        return ["--namespace", self.spec.namespace] + (["--connect", self.connect]
-                                                       if self.connect else [])
+    def _common(self, name: str) -> list[str]:
+        return ["--namespace", self.spec.namespace, *self._link(name)]
+
+    def router_command(self) -> tuple[str, str, list[str]]:
+        assert self.spec.router is not None
+        if self.certs is not None:
+            return ("router", "router", ["router", "--zenoh-config",
+                                         str(self.zenoh_file("router"))])
+        return ("router", "router", ["router", *sum((["--listen", e]
+                                                     for e in self.spec.router.listen), [])])
+
+    def agent_command(self, entry: str | dict[str, Any] | list, i: int) -> tuple[str, str, list]:
+        files = [self._robot_file(r, i, j) for j, r in enumerate(
+            entry if isinstance(entry, list) else [entry])]
+        name = "+".join(Path(f).stem for f in files)
+        robot = _robot_name(entry, self.base) if not isinstance(entry, list) else name
+        return ("agent", name, ["agent", *sum((["--config", f] for f in files), []),
+                                *self._common(robot)])
+
 
     def commands(self) -> list[tuple[str, str, list[str]]]:
         s, out = self.spec, []
         if s.router:
-            out.append(("router", "router", ["router", *sum((["--listen", e] for e in s.router.listen), [])]))
+            out.append(self.router_command())
         if s.observer:
             out.append(("observer", "observer", ["observer", "--db", self._path(s.observer.db),
-                                                 *self._common()]))
+                                                 *self._common("observer")]))
         if s.planner:
             p = s.planner
             out.append(("planner", "planner", [
                 "planner", "--site", self._path(p.site, example_ok=True), "--backend", p.backend,
                 "--max-missions", str(p.max_missions), "--call-timeout-s", str(p.call_timeout_s),
-                *self._common()]))
+                *([] if p.warm_up else ["--no-warm-up"]), *self._common("planner")]))
         for i, entry in enumerate(s.agents):
-            files = [self._robot_file(r, i, j) for j, r in enumerate(
-                entry if isinstance(entry, list) else [entry])]
-            name = "+".join(Path(f).stem for f in files)
-            out.append(("agent", name, ["agent", *sum((["--config", f] for f in files), []),
-                                        *self._common()]))
+            out.append(self.agent_command(entry, i))
         return out
 
     def _robot_file(self, entry: str | dict[str, Any], i: int, j: int) -> str:
@@ -185,12 +277,16 @@ class Supervisor:
 
 
 def run_fleet(fleet_file: Path, logs: Path | None) -> int:
+    from .joining import write_run_file
     from .signals import StopSignal
 
     spec = load_fleet_file(fleet_file)
     logs = logs or Path("runs") / f"up-{time.strftime('%Y%m%d-%H%M%S')}"
     logs.mkdir(parents=True, exist_ok=True)
     sup = Supervisor(spec, fleet_file.resolve().parent, logs)
+    sup.check_certs()  # bad certificates: a clear error, nothing started
+    if sup.certs is not None:
+        sup.zenoh_file("operator")  # for `fleet mission --zenoh-config LOGS/zenoh/operator.json5`
     stop = StopSignal().install()
     stop.arm()  # from here on a signal only asks for an orderly stop
     try:
@@ -198,6 +294,7 @@ def run_fleet(fleet_file: Path, logs: Path | None) -> int:
             if stop.event.is_set():
                 break
             sup.start(role, name, args)
+        write_run_file(sup)
         console.print(f"fleet {spec.namespace} is up ({len(sup.children)} processes); "
                       "Ctrl-C stops it", highlight=False)
         return _watch(sup, stop)
@@ -207,8 +304,11 @@ def run_fleet(fleet_file: Path, logs: Path | None) -> int:
 
 def _watch(sup: Supervisor, stop) -> int:
     """Wait for the stop signal; report any child that dies meanwhile."""
+    from .joining import take_joins
+
     reported: set[str] = set()
     while not stop.event.wait(0.5):
+        take_joins(sup)  # robots added by `fleet join`
         for child in sup.children:
             if child.popen.poll() is not None and child.name not in reported:
                 reported.add(child.name)

@@ -5,6 +5,11 @@ states; one writer thread batches everything into SQLite (store.py). Nothing is 
 own restarts: at start it asks the planner for the status of every mission (`NS/mission/*/status`
 with events) and stores what it missed; later, a mission it has not seen before, or a gap in a
 mission's event numbers, makes it ask that mission's status again.
+
+Events are stored only from a planner: the session (fleet_bus.provenance) that answered a
+mission status query. An event from any other session (or unstamped) is dropped, counted in
+`stats.unverified` and makes the observer ask that mission's status: a real planner's events
+then arrive through its reply, a forger's never do.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from pathlib import Path
 
 import zenoh
 
+from fleet_bus.provenance import replier, sender
 from fleet_bus.registry import Change, FleetRegistry, RegistryEvent
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
@@ -32,6 +38,7 @@ BATCH_MAX = 2000
 FLUSH_S = 0.05
 STATUS_TIMEOUT_S = 5.0
 REASK_S = 1.0  # at most one status query per mission this often
+HELD_MAX, HELD_SESSIONS = 1000, 16  # events kept from sessions not (yet) known as planners
 
 
 @dataclass(slots=True)
@@ -41,6 +48,7 @@ class ObserverStats:
     dropped: int = 0
     statuses: int = 0
     robot_updates: int = 0
+    unverified: int = 0  # events from a session that is not a planner
 
 
 class Observer:
@@ -56,6 +64,8 @@ class Observer:
         self._inbox: queue.SimpleQueue[tuple | None] = queue.SimpleQueue()
         self._expected: dict[str, int] = {}  # mission -> next seq in an unbroken run
         self._asked: dict[str, float] = {}
+        self._planners: set[str] = set()  # sessions that answered a status query
+        self._held: dict[str, list[tuple[str, bytes]]] = {}  # unknown session -> its events
         self._registry = FleetRegistry(session, keys)
         self._entities: list = []
         self._thread: threading.Thread | None = None
@@ -67,7 +77,8 @@ class Observer:
         self._thread.start()
         self._entities.append(self._session.declare_subscriber(
             self.keys.any_mission_event(),
-            lambda s: self._inbox.put(("event", str(s.key_expr), s.payload.to_bytes()))))
+            lambda s: self._inbox.put(("event", str(s.key_expr), s.payload.to_bytes(),
+                                       sender(s)))))
         self._registry.add_listener(self._on_robot)
         self._registry.start()
         self._ask_site()
@@ -109,7 +120,7 @@ class Observer:
     def _ask_status(self, key: str) -> None:
         def on_reply(rep: zenoh.Reply) -> None:
             if rep.ok is not None:
-                self._inbox.put(("status", rep.ok.payload.to_bytes()))
+                self._inbox.put(("status", rep.ok.payload.to_bytes(), replier(rep)))
 
         try:
             self._session.get(key, zenoh.handlers.Callback(on_reply),
@@ -153,9 +164,9 @@ class Observer:
         kind = item[0]
         try:
             if kind == "event":
-                self._take_event(item[1], item[2])
+                self._take_event(item[1], item[2], item[3])
             elif kind == "status":
-                self._take_status(item[1])
+                self._take_status(item[1], item[2])
             elif kind == "robot":
                 self._take_robot(item[1], item[2])
             elif kind == "site":
@@ -165,7 +176,7 @@ class Observer:
         except Exception:  # one bad record must not stop the recorder
             log.exception("observer: %s not stored", kind)
 
-    def _take_event(self, key: str, data: bytes) -> None:
+    def _take_event(self, key: str, data: bytes, sid: str | None) -> None:
         try:
             event = decode(data, M.MissionEvent)
         except DecodeError as exc:
@@ -177,11 +188,27 @@ class Observer:
             self.stats.dropped += 1
             log.warning("observer: event of %s arrived on %s, dropped", event.mission_id, key)
             return
+        if sid is None or sid not in self._planners:
+            self._hold(key, data, sid, event)
+            return
         if self._store.add_event(event):
             self.stats.events += 1
         else:
             self.stats.duplicates += 1
         self._check_gap(event)
+
+    def _hold(self, key: str, data: bytes, sid: str | None, event: M.MissionEvent) -> None:
+        """Keep an event from an unknown session until a status reply says it is a planner."""
+        self.stats.unverified += 1
+        log.warning("observer: event %d of %s from session %s, not known as a planner: held "
+                    "(asking the mission's status)", event.seq, event.mission_id, sid)
+        if sid is not None:
+            held = self._held.setdefault(sid, [])
+            if len(held) < HELD_MAX:
+                held.append((key, data))
+            while len(self._held) > HELD_SESSIONS:
+                self._held.pop(next(iter(self._held)))
+        self._reask(event.mission_id)
 
     def _check_gap(self, event: M.MissionEvent) -> None:
         mid = event.mission_id
@@ -204,13 +231,18 @@ class Observer:
             self._asked[mission_id] = now
             self._ask_status(self.keys.mission_status(mission_id))
 
-    def _take_status(self, data: bytes) -> None:
+    def _take_status(self, data: bytes, sid: str | None) -> None:
         try:
             status = decode(data, M.MissionStatus)
         except DecodeError as exc:
             self.stats.dropped += 1
             log.warning("observer: bad status reply dropped: %s", exc)
             return
+        if sid is not None and sid not in self._planners:
+            self._planners.add(sid)  # it serves missions: its events are the planner's
+            for key, event_data in self._held.pop(sid, []):
+                self.stats.unverified -= 1
+                self._take_event(key, event_data, sid)
         if status.mission_id not in self._expected:
             self._capture_env(status.mission_id, exact=False)
         added = self._store.add_status(status)

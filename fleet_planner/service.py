@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import zenoh
 
+from fleet_bus.provenance import Stamp
 from fleet_bus.registry import FleetRegistry
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
@@ -290,7 +291,7 @@ class MissionService:
             run.events.append(event)
             self._track(run, body)
             run.updated = event.stamp
-        publisher.put(encode(event))
+        publisher.put(encode(event), source_info=Stamp(publisher)())  # the observer checks
 
     @staticmethod
     def _track(run: MissionRun, body: M.EventBody) -> None:

@@ -20,7 +20,7 @@ NS_HELP = "fleet namespace (env FLEET_NAMESPACE, default fleet/default)"
 
 def register(app: typer.Typer) -> None:
     for name, fn in (("router", router), ("agent", agent), ("planner", planner),
-                     ("observer", observer), ("up", up), ("robots", robots),
+                     ("observer", observer), ("up", up), ("join", join), ("robots", robots),
                      ("mission", mission), ("missions", missions), ("cancel", cancel),
                      ("report", report)):
         app.command(name)(fn)
@@ -78,11 +78,29 @@ def router(
     _logging()
     settings = _settings(connect, mode="router", listen=listen or None, lease_s=lease_s,
                          config_file=_path(zenoh_config))
+    _warn_plain(settings)
     stop = StopSignal().install()
     with open_session(settings) as session:
         logging.getLogger("fleet.router").info("router %s listening on %s", session.zid(),
                                                ", ".join(settings.listen_endpoints))
         stop.wait()
+
+
+def _warn_plain(settings) -> None:
+    """The plain mode is for one machine: say so loudly when it is told to face a network."""
+    from fleet_bus.zenoh_config import plain_exposure
+
+    from ..output import err_console
+
+    exposed = plain_exposure(settings)
+    if exposed:
+        err_console.print(
+            f"[bold red]WARNING[/]: listening on {', '.join(exposed)} WITHOUT TLS: anyone who "
+            "reaches it can read every key, announce a robot, call a skill or cancel a mission. "
+            "Use the secure mode (deploy/README.md, Security) on a shared network.",
+            highlight=False, soft_wrap=True)
+        logging.getLogger("fleet.router").warning("plain (no TLS) listener beyond loopback: %s",
+                                                  ", ".join(exposed))
 
 
 def agent(
@@ -191,6 +209,21 @@ def up(
     from ..supervisor import run_fleet
 
     raise typer.Exit(run_fleet(fleet_file, logs))
+
+
+def join(
+    robot_file: Path = typer.Argument(..., help="the new robot's file"),
+    run: Path = typer.Option(..., "--run", help="the --logs folder of the running `fleet up`"),
+    timeout_s: float = typer.Option(30.0, "--timeout-s", min=1, max=600),
+) -> None:
+    """Add a robot to a running `fleet up`: certified (secure mode), in the router's ACL, its
+    agent started; returns once the whole fleet is seen again."""
+    from ..joining import request_join
+    from ..output import console
+
+    name, started, whole = request_join(run, robot_file, timeout_s)
+    console.print(f"{name} joined: agent running after {started:.2f} s, fleet whole again after "
+                  f"{whole:.2f} s", highlight=False)
 
 
 # the operator's view

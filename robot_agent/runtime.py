@@ -4,8 +4,9 @@ It declares `NS/robot/{name}/alive` last (so a robot that is visible is ready), 
 one queryable per skill and a cancel queryable, and publishes its state every `state_period_s`
 and on every change. One skill runs at a time: a call while busy gets an ErrorReply `busy`.
 
-Threads: zenoh callbacks only put the query on the inbox; the serve thread decides (validate,
-refuse or accept); the worker thread runs the driver and replies; the state thread publishes.
+Threads: queries are decided on zenoh's callback thread (fleet_bus.serve, inline: validate,
+refuse or accept, none of it blocks), so a call reaches the worker thread, which runs the driver
+and replies, in one hand-off; the state thread publishes.
 Replies: an executed call gets a SkillResult (ok or a SkillErrorCode); a call refused before
 running gets an ErrorReply (decode_error, bad_request, busy, unavailable) via `reply_err`.
 """
@@ -16,12 +17,17 @@ import logging
 import queue
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 
 import zenoh
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
 from fleet_bus.provenance import Stamp
+from fleet_bus.serve import QueryServer, reply
+from fleet_bus.serve import payload as payload_bytes
+from fleet_bus.serve import refuse as reply_error
 from protocol import names as N
 from protocol.codec import DEFAULT_MAX_BYTES, DecodeError, decode, encode
 from protocol.keys import DEFAULT_NAMESPACE, Keys
@@ -29,7 +35,6 @@ from protocol.messages import (
     Ack,
     Cancel,
     ErrorCode,
-    ErrorReply,
     RobotState,
     SkillErrorCode,
     SkillResult,
@@ -62,30 +67,6 @@ class _Job:
     link_policy: str = ""  # "stop" or "finish" once the link was lost during the call
 
 
-def payload_bytes(query: zenoh.Query) -> bytes:
-    return query.payload.to_bytes() if query.payload is not None else b""
-
-
-def reply(query: zenoh.Query, key: str, model: BaseModel) -> None:
-    """Answer and finalise a query; a querier that went away is not our failure."""
-    try:
-        query.reply(key, encode(model))
-    except zenoh.ZError as exc:
-        log.info("could not reply on %s: %s", key, exc)
-    finally:
-        query.drop()
-
-
-def reply_error(query: zenoh.Query, code: ErrorCode, message: str,
-                field_name: str | None = None) -> None:
-    try:
-        query.reply_err(encode(ErrorReply(code=code, message=message[:4000], field=field_name)))
-    except zenoh.ZError as exc:
-        log.info("could not send an error reply: %s", exc)
-    finally:
-        query.drop()
-
-
 class Agent:
     """One robot: card, skills, cancel, state. Use as a context manager around an open session."""
 
@@ -105,7 +86,6 @@ class Agent:
         self._period = state_period_s
         self._grace = stop_grace_s
         self._max_payload = max_payload
-        self._inbox: queue.SimpleQueue[tuple[str, str, zenoh.Query] | None] = queue.SimpleQueue()
         self._jobs: queue.SimpleQueue[_Job | None] = queue.SimpleQueue()
         self._lock = threading.Lock()
         # zenoh entities are not safe to use from two threads at once ("Already borrowed"):
@@ -115,7 +95,7 @@ class Agent:
         self._stopping = threading.Event()
         self._closed = threading.Event()
         self._changed = threading.Event()
-        self._entities: list = []
+        self._server = QueryServer(session, card.name)  # queryables and the state publisher
         self._token: zenoh.LivelinessToken | None = None
         self._threads: list[threading.Thread] = []
         self._seq = 0
@@ -137,14 +117,13 @@ class Agent:
         keys, name, s = self.keys, self.name, self._session
         self._publisher = s.declare_publisher(keys.robot_state(name))
         self._stamp = Stamp(self._publisher)  # receivers take our state/card only from us
-        self._entities.append(self._publisher)
+        self._server.add(self._publisher)
         # One queryable for every skill key, so a skill this robot lacks gets not_found at once.
-        self._declare(keys.any_robot_skill(name), "skill", "")
-        self._declare(keys.any_robot_result(name), "result", "")
-        self._declare(keys.robot_card(name), "card", "")
-        self._declare(keys.robot_cancel(name), "cancel", "")
-        for target, label in ((self._serve, "serve"), (self._work, "work"),
-                              (self._publish_loop, "state")):
+        self._declare(keys.any_robot_skill(name), self._on_skill)
+        self._declare(keys.any_robot_result(name), self._on_result)
+        self._declare(keys.robot_card(name), self._on_card)
+        self._declare(keys.robot_cancel(name), self._on_cancel)
+        for target, label in ((self._work, "work"), (self._publish_loop, "state")):
             thread = threading.Thread(target=target, name=f"{name}-{label}", daemon=True)
             thread.start()
             self._threads.append(thread)
@@ -156,11 +135,9 @@ class Agent:
         log.info("%s ready: %d skills on %s", name, len(self.card.skills), keys.namespace)
         return self
 
-    def _declare(self, key: str, kind: str, arg: str) -> None:
-        def enqueue(query: zenoh.Query) -> None:
-            self._inbox.put((kind, arg, query))
-
-        self._entities.append(self._session.declare_queryable(key, enqueue, complete=True))
+    def _declare(self, key: str, handler: Callable[[str, zenoh.Query], None]) -> None:
+        # inline: no handler blocks; each finalises its query itself (a call's, when it ends)
+        self._server.serve(key, partial(handler, ""), inline=True, finalize=False)
 
     def stop(self) -> None:
         """Finish the running skill (up to stop_grace_s), else cancel it; then withdraw."""
@@ -175,7 +152,6 @@ class Agent:
             job.cancel.set()
             job.done.wait(_JOIN_S)
         self._withdraw()
-        self._inbox.put(None)
         self._jobs.put(None)
         self._closed.set()
         self._changed.set()
@@ -187,15 +163,13 @@ class Agent:
     def _withdraw(self) -> None:
         """Token first (the planner sees the robot go), then every other entity."""
         with self._pub_lock:
-            for entity in [self._token, *reversed(self._entities)]:
-                if entity is None:
-                    continue
+            if self._token is not None:
                 try:
-                    entity.undeclare()
+                    self._token.undeclare()
                 except zenoh.ZError as exc:  # the session may already be closed
                     log.debug("undeclare failed: %s", exc)
             self._token = None
-            self._entities.clear()
+            self._server.close()
 
     def __enter__(self) -> Agent:
         return self.start()
@@ -204,17 +178,6 @@ class Agent:
         self.stop()
 
     # serving
-
-    def _serve(self) -> None:
-        handlers = {"skill": self._on_skill, "card": self._on_card, "cancel": self._on_cancel,
-                    "result": self._on_result}
-        while (item := self._inbox.get()) is not None:
-            kind, arg, query = item
-            try:
-                handlers[kind](arg, query)
-            except Exception as exc:  # a handler bug must not end the serve loop
-                log.exception("%s: %s query failed", self.name, kind)
-                reply_error(query, ErrorCode.INTERNAL, f"{type(exc).__name__}: {exc}")
 
     def _on_card(self, _arg: str, query: zenoh.Query) -> None:
         reply(query, self.keys.robot_card(self.name), self.current_card())
@@ -392,7 +355,7 @@ class Agent:
         try:
             state = self.state_message()
             with self._pub_lock:
-                if self._publisher not in self._entities:
+                if self._publisher not in self._server:
                     return  # withdrawn: the agent is stopping
                 self._publisher.put(encode(state), source_info=self._stamp())
                 self._seq += 1

@@ -24,9 +24,13 @@ from protocol.actions import Action, ParseError, parse_action
 from protocol.results import SkillOutcome, executed_plan
 from protocol.site import RobotCard, Site
 
+from .belief import WorldBelief as WorldBelief  # it lived here; callers import it from the loop
+from .reservations import ReservationBook, ReservationTimeout, WaitInfo
+from .schedule import dependency_graph, resources
 from .world import WorldState
 
 PARSE = "parse"
+STALE = "stale"  # a rejection code: the world changed between planning and dispatch
 
 
 @dataclass(slots=True)
@@ -143,28 +147,6 @@ class MissionRecord:
         return executed_plan(self.events)
 
 
-class WorldBelief:
-    """The planner's shared belief of the world, advanced by every mission's executed steps,
-    so that a mission starts from (and, step by step, sees) what earlier or concurrent missions
-    did, not from the site as it was at start-up."""
-
-    def __init__(self, state: WorldState) -> None:
-        self._state = state
-        self._lock = threading.Lock()
-
-    def snapshot(self, fleet: Sequence[RobotCard]) -> WorldState:
-        with self._lock:
-            self._state = self._state.with_fleet(fleet)
-            return self._state
-
-    def record(self, action: Action) -> WorldState:
-        """Apply an action that a robot executed; one another mission made impossible in the
-        meantime leaves the belief as it is."""
-        with self._lock:
-            _, self._state = self._state.step(action)
-            return self._state
-
-
 EventSink = Callable[[M.EventBody], None]
 FleetProvider = Callable[[], Sequence[RobotCard]]
 
@@ -182,6 +164,13 @@ class PlanningLoop:
     strict: bool = False
     belief: WorldBelief | None = None  # shared across missions; None: this run's own state
 
+    # Sharing a fleet (DESIGN.md 'Execution'): robots and objects the plan needs are held in
+    # `book`; with `parallel` (and a belief) a backend's whole plan runs along its dependency
+    # graph; next-action backends (no plan_ahead) always run one step at a time.
+    book: ReservationBook | None = None
+    parallel: bool = False
+    busy_retry_s: float = 0.2  # first pause before calling a busy robot again (doubles to 2 s)
+    settle_s: float = 3.0  # at the end, how long the robots' own reports are awaited
     def run(self, mission: Mission, cancel: threading.Event | None = None,
             initial: WorldState | None = None) -> MissionRecord:
         cancel = cancel or threading.Event()
@@ -189,7 +178,7 @@ class PlanningLoop:
         state = initial or self._current(None)
         self.backend.start(mission, self._env(state))
         memory: list[StepRecord] = []
-        failures = 0
+        failures = settles = stale = 0
         while True:
             if cancel.is_set():
                 return self._end(mission, memory, state, M.MissionState.CANCELLED, "cancelled")
@@ -206,12 +195,32 @@ class PlanningLoop:
                                  f"no valid proposal after {len(record.attempts)} tries; "
                                  f"last: {last.code}: {last.reason}")
             if action.is_signal:
+            if action.is_end and settles < 3 and not self._settled(memory, state):
+                memory.pop()  # the robots' reports changed the world: ask again
+                settles += 1
+                continue
                 self._emit(M.Signalled(step=record.step, signal=action.skill,
                                        reason=record.attempts[-1].raw))
                 outcome = (M.MissionState.SUCCEEDED if action.is_end
                            else M.MissionState.IMPRACTICAL)
                 return self._end(mission, memory, state, outcome, action.skill, action.skill)
-            state, failed = self._execute(mission, state, record, action, cancel)
+            plan = self._plan_ahead(action)
+            try:
+                held = self._reserve(mission, record.step, plan, state, cancel)
+            except ReservationTimeout as exc:
+                return self._end(mission, memory, state, M.MissionState.FAILED, str(exc))
+            fresh = self._fresh(record, plan, state, strict=stale < 3) if held else None
+            if fresh is None:
+                memory.pop()  # cancelled, or others changed what the plan uses: replan
+                stale += held
+                continue
+            state, stale = fresh, 0
+            if len(plan) > 1 and self.parallel and self.belief is not None:
+                from .parallel import run_graph
+
+                state, failed = run_graph(self, mission, plan, state, record, memory, cancel)
+            else:
+                state, failed = self._execute(mission, state, record, action, cancel)
             failures = failures + 1 if failed else 0
             if failures > self.max_failures:
                 return self._end(mission, memory, state, M.MissionState.FAILED,
@@ -224,6 +233,74 @@ class PlanningLoop:
         if state is None:
             return WorldState.build(self.site, self.fleet(), strict=self.strict)
         return state.with_fleet(self.fleet())
+
+    def _lost_robots(self, steps: Sequence[StepRecord]) -> list[str]:
+        """Robots whose call failed as lost (no word within the grace period) and that are
+        still gone."""
+        here = {c.name for c in self.fleet()}
+        return sorted({s.action.robot for s in steps if s.action is not None and s.result
+                       and str(s.result.code) == M.SkillErrorCode.ROBOT_LOST.value
+                       and s.action.robot not in here})
+
+    def _plan_ahead(self, action: Action) -> list[Action]:
+        """The backend's plan from this action on, if it has one; else just the action."""
+        ahead = getattr(self.backend, "plan_ahead", None)
+        plan = list(ahead()) if callable(ahead) else []
+        return plan if plan and plan[0] == action else [action]
+
+    def _reserve(self, mission: Mission, step: int, plan: list[Action], state: WorldState,
+                 cancel: threading.Event) -> bool:
+        """Hold the robots and objects of `plan` (waiting for other missions', with `waiting`
+        events); a robot of this mission that holds an object stays held with it. False when
+        it had to wait: what the others did meanwhile makes the plan stale (or cancelled)."""
+        if self.book is None:
+            return True
+        mine = self.book.held_by(mission.mission_id)
+        keep = {r for r in mine if (info := state.robots.get(r)) and info.holding}
+        keep |= {state.robots[r].holding for r in keep}  # type: ignore[misc]
+
+        waited: list[WaitInfo] = []
+
+        def waiting(info: WaitInfo) -> None:
+            waited.append(info)
+            self._emit(M.Waiting(step=step, resources=info.resources[:64], holder=info.holder,
+                                 reason=info.describe()[:4096]))
+
+        needed = resources(dependency_graph(plan, state))
+        held = self.book.hold(mission.mission_id, needed, keep=keep, cancel=cancel,
+                              on_wait=waiting)
+        return held and not waited
+
+    def _fresh(self, record: StepRecord, plan: list[Action], planned_on: WorldState, *,
+               strict: bool = True) -> WorldState | None:
+        """The world now, if what the plan uses is as it was planned on (other missions moved
+        on while it was planned or waited; not `strict`: if its first step is still valid);
+        None (with a `rejected` event) otherwise."""
+        now = self._current(planned_on)
+        used = resources(dependency_graph(plan, planned_on))
+        same = all(now.robots.get(n) == planned_on.robots.get(n) and
+                   now.objects.get(n) == planned_on.objects.get(n) for n in used)
+        if same or (not strict and now.check(plan[0])):
+            return now
+        self._emit(M.Rejected(step=record.step, raw=str(plan[0]), code=STALE,
+                              reason="the robots or objects it uses changed while it was "
+                                     "planned: replanning", attempt=len(record.attempts)))
+        return None
+
+    def _settled(self, memory: list[StepRecord], proposed_on: WorldState) -> bool:
+        """Before a mission ends succeeded: its robots' own reports are in and agree with the
+        world the backend judged the goals on (for its robots and the objects they handled)."""
+        if self.belief is None:
+            return True
+        done = [s.action for s in memory if s.executed_ok and s.action is not None]
+        robots = {a.robot for a in done if a.robot}
+        objects = {arg for a in done for arg in a.args if arg in proposed_on.objects}
+        deadline = time.monotonic() + self.settle_s
+        while not self.belief.confirmed(robots) and time.monotonic() < deadline:
+            time.sleep(0.02)  # reports come on change, within milliseconds of a call's end
+        now = self._current(proposed_on)
+        return all(now.robots.get(r) == proposed_on.robots.get(r) for r in robots) and all(
+            now.objects.get(o) == proposed_on.objects.get(o) for o in objects)
 
     def _env(self, state: WorldState) -> Environment:
         cards = [c for c in self.fleet() if c.name in state.robots]
@@ -272,6 +349,8 @@ class PlanningLoop:
         self._emit(M.Dispatched(step=record.step, call=call))
         t0 = time.perf_counter()
         result = self.executor.execute(call, cancel)
+        if not self._idle(action, record.step, cancel):
+            return state, False  # the world changed while the robot was busy: replan
         record.execute_ms = (time.perf_counter() - t0) * 1e3
         if not result.ok and result.code is None:
             result.code = M.SkillErrorCode.INTERNAL
@@ -281,10 +360,66 @@ class PlanningLoop:
         if not result.ok:
             return state, True
         if self.belief is not None:
-            return self.belief.record(action), False
-        return state.apply(action), False
+            self.belief.begin(call.robot)  # its reports wait until the call is back
+        result: SkillOutcome | None = None
+        try:
+            result = self._call(call, record.step, cancel)
+            record.execute_ms = (time.perf_counter() - t0) * 1e3
+            if not result.ok and result.code is None:
+                result.code = M.SkillErrorCode.INTERNAL
+            result.message, result.duration_s = result.message[:4096], max(result.duration_s, 0.0)
+            record.result = result
+            self._emit(M.Result(step=record.step, result=result.to_wire(call.call_id)))
+            if not result.ok:
+                return state, True  # a failed step never counts as done
+            if self.belief is not None:
+                return self.belief.record(action), False
+            return state.apply(action), False
+        finally:
+            if self.belief is not None:
+                self.belief.end(call.robot, result.duration_s if result else 0.0,
+                                getattr(result, "end_state", None))
+
+    def _idle(self, action: Action, step: int, cancel: threading.Event) -> bool:
+        """Wait while the robot reports a call that is not ours (a `waiting` event says so),
+        then check the step again against what it reports now; False: the step is dropped."""
+        if self.belief is None or not self.belief.busy_elsewhere(action.robot or ""):
+            return True
+        self._emit(M.Waiting(step=step, resources=[action.robot or ""],
+                             reason=f"waiting for {action.robot} (busy with another call)"))
+        deadline = time.monotonic() + (self.book.timeout_s if self.book is not None else 300.0)
+        while self.belief.busy_elsewhere(action.robot or "") and not cancel.is_set():
+            if time.monotonic() > deadline:
+                break  # the call below meets the same `busy` and reports it as a timeout
+            cancel.wait(0.05)
+        verdict = self._current(None).check(action)
+        if not verdict:
+            self._emit(M.Rejected(step=step, raw=str(action), code=str(verdict.code),
+                                  reason=f"after {action.robot} was busy: {verdict.message}"))
+        return bool(verdict)
+
+    def _call(self, call: M.ToolCall, step: int, cancel: threading.Event) -> SkillOutcome:
+        """One call; a robot that answers `busy` (a call from outside this planner) is waited
+        for and called again: a reason to wait, never a failure of the step."""
+        pause, waited, told = self.busy_retry_s, 0.0, False
+        limit = self.book.timeout_s if self.book is not None else 300.0
+        while True:
+            result = self.executor.execute(call, cancel)
+            if result.code != M.SkillErrorCode.BUSY or cancel.is_set():
+                return result
+            if waited >= limit:
+                return SkillOutcome.failure(M.SkillErrorCode.TIMEOUT, f"{call.robot} stayed "
+                                            f"busy for {waited:.0f} s: {result.message}")
+            if not told:
+                self._emit(M.Waiting(step=step, resources=[call.robot], reason=(
+                    f"waiting for {call.robot} (busy: {result.message})")[:4096]))
+                told = True
+            cancel.wait(pause)
+            waited, pause = waited + pause, min(pause * 2, 2.0)
 
     def _end(self, mission: Mission, memory: list[StepRecord], state: WorldState,
+        if self.book is not None:
+            self.book.release(mission.mission_id)
              outcome: M.MissionState, reason: str, signal: str | None = None) -> MissionRecord:
         executed = sum(s.executed_ok for s in memory)
         self._emit(M.Ended(state=outcome, reason=reason[:4096], steps=executed))

@@ -14,17 +14,19 @@ WorldBelief (so missions see each other's effects); more missions wait queued (u
 from __future__ import annotations
 
 import logging
-import queue
 import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from functools import partial
 
 import zenoh
 
 from fleet_bus.provenance import Stamp
 from fleet_bus.registry import FleetRegistry
+from fleet_bus.serve import QueryServer, refuse, reply
+from fleet_bus.serve import payload as _payload
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
@@ -44,22 +46,11 @@ class BackendUnavailable(LookupError):
     """The factory's answer to a backend name it cannot build; the message says why."""
 
 
-def _reply(query: zenoh.Query, key: str, model) -> None:
-    try:
-        query.reply(key, encode(model))
-    except zenoh.ZError as exc:
-        log.info("reply on %s failed: %s", key, exc)
-
-
-def _refuse(query: zenoh.Query, code: M.ErrorCode, message: str, field_name: str | None = None):
-    try:
-        query.reply_err(encode(M.ErrorReply(code=code, message=message[:4000], field=field_name)))
-    except zenoh.ZError as exc:
-        log.info("error reply failed: %s", exc)
-
-
-def _payload(query: zenoh.Query) -> bytes:
-    return query.payload.to_bytes() if query.payload is not None else b""
+# The server finalises each query when its handler returns (a status query may get several).
+from .replica import Replica
+from .reservations import ReservationBook
+_reply = partial(reply, final=False)
+_refuse = partial(refuse, final=False)
 
 
 @dataclass
@@ -105,24 +96,26 @@ class MissionService:
         self._keep = keep
         self._runs: dict[str, MissionRun] = {}
         # One belief for all missions: the second mission starts where the first left things.
-        self.belief = WorldBelief(WorldState.build(site, []))
+        self.belief = WorldBelief(restored_world(WorldState.build(site, []),
+                                                 store.belief() if store else None),
+                                  reports=self._reports)  # the robots' own reports win
+        # Missions hold the robots and objects of their plan; others wait (reservations.py).
+        self.book = ReservationBook(timeout_s=wait_timeout_s)
+        self._parallel = not sequential  # plan backends run independent steps at once
+        self._keeper = BeliefKeeper(session, keys.planner_belief(), store,
+                                    lambda: self.belief.snapshot(self.registry.cards()))
         self._lock = threading.Lock()
         self._pool = ThreadPoolExecutor(max_workers=max_missions, thread_name_prefix="mission")
-        self._inbox: queue.SimpleQueue[tuple[str, zenoh.Query] | None] = queue.SimpleQueue()
-        self._entities: list = []
-        self._thread: threading.Thread | None = None
+        self._server = QueryServer(session, "planner")
 
     # lifecycle
 
     def start(self) -> MissionService:
-        self._thread = threading.Thread(target=self._serve, name="planner-serve", daemon=True)
-        self._thread.start()
-        for key, kind in ((self.keys.mission_submit(), "submit"),
-                          (self.keys.any_mission_status(), "status"),
-                          (self.keys.any_mission_cancel(), "cancel"),
-                          (self.keys.site(), "site")):
-            self._entities.append(self._session.declare_queryable(
-                key, lambda q, kind=kind: self._inbox.put((kind, q)), complete=True))
+        for key, handler in ((self.keys.mission_submit(), self._on_submit),
+                             (self.keys.any_mission_status(), self._on_status),
+                             (self.keys.any_mission_cancel(), self._on_cancel),
+                             (self.keys.site(), self._on_site)):
+            self._server.serve(key, handler)
         return self
 
     def close(self, timeout: float = 10.0) -> None:
@@ -137,15 +130,7 @@ class MissionService:
         for run in runs:
             run.done.wait(max(0.0, deadline - time.monotonic()))
         self._pool.shutdown(wait=False, cancel_futures=True)
-        for entity in reversed(self._entities):
-            try:
-                entity.undeclare()
-            except zenoh.ZError:
-                log.debug("undeclare after close")
-        self._entities.clear()
-        self._inbox.put(None)
-        if self._thread is not None:
-            self._thread.join(5.0)
+        self._server.close()
 
     def __enter__(self) -> MissionService:
         return self.start()
@@ -154,18 +139,6 @@ class MissionService:
         self.close()
 
     # queries
-
-    def _serve(self) -> None:
-        handlers = {"submit": self._on_submit, "status": self._on_status,
-                    "cancel": self._on_cancel, "site": self._on_site}
-        while (item := self._inbox.get()) is not None:
-            kind, query = item
-            with query:
-                try:
-                    handlers[kind](query)
-                except Exception as exc:  # a handler bug must not end the serve loop
-                    log.exception("planner: %s query failed", kind)
-                    _refuse(query, M.ErrorCode.INTERNAL, f"{type(exc).__name__}: {exc}")
 
     def _on_site(self, query: zenoh.Query) -> None:
         _reply(query, self.keys.site(), self.site)
@@ -271,7 +244,8 @@ class MissionService:
                 return
             loop = PlanningLoop(run.backend, self._executor, self.site, self.registry.cards,
                                 on_event=lambda e: self._emit(run, publisher, e),
-                                call_timeout_s=self._call_timeout, belief=self.belief)
+                                call_timeout_s=self._call_timeout, belief=self.belief,
+                                book=self.book, parallel=self._parallel)
             loop.run(run.mission, run.cancel)
         except Exception as exc:  # a planner bug ends this mission, not the service
             log.exception("mission %s crashed", run.mission.mission_id)
@@ -347,3 +321,7 @@ def serve_planner(session: zenoh.Session, namespace: str, site: Site, backends: 
         log.info("planner ready on %s: site %s, %d workspaces, %d objects", namespace,
                  site.name, len(site.workspaces), len(site.objects))
         stop.wait()
+            self.book.release(run.mission.mission_id)
+    def _reports(self) -> dict[str, M.RobotState | None]:
+        return {name: entry.state for name, entry in self.registry.robots().items()}
+

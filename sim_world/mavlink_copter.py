@@ -287,7 +287,7 @@ class Copter:
         elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST") and msg.seq == 0 and mtype == 0:
             lat, lon, alt = self._geodetic(self.home or [0.0, 0.0, 0.0])
             self.out.mission_item_int_send(*src, 0, mav.MAV_FRAME_GLOBAL, mav.MAV_CMD_NAV_WAYPOINT,
-                                           0, 1, 0, 0, 0, 0, lat, lon, alt, mtype)
+                                           0, 1, 0, 0, 0, 0, lat, lon, alt / 1000, mtype)
         elif kind in ("MISSION_COUNT", "MISSION_ITEM_INT", "MISSION_ITEM"):
             self.out.mission_ack_send(*src, mav.MAV_MISSION_UNSUPPORTED, mtype)  # no AUTO here
         elif kind == "MISSION_CLEAR_ALL":
@@ -418,7 +418,10 @@ class Copter:
             o.heartbeat_send(mav.MAV_TYPE_QUADROTOR, mav.MAV_AUTOPILOT_ARDUPILOTMEGA, base,
                              self.mode, status, 3)
         elif msg_id == mav.MAVLINK_MSG_ID_SYS_STATUS:
-            health = SENSORS & ~(0 if self.gps_fix >= 3 else mav.MAV_SYS_STATUS_SENSOR_GPS)
+            # ArduPilot reports sensors it lacks (a geofence) as healthy: ground stations
+            # read a missing health bit as a fault ("fence breach" in MAVProxy)
+            health = (SENSORS | mav.MAV_SYS_STATUS_GEOFENCE) & ~(
+                0 if self.gps_fix >= 3 else mav.MAV_SYS_STATUS_SENSOR_GPS)
             o.sys_status_send(SENSORS, SENSORS, health, 100, int(self.battery_v * 1000),
                               800 if self.flying else 50, self.battery_pct, 0, 0, 0, 0, 0, 0)
         elif msg_id == mav.MAVLINK_MSG_ID_GPS_RAW_INT:

@@ -349,6 +349,13 @@ class SimVehicle:
         return system in (None, 0, self.spec.sysid) and component in (None, 0, 1)
 
 
+def ned_positions(layout) -> dict[str, list[float]]:
+    """Local NED [north, east, down] of every position of a world's layout: what a robot file's
+    `driver.positions` needs for a vehicle of this world (its EKF origin is the world's)."""
+    return {p.name: [round(p.xyz[1], 3), round(p.xyz[0], 3), round(-p.xyz[2], 3)]
+            for p in layout.positions}
+
+
 def start_vehicles(specs: list[VehicleSpec], make_link: Callable[[], object], lockstep: Callable,
                    controller: Callable, default_position: str) -> list[SimVehicle]:
     vehicles = []

@@ -89,6 +89,7 @@ class VehicleLink:
         self._cond = threading.Condition()
         self._acks: dict[int, int] = {}  # command -> result, the latest ack of each
         self._setpoint: tuple[float, float, float] | None = None
+        self._reboot_ms: int | None = None
         self._conn = None
         self._closed = threading.Event()
         self._threads: list[threading.Thread] = []
@@ -177,9 +178,8 @@ class VehicleLink:
                 t.autopilot, t.base_mode, t.custom_mode = msg.autopilot, msg.base_mode, msg.custom_mode
                 t.system_status = msg.system_status
         elif kind == "LOCAL_POSITION_NED":
-            stale = msg.time_boot_ms < t.local_ms and t.local_ms - msg.time_boot_ms < REBOOT_JUMP_MS
             values = (msg.x, msg.y, msg.z, msg.vx, msg.vy, msg.vz)
-            if stale or not all(map(math.isfinite, values)):
+            if not self._fresh(msg.time_boot_ms) or not all(map(math.isfinite, values)):
                 self._drop("stale_or_bad_position")
                 return
             t.local, t.local_ms = values, msg.time_boot_ms
@@ -195,6 +195,20 @@ class VehicleLink:
         elif kind == "STATUSTEXT":
             text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
             t.texts.append((time.monotonic(), msg.severity, text.split("\x00")[0][:50]))
+
+    def _fresh(self, ms: int) -> bool:
+        """Newer than the position kept; a clock that went back is believed (a reboot) only
+        once a second message moves forward from it."""
+        t = self.telemetry
+        if ms >= t.local_ms:
+            self._reboot_ms = None
+            return True
+        if t.local_ms - ms > REBOOT_JUMP_MS and self._reboot_ms is not None \
+                and 0 < ms - self._reboot_ms < 2000:
+            self._reboot_ms = None
+            return True
+        self._reboot_ms = ms if t.local_ms - ms > REBOOT_JUMP_MS else self._reboot_ms
+        return False
 
     def wait(self, predicate, timeout_s: float) -> bool:
         with self._cond:

@@ -1,0 +1,375 @@
+"""MAVLink drones against physics: a zenoh router and a `fleet sim --mavlink` world process (OS
+processes, loopback), whose simulated ArduCopter-like vehicles serve real TCP sockets. A planner
+and an agent with the `mavlink` driver fly a mission; MAVProxy connects as a ground station; the
+driver's failure causes are provoked the way they happen in the field: a parameter set over
+MAVLink (SITL's SIM_GPS_DISABLE), a radio relay that goes silent or carries garbage, a ground
+station that switches modes. One world serves the module; each vehicle is used by one group of
+tests, which leave it on the ground.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+import yaml
+from fleetproc import Fleet, free_port, wait_until
+
+os.environ.setdefault("MAVLINK20", "1")
+from pymavlink import mavutil  # noqa: E402
+
+from protocol import messages as M  # noqa: E402
+from protocol.codec import decode, encode  # noqa: E402
+from protocol.keys import Keys  # noqa: E402
+from protocol.messages import SkillErrorCode  # noqa: E402
+from protocol.sim import Layout, LayoutQuery, ObjectStates  # noqa: E402
+from protocol.site import RobotCard  # noqa: E402
+from robot_agent.drivers.mavlink import MavlinkDriver  # noqa: E402
+from sim_world.mavlink_vehicle import ned_positions  # noqa: E402
+
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
+mav = mavutil.mavlink
+SITE = {"name": "mavtest", "workspaces": [
+    {"name": "ws_ground", "positions": [f"position#{i}" for i in range(1, 9)]}],
+    "objects": [{"name": "obj_letter", "position": "position#1", "weight": 50},
+                {"name": "obj_brick", "position": "position#8", "weight": 2000}]}
+MOVE = ["moveto(name, position#x)"]
+
+
+class Relay:
+    """A telemetry radio between the driver and the vehicle (TCP both sides) that can go
+    silent (`cut`) or carry extra bytes to the driver (`inject`)."""
+
+    def __init__(self, upstream: int) -> None:
+        self.port = free_port()
+        self.cut = threading.Event()
+        self._up = upstream
+        self._server = socket.create_server(("127.0.0.1", self.port))
+        self._down: socket.socket | None = None
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self) -> None:
+        down, _ = self._server.accept()
+        up = socket.create_connection(("127.0.0.1", self._up))
+        self._down = down
+        for a, b in ((down, up), (up, down)):
+            threading.Thread(target=self._pump, args=(a, b), daemon=True).start()
+
+    def _pump(self, src: socket.socket, dst: socket.socket) -> None:
+        while True:
+            try:
+                data = src.recv(4096)
+                if not data:
+                    return
+                if not self.cut.is_set():
+                    dst.sendall(data)
+            except OSError:
+                return
+
+    def inject(self, data: bytes) -> None:
+        self._down.sendall(data)
+
+
+class GroundStation:
+    """The test's own MAVLink connection to a vehicle: reads its telemetry, sets parameters and
+    modes. It sends no heartbeat, so the vehicle's GCS failsafe listens to the driver alone."""
+
+    def __init__(self, port: int) -> None:
+        self.conn = mavutil.mavlink_connection(f"tcp:127.0.0.1:{port}", source_system=250)
+        self._stop = threading.Event()
+        self.latest: dict[str, object] = {}
+        threading.Thread(target=self._read, daemon=True).start()
+        assert wait_until(lambda: "HEARTBEAT" in self.latest, 20)
+
+    def _read(self) -> None:
+        while not self._stop.is_set():
+            try:
+                m = self.conn.recv_match(blocking=True, timeout=0.2)
+            except OSError:  # closed at the end of the module
+                return
+            if m is not None and m.get_srcSystem() == 1:
+                self.latest[m.get_type()] = m
+
+    @property
+    def armed(self) -> bool:
+        return bool(self.latest["HEARTBEAT"].base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED)
+
+    @property
+    def mode(self) -> int:
+        return self.latest["HEARTBEAT"].custom_mode
+
+    @property
+    def altitude(self) -> float:
+        return -self.latest["LOCAL_POSITION_NED"].z
+
+    def param(self, name: str, value: float) -> None:
+        self.conn.mav.param_set_send(1, 1, name.encode(), value, mav.MAV_PARAM_TYPE_REAL32)
+
+    def set_mode(self, mode: int) -> None:
+        self.conn.mav.command_long_send(1, 1, mav.MAV_CMD_DO_SET_MODE, 0, 1, mode, 0, 0, 0, 0, 0)
+
+    def grounded(self, timeout: float = 60) -> None:
+        assert wait_until(lambda: not self.armed and self.altitude < 0.2, timeout), self.latest
+
+    def close(self) -> None:
+        self._stop.set()
+        self.conn.close()
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("mavworld")
+    site = tmp / "mavtest.yaml"
+    site.write_text(yaml.safe_dump(SITE))
+    ports = [free_port() for _ in range(4)]
+    with Fleet(tmp) as fleet:
+        fleet.router()
+        proc = fleet.spawn(
+            "sim", "sim", "--site", str(site), "--rtf", "2", "-e", fleet.endpoint,
+            "-n", fleet.namespace,
+            "--mavlink", f"ro_drone1=tcp:127.0.0.1:{ports[0]},tcp:127.0.0.1:{ports[1]},"
+                         "at=position#1,workload=300",
+            "--mavlink", f"ro_drone2=tcp:127.0.0.1:{ports[2]},tcp:127.0.0.1:{ports[3]},"
+                         "at=position#4,workload=300,sysid=1")
+        assert proc.wait_log("sim world ready", 30), proc.log()
+        assert wait_until(lambda: proc.log().count("MAVLink vehicle") == 2, 30), proc.log()
+        replies = list(fleet.session().get(Keys(fleet.namespace).sim("layout"),
+                                           payload=encode(LayoutQuery()), timeout=10))
+        layout = decode(replies[0].ok.payload.to_bytes(), Layout)
+        yield {"fleet": fleet, "site": site, "ports": ports, "layout": layout,
+               "ned": ned_positions(layout), "sim": proc}
+        assert proc.alive(), proc.log()
+
+
+def world_xy(world, robot: str) -> tuple[float, float]:
+    """Where the world says a drone is (its latest observation)."""
+    fleet = world["fleet"]
+    got: list = []
+    sub = fleet.session().declare_subscriber(Keys(fleet.namespace).sim("robot", robot, "obs"),
+                                             lambda s: got.append(s.payload.to_bytes()))
+    try:
+        assert wait_until(lambda: got, 10)
+    finally:
+        sub.undeclare()
+    from protocol.sim import Observation
+
+    obs = decode(got[-1], Observation)
+    return obs.base[0], obs.base[1]
+
+
+def near(world, robot: str, position: str, tol: float = 0.25) -> bool:
+    x, y = world_xy(world, robot)
+    p = world["layout"].position(position).xyz
+    return math.hypot(x - p[0], y - p[1]) < tol
+
+
+# --- the agent --------------------------------------------------------------------------------
+def test_agent_flies_its_cargo_over_tcp_and_lands_where_the_world_says(world):
+    """An agent process with the mavlink driver; the test calls its skill as the planner does."""
+    fleet = world["fleet"]
+    fleet.agents({"name": "ro_drone1", "kind": "drone", "workload": 300,
+                  "position": "position#1", "skills": MOVE, "state_period_s": 0.5,
+                  "driver": {"type": "mavlink", "connection": f"tcp:127.0.0.1:"
+                             f"{world['ports'][0]}", "altitude_m": 1.2, "positions": world["ned"],
+                             "site": str(world["site"])}})
+    keys = Keys(fleet.namespace)
+    states: list[bytes] = []
+    fleet.session().declare_subscriber(keys.robot_state("ro_drone1"),
+                                       lambda s: states.append(s.payload.to_bytes()))
+    call = M.ToolCall(call_id="fly1", robot="ro_drone1", skill="moveto",
+                      args=["obj_letter", "position#6"], timeout_s=120)
+    replies = list(fleet.session().get(keys.robot_skill("ro_drone1", "moveto"),
+                                       payload=encode(call), timeout=130))
+    result = decode(replies[0].ok.payload.to_bytes(), M.SkillResult)
+    assert result.ok, result
+    assert result.end_state.position == "position#6" and result.measured["error_m"] < 0.25
+    assert near(world, "ro_drone1", "position#6")
+    replies = list(fleet.session().get(keys.sim("objects"), timeout=10))
+    objects = {o.name: o for o in decode(replies[0].ok.payload.to_bytes(), ObjectStates).objects}
+    assert objects["obj_letter"].support == "ro_drone1"  # it flew on the tray
+    target = world["layout"].position("position#6").xyz
+    assert math.dist(objects["obj_letter"].xyz[:2], target[:2]) < 0.3
+    flying = [decode(b, M.RobotState) for b in states]
+    assert any(s.busy for s in flying) and flying[-1].battery is not None
+    last = flying[-1]
+    if "armed" in M.RobotState.model_fields:  # the autopilot's view, published by the agent
+        assert last.gps_fix == 3 and last.armed is False and last.mode == "LAND"
+
+
+def test_mavproxy_connects_and_reads_mode_and_position(world):
+    """A real ground station on the vehicle's second port: it sees a copter, its parameters,
+    its home waypoint, changes its mode and prints its local position."""
+    port = world["ports"][1]
+    commands = b"param fetch\nwp list\nmode GUIDED\nstatus LOCAL_POSITION_NED\nstatus HEARTBEAT\n"
+    proc = subprocess.Popen([os.path.join(os.path.dirname(sys.executable), "mavproxy.py"),
+                             f"--master=tcp:127.0.0.1:{port}", "--state-basedir",
+                             str(world["fleet"].tmp)], cwd=world["fleet"].tmp,
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, env={**os.environ, "MAVLINK20": "1"})
+    out: list[str] = []
+    threading.Thread(target=lambda: out.extend(iter(proc.stdout.readline, b"")), daemon=True,
+                     ).start()
+    text = lambda: b"".join(out).decode(errors="replace")  # noqa: E731
+    try:
+        assert wait_until(lambda: "Detected vehicle 1:1" in text(), 60), text()
+        proc.stdin.write(commands)
+        proc.stdin.flush()
+        assert wait_until(lambda: "Mode GUIDED" in text() and "LOCAL_POSITION_NED {" in text()
+                          and "21 parameters" in text(), 45), text()
+    finally:
+        proc.kill()  # MAVProxy's console ignores SIGTERM while its modules run
+        proc.wait(10)
+    log = text()
+    assert "Got COMMAND_ACK: DO_SET_MODE: ACCEPTED" in log
+    assert "Saved 1 waypoints" in log
+    line = next(x for x in log.splitlines() if "LOCAL_POSITION_NED {" in x)
+    n = float(line.split("x : ")[1].split(",")[0])
+    e = float(line.split("y : ")[1].split(",")[0])
+    want = world["ned"]["position#6"]
+    assert math.hypot(n - want[0], e - want[1]) < 0.3, line  # where the mission landed it
+
+
+# --- the in-process driver against ro_drone2 ----------------------------------------------------
+@pytest.fixture(scope="module")
+def drone(world):
+    relay = Relay(world["ports"][2])
+    gcs = GroundStation(world["ports"][3])
+    driver = MavlinkDriver(connection=f"tcp:127.0.0.1:{relay.port}", altitude_m=1.2,
+                           positions=world["ned"], payloads={"obj_brick": 2000},
+                           heartbeat_timeout_s=2.0)
+    driver.open(RobotCard(name="ro_drone2", kind="drone", position="position#4", workload=300,
+                          skills=MOVE))
+    yield driver, relay, gcs
+    driver.close()
+    gcs.close()
+
+
+def fly(driver, position: str, cancel: threading.Event | None = None, cargo: str = "none"):
+    return driver.execute("moveto", [cargo, position], cancel or threading.Event(), 90.0)
+
+
+def in_background(fn, *args, **kw):
+    box: list = []
+    t = threading.Thread(target=lambda: box.append(fn(*args, **kw)), daemon=True)
+    t.start()
+    return t, box
+
+
+def test_overweight_payload_is_refused_before_take_off(world, drone):
+    driver, _, gcs = drone
+    out = fly(driver, "position#5", cargo="obj_brick")
+    assert not out.ok and out.code is SkillErrorCode.TOO_HEAVY, out
+    assert "2000 g" in out.message and "300 g" in out.message and "not taking off" in out.message
+    assert not gcs.armed
+
+
+def test_refused_arm_names_the_command_ack_and_the_reason(world, drone):
+    driver, _, gcs = drone
+    gcs.param("SIM_GPS_DISABLE", 1)
+    try:
+        assert wait_until(lambda: gcs.latest.get("GPS_RAW_INT") is not None
+                          and gcs.latest["GPS_RAW_INT"].fix_type < 3, 10)
+        out = fly(driver, "position#5")
+    finally:
+        gcs.param("SIM_GPS_DISABLE", 0)
+    assert not out.ok and out.code is SkillErrorCode.PRECONDITION, out
+    assert "arm refused" in out.message and "MAV_RESULT_FAILED" in out.message, out.message
+    assert "GPS" in out.message, out.message
+    assert not gcs.armed and driver.state().position == "position#4"
+
+
+def test_bad_mavlink_input_does_not_stop_the_driver(world, drone):
+    """Garbage bytes, a vehicle with another system id and a stale LOCAL_POSITION_NED arrive on
+    the driver's link during a flight; the flight still lands where it should."""
+    driver, relay, gcs = drone
+    forger = mavutil.mavlink.MAVLink(None, srcSystem=7, srcComponent=1)
+    old = mavutil.mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+    t, box = in_background(fly, driver, "position#5")
+    assert wait_until(lambda: gcs.altitude > 0.5, 30)
+    for _ in range(5):
+        relay.inject(os.urandom(300))
+        relay.inject(bytes([0xFD, 9, 0, 0, 0]) + os.urandom(20))  # a torn v2 frame
+        relay.inject(forger.heartbeat_encode(2, 3, 0x51, 6, 4, 3).pack(forger))
+        relay.inject(old.local_position_ned_encode(1, 50.0, 50.0, -9.0, 0, 0, 0).pack(old))
+        time.sleep(0.1)
+    t.join(90)
+    out = box[0]
+    assert out.ok, out
+    assert driver.state().position == "position#5" and near(world, "ro_drone2", "position#5")
+    dropped = driver.link.telemetry.dropped
+    # each kind was seen and dropped (garbage before a frame may swallow a few of them whole)
+    assert dropped.get("bad_data", 0) and dropped.get("other_system", 0), dropped
+    assert dropped.get("stale_or_bad_position", 0), dropped
+    gcs.grounded()
+
+
+def test_cancel_in_flight_holds_position_then_a_new_call_lands(world, drone):
+    driver, _, gcs = drone
+    cancel = threading.Event()
+    t, box = in_background(fly, driver, "position#3", cancel)
+    assert wait_until(lambda: gcs.altitude > 0.9, 30)
+    cancel.set()
+    t.join(20)
+    out = box[0]
+    assert not out.ok and out.code is SkillErrorCode.CANCELLED, out
+    assert "holding position in BRAKE" in out.message
+    assert wait_until(lambda: gcs.mode == 17, 5)
+    time.sleep(1.0)  # it hovers: still armed and up a second later
+    assert gcs.armed and gcs.altitude > 0.8
+    out = fly(driver, "position#3")  # from the hover: GUIDED again, fly, land
+    assert out.ok, out
+    assert near(world, "ro_drone2", "position#3")
+    gcs.grounded()
+
+
+def test_heartbeat_loss_in_flight_ends_the_skill_and_the_vehicle_fails_safe(world, drone):
+    driver, relay, gcs = drone
+    t, box = in_background(fly, driver, "position#5")
+    assert wait_until(lambda: gcs.altitude > 0.9, 30)
+    relay.cut.set()
+    try:
+        t.join(20)
+        out = box[0]
+        assert not out.ok and out.code is SkillErrorCode.ROBOT_LOST, out
+        assert "no HEARTBEAT" in out.message and "link lost" in out.message
+        # the vehicle heard no GCS heartbeat for FS_GCS_TIMEOUT: RTL, then it lands at home
+        assert wait_until(lambda: gcs.mode == 6, 15), gcs.latest.get("HEARTBEAT")
+        gcs.grounded(90)
+    finally:
+        relay.cut.clear()
+
+
+def test_a_failsafe_mode_change_ends_the_skill_with_its_cause(world, drone):
+    driver, _, gcs = drone
+    assert wait_until(lambda: driver.link.telemetry.heartbeat_age(time.monotonic()) < 1.5, 10)
+    t, box = in_background(fly, driver, "position#5")
+    assert wait_until(lambda: gcs.altitude > 0.9, 30)
+    gcs.set_mode(9)  # someone (a failsafe, the pilot) switches to LAND
+    t.join(20)
+    out = box[0]
+    assert not out.ok and out.code is SkillErrorCode.DRIVER_ERROR, out
+    assert "failsafe" in out.message and "LAND" in out.message, out.message
+    gcs.grounded(60)
+
+
+def test_robot_file_errors_name_the_field():
+    with pytest.raises(ValueError, match="positions"):
+        MavlinkDriver(connection="tcp:127.0.0.1:5760", positions={"kitchen": [0, 0, 0]})
+    with pytest.raises(ValueError, match="origin"):
+        MavlinkDriver(connection="tcp:127.0.0.1:5760",
+                      positions={"position#1": {"lat": 1.0, "lon": 2.0, "alt": 3.0}})
+    with pytest.raises(ValueError, match="autopilot"):
+        MavlinkDriver(connection="udpin:0.0.0.0:14550", positions={"position#1": [0, 0, 0]},
+                      autopilot="inav")
+    d = MavlinkDriver(connection="/dev/ttyUSB0", baud=57600, positions={
+        "position#1": {"lat": -35.0, "lon": 149.0001, "alt": 590.0}},
+        origin={"lat": -35.0, "lon": 149.0, "alt": 584.0})
+    n, e, down = d.config.ned["position#1"]
+    assert abs(n) < 1e-6 and 9.0 < e < 9.2 and down == -6.0
+

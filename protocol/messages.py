@@ -68,6 +68,10 @@ class RobotState(WireModel):
     pose: list[float] | None = Field(default=None, max_length=16)  # x, y, z[, yaw...]
     health: Health = Health.OK
     battery: float | None = Field(default=None, ge=0.0, le=1.0)
+    # the autopilot's view, for a robot flown through one (mavlink driver); None elsewhere
+    armed: bool | None = None
+    mode: Annotated[str, Field(max_length=32)] | None = None  # e.g. GUIDED, LAND, AUTO.LOITER
+    gps_fix: int | None = Field(default=None, ge=0, le=8)  # MAVLink GPS_FIX_TYPE (3: 3D fix)
     up_since: float | None = None  # when the agent joined (its token's declaration)
     seq: int = Field(default=0, ge=0)
     stamp: float = Field(default_factory=now)

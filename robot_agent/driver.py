@@ -1,8 +1,9 @@
 """The one interface every driver implements: kinematic, sim (MuJoCo world process), MAVLink.
 
 The agent runtime owns the wire; a driver only turns one skill call into motion and reports what
-happened. Drivers are plain objects (no zenoh types cross this line except inside a driver that
-needs its own session, like the sim driver).
+happened. Drivers are plain objects; one that talks on the bus itself (the sim driver, to its
+world) is handed the agent's session and keys by `attach` before `open`: one session per robot,
+from the one config path (fleet_bus.zenoh_config), TLS included.
 """
 
 from __future__ import annotations
@@ -11,6 +12,9 @@ import threading
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
+import zenoh
+
+from protocol.keys import Keys
 from protocol.results import SkillOutcome
 from protocol.site import RobotCard
 
@@ -23,12 +27,18 @@ class DriverState:
     holding: str | None = None
     pose: list[float] | None = None
     battery: float | None = None
+    armed: bool | None = None  # armed, mode, gps_fix: robots flown through an autopilot
+    mode: str | None = None
+    gps_fix: int | None = None
 
 
 class Driver(ABC):
     """Runs skills for one robot. `execute` is called from one worker thread at a time."""
 
     kind: str = "abstract"
+
+    def attach(self, session: zenoh.Session, keys: Keys) -> None:  # noqa: B027 - optional hook
+        """The agent's session and keys, for a driver that speaks on the bus; before open."""
 
     def open(self, card: RobotCard) -> None:  # noqa: B027 - optional hook
         """Connect to the hardware or simulator; called once before any skill."""

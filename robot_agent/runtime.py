@@ -112,6 +112,7 @@ class Agent:
     # lifecycle
 
     def start(self) -> Agent:
+        self._driver.attach(self._session, self.keys)
         self._driver.open(self.card)
         self._started = True
         keys, name, s = self.keys, self.name, self._session
@@ -349,7 +350,8 @@ class Agent:
         return RobotState(name=self.name, position=s.position, holding=s.holding,
                           busy=self.busy if busy is None else busy,
                           call_id=job.call.call_id if job and busy is not False else None,
-                          pose=s.pose, battery=s.battery, up_since=self._up_since, seq=self._seq)
+                          pose=s.pose, battery=s.battery, armed=s.armed, mode=s.mode,
+                          gps_fix=s.gps_fix, up_since=self._up_since, seq=self._seq)
 
     def _publish_state(self) -> None:
         try:

@@ -197,9 +197,9 @@ def test_agent_flies_its_cargo_over_tcp_and_lands_where_the_world_says(world):
     assert math.dist(objects["obj_letter"].xyz[:2], target[:2]) < 0.3
     flying = [decode(b, M.RobotState) for b in states]
     assert any(s.busy for s in flying) and flying[-1].battery is not None
-    last = flying[-1]
-    if "armed" in M.RobotState.model_fields:  # the autopilot's view, published by the agent
-        assert last.gps_fix == 3 and last.armed is False and last.mode == "LAND"
+    last = flying[-1]  # the autopilot's view, published by the agent
+    assert last.gps_fix == 3 and last.armed is False and last.mode == "LAND", last
+    assert any(s.armed and s.mode == "GUIDED" for s in flying)
 
 
 def test_mavproxy_connects_and_reads_mode_and_position(world):

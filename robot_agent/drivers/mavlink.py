@@ -196,11 +196,9 @@ class MavlinkDriver(Driver):
         t = self.link.telemetry
         if t.local is not None:
             s.pose = [*t.local[:3], t.yaw or 0.0]  # local NED metres, yaw from north
-        s.battery = t.battery
-        extra = {"armed": t.armed, "mode": self.autopilot.mode_name(t), "gps_fix": t.gps_fix}
-        for key, value in extra.items():  # fields the runtime publishes where they exist
-            if hasattr(s, key):
-                setattr(s, key, value)
+        s.battery, s.gps_fix = t.battery, t.gps_fix
+        if t.heartbeat_at is not None:
+            s.armed, s.mode = t.armed, self.autopilot.mode_name(t)
         return s
 
     # --- skills --------------------------------------------------------------------------------

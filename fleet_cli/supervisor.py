@@ -30,7 +30,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -53,6 +53,7 @@ class _Section(BaseModel):
 
 class RouterSpec(_Section):
     listen: list[str] = Field(default_factory=lambda: ["tcp/127.0.0.1:7447"], min_length=1)
+    program: Literal["fleet", "zenohd"] = "fleet"  # zenohd: Eclipse's router binary, on PATH
 
 
 class PlannerSpec(_Section):
@@ -213,11 +214,12 @@ class Supervisor:
 
     def router_command(self) -> tuple[str, str, list[str]]:
         assert self.spec.router is not None
+        program = ["--program", self.spec.router.program]
         if self.certs is not None:
             return ("router", "router", ["router", "--zenoh-config",
-                                         str(self.zenoh_file("router"))])
-        return ("router", "router", ["router", *sum((["--listen", e]
-                                                     for e in self.spec.router.listen), [])])
+                                         str(self.zenoh_file("router")), *program])
+        return ("router", "router", ["router", *program, *sum((["--listen", e]
+                                                               for e in self.spec.router.listen), [])])
 
     def agent_command(self, entry: str | dict[str, Any] | list, i: int) -> tuple[str, str, list]:
         files = [self._robot_file(r, i, j) for j, r in enumerate(

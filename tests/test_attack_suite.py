@@ -53,6 +53,7 @@ class Target:
     certs: Path | None = None
     sessions: list = field(default_factory=list)
     planner_log: Path = Path()
+    program: str = "fleet"
     cup: str = "position#3"
 
     def open(self, who: str) -> zenoh.Session:
@@ -111,18 +112,28 @@ def _site(tmp: Path) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def secure(tmp_path_factory) -> Target:
+def _program(request) -> str:
+    if request.param == "zenohd" and shutil.which("zenohd") is None:
+        pytest.skip("zenohd is not on PATH (cargo install zenohd --version 1.10.2 --locked)")
+    return request.param
+
+
+ROUTERS = ["fleet", "zenohd"]  # `fleet router` (Python zenoh) and Eclipse's zenohd binary
+
+
+@pytest.fixture(scope="module", params=ROUTERS)
+def secure(request, tmp_path_factory) -> Target:
+    program = _program(request)
     if shutil.which("openssl") is None:
         pytest.skip("openssl is not installed: fleet certs needs it")
     from fleet_cli.tlscerts import make
 
-    tmp = tmp_path_factory.mktemp("secure")
+    tmp = tmp_path_factory.mktemp(f"secure-{program}")
     with Fleet(tmp) as fleet:
         certs = tmp / "certs"
         make(certs, [*ROLES, "ro_dog1", "ro_arm1", GHOST])
         spec = {"namespace": fleet.namespace, "security": {"certs": str(certs)},
-                "router": {"listen": [f"tls/127.0.0.1:{fleet.port}"]},
+                "router": {"listen": [f"tls/127.0.0.1:{fleet.port}"], "program": program},
                 "observer": {"db": str(tmp / "fleet.db")},
                 "planner": {"site": str(_site(tmp)), "warm_up": False},
                 "agents": [{**DOG, "namespace": fleet.namespace},
@@ -132,21 +143,22 @@ def secure(tmp_path_factory) -> Target:
         up = fleet.spawn("up", "up", str(tmp / "fleet.yaml"), "--logs", str(tmp / "logs"))
         assert up.wait_log("is up", 120), up.log()
         target = Target("secure", fleet, Keys(fleet.namespace), tmp / "fleet.db", certs,
-                        planner_log=tmp / "logs" / "planner.log")
+                        planner_log=tmp / "logs" / "planner.log", program=program)
         fleet.closers.append(lambda: [s.close() for s in target.sessions])
         yield target
 
 
-@pytest.fixture(scope="module")
-def plain(tmp_path_factory) -> Target:
-    tmp = tmp_path_factory.mktemp("plain")
+@pytest.fixture(scope="module", params=ROUTERS)
+def plain(request, tmp_path_factory) -> Target:
+    program = _program(request)
+    tmp = tmp_path_factory.mktemp(f"plain-{program}")
     with Fleet(tmp) as fleet:
-        fleet.router()
+        fleet.spawn("router", "router", "--program", program, "--listen", fleet.endpoint).ready()
         fleet.observer(tmp / "fleet.db")
         planner = fleet.planner(_site(tmp))
         fleet.agents(DOG, ARM)
         target = Target("plain", fleet, Keys(fleet.namespace), tmp / "fleet.db",
-                        planner_log=planner.log_path)
+                        planner_log=planner.log_path, program=program)
         fleet.closers.append(lambda: [s.close() for s in target.sessions])
         yield target
 
@@ -287,7 +299,7 @@ ATTACKS: dict[str, tuple[Callable[[Target], str | None], bool]] = {
 @pytest.mark.parametrize("name", list(ATTACKS))
 def test_secure_mode_refuses(secure, name):
     achieved = ATTACKS[name][0](secure)
-    print(f"\nsecure | {name}: {achieved or 'refused / no effect'}")
+    print(f"\nsecure {secure.program} | {name}: {achieved or 'refused / no effect'}")
     assert achieved is None, achieved
     secure.mission_succeeds()
 
@@ -296,7 +308,7 @@ def test_secure_mode_refuses(secure, name):
 def test_plain_mode(plain, name):
     attack, refused = ATTACKS[name]
     achieved = attack(plain)
-    print(f"\nplain  | {name}: {achieved or 'refused / no effect'}")
+    print(f"\nplain {plain.program} | {name}: {achieved or 'refused / no effect'}")
     if refused:
         assert achieved is None, achieved
     else:  # deploy/README: the plain mode trusts its network; if this changes, say so there

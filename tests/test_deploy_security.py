@@ -289,3 +289,50 @@ def _recorded(db: Path, mission_id: str) -> int:
     with Store.reader(db) as store:
         row = store.mission(mission_id)
         return len(store.events(mission_id)) if row and row.state == "succeeded" else -1
+
+
+# settings apply to the role they name
+
+def test_a_router_ignores_the_clients_connect_variable_and_never_dials_itself():
+    from fleet_bus.zenoh_config import settings_from
+
+    env = {"FLEET_ZENOH_CONNECT": "tcp/127.0.0.1:7447", "FLEET_ZENOH_MODE": "client"}
+    router = settings_from({"mode": "router"}, env=env)
+    assert router.mode == "router" and router.connect == ()
+    assert settings_from({}, env=env).endpoints == ("tcp/127.0.0.1:7447",)  # clients take it
+    itself = settings_from({"mode": "router", "listen": ["tcp/127.0.0.1:7447"],
+                            "connect": ["tcp/127.0.0.1:7447", "tcp/10.0.0.9:7447"]}, env={})
+    assert itself.connect == ("tcp/10.0.0.9:7447",)
+
+
+def test_a_zenoh_file_brings_its_own_endpoints_over_a_robot_files_connect(tmp_path):
+    from fleet_bus.zenoh_config import ZenohConfigError, settings_from
+
+    tls = tmp_path / "robot-tls.json5"
+    tls.write_text((DEPLOY / "robot-tls.json5").read_text())
+    section = yaml.safe_load((DEPLOY / "robots" / "ro_dog1.yaml").read_text())["zenoh"]
+    assert section["connect"] == ["tcp/127.0.0.1:7447"]  # the example robot file's
+    settings = settings_from({"config_file": str(tls)}, section, env={})
+    assert settings.endpoints == ("tls/fleet-router.lan:7447",)
+    with pytest.raises(ZenohConfigError, match="allows only tls/ links, but tcp/127.0.0.1:7447"):
+        settings_from({"config_file": str(tls), "connect": ["tcp/127.0.0.1:7447"]}, env={})
+
+
+def test_the_plain_mode_stays_on_loopback_and_warns_beyond_it(tmp_path):
+    from fleet_bus.zenoh_config import plain_exposure, settings_from
+
+    assert settings_from({"mode": "router"}, env={}).listen_endpoints == ("tcp/127.0.0.1:7447",)
+    assert plain_exposure(settings_from({"mode": "router"}, env={})) == []
+    wide = settings_from({"mode": "router", "listen": ["tcp/0.0.0.0:7447", "tls/0.0.0.0:7448"]},
+                         env={})
+    assert plain_exposure(wide) == ["tcp/0.0.0.0:7447"]
+    with Fleet(tmp_path) as fleet:  # a real router told to listen wide, FLEET_ZENOH_CONNECT set
+        from fleetproc import child_env
+
+        env = child_env(FLEET_ZENOH_CONNECT=f"tcp/127.0.0.1:{fleet.port}")
+        router = fleet.spawn("router", "router", "--listen", f"tcp/0.0.0.0:{fleet.port}", env=env)
+        router.ready()
+        assert "WITHOUT TLS" in router.log()
+        session = fleet.session()
+        assert session.info.routers_zid(), router.log()
+        assert "unable to connect" not in router.log().lower()

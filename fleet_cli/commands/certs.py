@@ -38,7 +38,7 @@ def certs(
     if not check:
         for line in make(out, wanted, sans=router_san or DEFAULT_SANS,
                          days=days):
-            console.print(line, highlight=False)
+            console.print(line, highlight=False, soft_wrap=True)
     check_certs(out, wanted)
     console.print(f"certificates in {out} are valid for: {', '.join(dict.fromkeys(wanted))}",
-                  highlight=False)
+                  highlight=False, soft_wrap=True)

@@ -69,6 +69,8 @@ def router(
     connect: list[str] = _connect_opt(),
     zenoh_config: Path = _zenoh_file_opt(),
     lease_s: float = typer.Option(None, "--lease-s", help="transport lease in seconds (default 3)"),
+    program: str = typer.Option("fleet", "--program", help="fleet (this Python zenoh) or zenohd "
+                                "(Eclipse's router binary, on PATH), same settings"),
 ) -> None:
     """Run a zenoh router (the fleet's rendezvous point) until SIGTERM or Ctrl-C."""
     from fleet_bus.zenoh_config import open_session
@@ -80,6 +82,13 @@ def router(
                          config_file=_path(zenoh_config))
     _warn_plain(settings)
     stop = StopSignal().install()
+    if program == "zenohd":
+        from ..zenohd import run_zenohd
+
+        raise typer.Exit(run_zenohd(settings, stop.event))
+    if program != "fleet":
+        from ..output import fail
+        fail("RouterError", f"--program {program!r}: use fleet or zenohd")
     with open_session(settings) as session:
         logging.getLogger("fleet.router").info("router %s listening on %s", session.zid(),
                                                ", ".join(settings.listen_endpoints))

@@ -28,7 +28,7 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -62,6 +62,7 @@ class PlannerSpec(_Section):
     max_missions: int = Field(default=4, ge=1, le=256)
     call_timeout_s: float = Field(default=60.0, gt=0, le=3600)
     warm_up: bool = True  # load the backend's models before saying ready
+    db: str | None = None  # the planner's store: missions and belief survive its restarts
 
 
 class ObserverSpec(_Section):
@@ -96,7 +97,6 @@ class FleetSpec(_Section):
             raise ValueError("agents: with a security section every robot has its own "
                              "certificate, so give each robot its own entry (no lists)")
         return self
-
 
 
 def load_fleet_file(path: Path) -> FleetSpec:
@@ -143,6 +143,9 @@ class Child:
     name: str
     popen: subprocess.Popen
     log: Path
+    args: list[str] = field(default_factory=list)
+    started: float = field(default_factory=time.monotonic)
+    restarts: int = 0
 
     def ready(self) -> bool:
         return READY[self.role] in self.log.read_text(errors="replace")
@@ -198,7 +201,6 @@ class Supervisor:
             return ["--zenoh-config", str(self.zenoh_file(name)), "--connect", self.connect]
         return ["--connect", self.connect] if self.connect else []
 
-
     def _path(self, value: str, *, example_ok: bool = False) -> str:
         """Relative paths are relative to the fleet file; a bare name may be an example site."""
         p = Path(value)
@@ -229,7 +231,6 @@ class Supervisor:
         return ("agent", name, ["agent", *sum((["--config", f] for f in files), []),
                                 *self._common(robot)])
 
-
     def commands(self) -> list[tuple[str, str, list[str]]]:
         s, out = self.spec, []
         if s.router:
@@ -242,7 +243,8 @@ class Supervisor:
             out.append(("planner", "planner", [
                 "planner", "--site", self._path(p.site, example_ok=True), "--backend", p.backend,
                 "--max-missions", str(p.max_missions), "--call-timeout-s", str(p.call_timeout_s),
-                *([] if p.warm_up else ["--no-warm-up"]), *self._common("planner")]))
+                *([] if p.warm_up else ["--no-warm-up"]),
+                *(["--db", self._path(p.db)] if p.db else []), *self._common("planner")]))
         for i, entry in enumerate(s.agents):
             out.append(self.agent_command(entry, i))
         return out
@@ -255,24 +257,58 @@ class Supervisor:
         path.write_text(yaml.safe_dump(entry))
         return str(path)
 
-    def start(self, role: str, name: str, args: list[str]) -> Child:
+    def start(self, role: str, name: str, args: list[str], *, restarts: int = 0) -> Child:
+        """Start a child and wait, with a visible status, until its readiness token is up."""
         log = self.logs / f"{name}.log"
-        with log.open("wb") as fh:
+        with log.open("ab" if restarts else "wb") as fh:  # a restart keeps the earlier log
             popen = subprocess.Popen([sys.executable, "-m", "fleet_cli", *args], stdout=fh,
                                      stderr=subprocess.STDOUT, start_new_session=True,
                                      env={**os.environ, "PYTHONUNBUFFERED": "1"})
-        child = Child(role, name, popen, log)
+        child = Child(role, name, popen, log, list(args), restarts=restarts)
         self.children.append(child)
-        deadline = time.monotonic() + self.spec.ready_timeout_s
-        while not child.ready():
-            if popen.poll() is not None or time.monotonic() > deadline:
-                why = f"exited with {popen.returncode}" if popen.poll() is not None else "timed out"
-                raise FleetError(f"{name} did not start ({why}); see {log}")
-            time.sleep(0.1)
+        self._wait_ready(child)
         console.print(f"[green]up[/] {name:<24} pid {popen.pid:<8} log {log}", highlight=False)
         return child
 
+    def _wait_ready(self, child: Child) -> None:
+        from .readywatch import WHAT
+
+        t0 = time.monotonic()
+        what = WHAT.get(child.role, "ready")
+        with console.status(f"waiting for {child.name} ({what})...") as status:
+            while not self.ready_watch().ready(child.role, child.args, child.log):
+                waited = time.monotonic() - t0
+                if child.popen.poll() is not None or waited > self.spec.ready_timeout_s:
+                    why = (f"exited with {child.popen.returncode}" if child.popen.poll()
+                           is not None else f"not {what} after {waited:.0f} s")
+                    raise FleetError(f"{child.name} did not start ({why}); see {child.log}")
+                status.update(f"waiting for {child.name} ({what})... {waited:.0f} s")
+                time.sleep(0.2)
+
+    def ready_watch(self):
+        """Readiness from the bus once the router is up (built on first use)."""
+        if getattr(self, "_ready_watch", None) is None:
+            from fleet_bus.zenoh_config import settings_from
+
+            from .readywatch import ReadyWatch
+
+            settings = None
+            if self.connect:
+                operator = self.zenoh_file("operator") if self.certs is not None else None
+                settings = settings_from({"connect": [self.connect], "connect_timeout_s": 10.0,
+                                          "config_file": str(operator) if operator else None},
+                                         env={})
+            self._ready_watch = ReadyWatch(settings, self.spec.namespace)
+        return self._ready_watch
+
+    def restart(self, child: Child) -> Child:
+        """Start a dead child again (same command); the caller waited its backoff."""
+        self.children.remove(child)
+        return self.start(child.role, child.name, child.args, restarts=child.restarts + 1)
+
     def stop_all(self) -> None:
+        if getattr(self, "_ready_watch", None) is not None:
+            self._ready_watch.close()
         for child in reversed(self.children):
             code = child.stop(self.spec.stop_timeout_s)
             console.print(f"[yellow]down[/] {child.name:<22} exit {code}", highlight=False)
@@ -304,16 +340,35 @@ def run_fleet(fleet_file: Path, logs: Path | None) -> int:
         sup.stop_all()
 
 
+RESTART_BACKOFF_S = (1.0, 2.0, 4.0, 8.0, 16.0, 30.0)
+STABLE_S = 60.0  # a child up this long starts its backoff over
+
+
 def _watch(sup: Supervisor, stop) -> int:
-    """Wait for the stop signal; report any child that dies meanwhile."""
+    """Wait for the stop signal; restart a child that dies meanwhile, with backoff, saying so."""
     from .joining import take_joins
 
-    reported: set[str] = set()
+    due: dict[str, float] = {}  # child name -> when to restart it
+    died = 0
     while not stop.event.wait(0.5):
         take_joins(sup)  # robots added by `fleet join`
-        for child in sup.children:
-            if child.popen.poll() is not None and child.name not in reported:
-                reported.add(child.name)
-                console.print(f"[red]exited[/] {child.name} with {child.popen.returncode}; see "
+        for child in list(sup.children):
+            if child.popen.poll() is None:
+                if time.monotonic() - child.started > STABLE_S:
+                    child.restarts = 0
+                continue
+            if child.name not in due:
+                died += 1
+                wait = RESTART_BACKOFF_S[min(child.restarts, len(RESTART_BACKOFF_S) - 1)]
+                due[child.name] = time.monotonic() + wait
+                console.print(f"[red]exited[/] {child.name} with {child.popen.returncode}; "
+                              f"restarting in {wait:g} s (restart {child.restarts + 1}); see "
                               f"{child.log}", highlight=False)
-    return 1 if reported else 0
+            elif time.monotonic() >= due[child.name]:
+                del due[child.name]
+                try:
+                    sup.restart(child)
+                    console.print(f"[green]restarted[/] {child.name}", highlight=False)
+                except FleetError as exc:
+                    console.print(f"[red]restart failed[/]: {exc}", highlight=False)
+    return 1 if died else 0

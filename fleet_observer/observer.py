@@ -24,12 +24,14 @@ from pathlib import Path
 import zenoh
 
 from fleet_bus.provenance import replier, sender
+from fleet_bus.readiness import declare_ready
 from fleet_bus.registry import Change, FleetRegistry, RegistryEvent
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
 from protocol.site import Site
 
+from .orphans import ORPHAN_REASON, OrphanCheck
 from .store import Store
 
 log = logging.getLogger(__name__)
@@ -49,6 +51,7 @@ class ObserverStats:
     statuses: int = 0
     robot_updates: int = 0
     unverified: int = 0  # events from a session that is not a planner
+    orphans: int = 0  # missions closed because no planner knows them any more
 
 
 class Observer:
@@ -67,6 +70,8 @@ class Observer:
         self._planners: set[str] = set()  # sessions that answered a status query
         self._held: dict[str, list[tuple[str, bytes]]] = {}  # unknown session -> its events
         self._registry = FleetRegistry(session, keys)
+        self._orphans = OrphanCheck(session, keys, lambda planner, known: self._inbox.put(
+            ("orphans", planner, known)))
         self._entities: list = []
         self._thread: threading.Thread | None = None
         self._idle = threading.Event()
@@ -84,9 +89,11 @@ class Observer:
         self._ask_site()
         if self._catch_up:
             self._ask_status(self.keys.any_mission_status())
+        self._orphans.start()
         return self
 
     def close(self) -> None:
+        self._orphans.close()
         self._registry.close()
         for entity in reversed(self._entities):
             try:
@@ -171,6 +178,8 @@ class Observer:
                 self._take_robot(item[1], item[2])
             elif kind == "site":
                 self._take_site(item[1])
+            elif kind == "orphans":
+                self._close_orphans(item[1], item[2])
             elif kind == "flush":
                 self._idle.set()
         except Exception:  # one bad record must not stop the recorder
@@ -265,6 +274,16 @@ class Observer:
             return
         self._store.fill_site(self._site)
 
+    def _close_orphans(self, planner: str, known: set[str]) -> None:
+        """Close the unfinished missions that the active planner does not know."""
+        for mission_id in self._store.unfinished():
+            if mission_id not in known:
+                self._store.close_mission(mission_id, M.MissionState.FAILED,
+                                          f"{ORPHAN_REASON} (planner {planner} answered)")
+                self.stats.orphans += 1
+                log.warning("observer: closed mission %s: %s (planner %s)", mission_id,
+                            ORPHAN_REASON, planner)
+
     def _take_robot(self, event: RegistryEvent, entry) -> None:
         self.stats.robot_updates += 1
         if event.change == Change.LEFT:
@@ -287,7 +306,9 @@ def _unbroken(seqs: list[int]) -> int:
 
 def serve_observer(db: str | Path, namespace: str, session: zenoh.Session,
                    stop: threading.Event) -> None:
-    with Observer(session, Keys(namespace), db) as observer:
+    keys = Keys(namespace)
+    with Observer(session, keys, db) as observer, \
+            declare_ready(session, keys, "observer", str(session.zid())):
         log.info("observer ready: %s on %s", db, namespace)
         stop.wait()
         observer.wait_idle(5.0)

@@ -82,7 +82,7 @@ class Proc:
         if self.ready_check is None:
             assert self.wait_log(self.ready_text, timeout), f"{self.name} not ready:\n{self.log()}"
             return self
-        ok = wait_until(lambda: not self.alive() or self.ready_check(), timeout, step=0.1)
+        ok = wait_until(lambda: not self.alive() or self.ready_check(), timeout, step=0.2)
         assert ok and self.alive(), f"{self.name} not ready:\n{self.log()}"
         return self
 

@@ -41,6 +41,7 @@ class Mission:
     requester: str | None = None
     max_steps: int = 40
     reference_plan: list[str] | None = None
+    first_step: int = 0  # a mission resumed after a restart numbers its steps on from there
 
 
 @dataclass(slots=True)
@@ -163,7 +164,6 @@ class PlanningLoop:
     call_timeout_s: float = 60.0
     strict: bool = False
     belief: WorldBelief | None = None  # shared across missions; None: this run's own state
-
     # Sharing a fleet (DESIGN.md 'Execution'): robots and objects the plan needs are held in
     # `book`; with `parallel` (and a belief) a backend's whole plan runs along its dependency
     # graph; next-action backends (no plan_ahead) always run one step at a time.
@@ -171,6 +171,7 @@ class PlanningLoop:
     parallel: bool = False
     busy_retry_s: float = 0.2  # first pause before calling a busy robot again (doubles to 2 s)
     settle_s: float = 3.0  # at the end, how long the robots' own reports are awaited
+
     def run(self, mission: Mission, cancel: threading.Event | None = None,
             initial: WorldState | None = None) -> MissionRecord:
         cancel = cancel or threading.Event()
@@ -186,7 +187,7 @@ class PlanningLoop:
                 return self._end(mission, memory, state, M.MissionState.STEP_LIMIT,
                                  f"stopped after {mission.max_steps} steps")
             state = self._current(state)
-            record = StepRecord(step=len(memory))
+            record = StepRecord(step=mission.first_step + len(memory))
             memory.append(record)
             action, state = self._accepted_proposal(mission, state, memory, record)
             if action is None:
@@ -194,15 +195,19 @@ class PlanningLoop:
                 return self._end(mission, memory, state, M.MissionState.FAILED,
                                  f"no valid proposal after {len(record.attempts)} tries; "
                                  f"last: {last.code}: {last.reason}")
-            if action.is_signal:
             if action.is_end and settles < 3 and not self._settled(memory, state):
                 memory.pop()  # the robots' reports changed the world: ask again
                 settles += 1
                 continue
+            if action.is_signal:
                 self._emit(M.Signalled(step=record.step, signal=action.skill,
                                        reason=record.attempts[-1].raw))
                 outcome = (M.MissionState.SUCCEEDED if action.is_end
                            else M.MissionState.IMPRACTICAL)
+                lost = [] if action.is_end else self._lost_robots(memory)
+                if lost:  # feasible with them: the loss is the reason, not "impractical"
+                    return self._end(mission, memory, state, M.MissionState.ROBOT_LOST,
+                                     f"lost {', '.join(lost)} (without them: {action.skill})")
                 return self._end(mission, memory, state, outcome, action.skill, action.skill)
             plan = self._plan_ahead(action)
             try:
@@ -223,16 +228,11 @@ class PlanningLoop:
                 state, failed = self._execute(mission, state, record, action, cancel)
             failures = failures + 1 if failed else 0
             if failures > self.max_failures:
-                return self._end(mission, memory, state, M.MissionState.FAILED,
+                ended = (M.MissionState.ROBOT_LOST if self._lost_robots(memory[-1:])
+                         else M.MissionState.FAILED)
+                return self._end(mission, memory, state, ended,
                                  f"{failures} execution failures in a row; last: "
                                  f"{record.result.code}: {record.result.message}")  # type: ignore[union-attr]
-
-    def _current(self, state: WorldState | None) -> WorldState:
-        if self.belief is not None:
-            return self.belief.snapshot(self.fleet())
-        if state is None:
-            return WorldState.build(self.site, self.fleet(), strict=self.strict)
-        return state.with_fleet(self.fleet())
 
     def _lost_robots(self, steps: Sequence[StepRecord]) -> list[str]:
         """Robots whose call failed as lost (no word within the grace period) and that are
@@ -302,6 +302,13 @@ class PlanningLoop:
         return all(now.robots.get(r) == proposed_on.robots.get(r) for r in robots) and all(
             now.objects.get(o) == proposed_on.objects.get(o) for o in objects)
 
+    def _current(self, state: WorldState | None) -> WorldState:
+        if self.belief is not None:
+            return self.belief.snapshot(self.fleet())
+        if state is None:
+            return WorldState.build(self.site, self.fleet(), strict=self.strict)
+        return state.with_fleet(self.fleet())
+
     def _env(self, state: WorldState) -> Environment:
         cards = [c for c in self.fleet() if c.name in state.robots]
         return Environment(self.site, cards, state)
@@ -342,23 +349,14 @@ class PlanningLoop:
 
     def _execute(self, mission: Mission, state: WorldState, record: StepRecord, action: Action,
                  cancel: threading.Event) -> tuple[WorldState, bool]:
+        if not self._idle(action, record.step, cancel):
+            return state, False  # the world changed while the robot was busy: replan
         call = M.ToolCall(call_id=f"{mission.mission_id}-{record.step}", mission_id=mission.mission_id,
                           robot=action.robot, skill=action.skill, args=list(action.args),
                           timeout_s=self.call_timeout_s)
         record.call_id = call.call_id
         self._emit(M.Dispatched(step=record.step, call=call))
         t0 = time.perf_counter()
-        result = self.executor.execute(call, cancel)
-        if not self._idle(action, record.step, cancel):
-            return state, False  # the world changed while the robot was busy: replan
-        record.execute_ms = (time.perf_counter() - t0) * 1e3
-        if not result.ok and result.code is None:
-            result.code = M.SkillErrorCode.INTERNAL
-        result.message, result.duration_s = result.message[:4096], max(result.duration_s, 0.0)
-        record.result = result
-        self._emit(M.Result(step=record.step, result=result.to_wire(call.call_id)))
-        if not result.ok:
-            return state, True
         if self.belief is not None:
             self.belief.begin(call.robot)  # its reports wait until the call is back
         result: SkillOutcome | None = None
@@ -418,10 +416,10 @@ class PlanningLoop:
             waited, pause = waited + pause, min(pause * 2, 2.0)
 
     def _end(self, mission: Mission, memory: list[StepRecord], state: WorldState,
-        if self.book is not None:
-            self.book.release(mission.mission_id)
              outcome: M.MissionState, reason: str, signal: str | None = None) -> MissionRecord:
         executed = sum(s.executed_ok for s in memory)
+        if self.book is not None:
+            self.book.release(mission.mission_id)
         self._emit(M.Ended(state=outcome, reason=reason[:4096], steps=executed))
         return MissionRecord(mission, memory, outcome, reason, state, signal, self._events)
 

@@ -121,8 +121,9 @@ def test_hot_added_agent_is_used_by_the_next_mission(fleet):
 
 def test_agent_killed_during_a_skill_fails_the_step_and_the_mission_replans(fleet):
     db = fleet.tmp / "fleet.db"
+    # No grace period: this test is about failing at once (test_faults_link.py: the grace).
     procs = [fleet.router(wait=False), fleet.observer(db, wait=False),
-             planner := fleet.planner(site_file(fleet), wait=False),
+             planner := fleet.planner(site_file(fleet), "--link-grace-s", "0", wait=False),
              victim := fleet.agents(dog("ro_dog1", durations={"moveto": 30.0}), wait=False),
              fleet.agents(ARM, wait=False)]
     fleet.ready(*procs)
@@ -137,7 +138,8 @@ def test_agent_killed_during_a_skill_fails_the_step_and_the_mission_replans(flee
         fleet.joined(planner, "ro_dog2")
         t0 = time.monotonic()
         victim.popen.kill()
-        failed = _next(feed, accepted.mission_id, "result", DEFAULT_LEASE_S + 1.0)
+        failed = _next(feed, accepted.mission_id, "result", DEFAULT_LEASE_S + 1.0,
+                       step=first.event.step)
         print(f"\nstep failed {time.monotonic() - t0:.2f} s after SIGKILL")
     assert failed.event.result.code == "robot_lost", failed
     status = run_status(client, accepted.mission_id)
@@ -147,11 +149,13 @@ def test_agent_killed_during_a_skill_fails_the_step_and_the_mission_replans(flee
     assert wait_until(lambda: _stored(db, accepted.mission_id) == len(status.events), 20)
 
 
-def _next(feed, mission_id: str, kind: str, timeout: float) -> M.MissionEvent:
+def _next(feed, mission_id: str, kind: str, timeout: float,
+          step: int | None = None) -> M.MissionEvent:
     deadline = time.monotonic() + timeout
     while (left := deadline - time.monotonic()) > 0:
         event = feed.get(left)
-        if event is not None and event.mission_id == mission_id and event.event.type == kind:
+        if event is not None and event.mission_id == mission_id and event.event.type == kind \
+                and step in (None, getattr(event.event, "step", None)):
             return event
     raise AssertionError(f"no {kind} event within {timeout} s")
 
@@ -179,6 +183,8 @@ def test_cancel_stops_the_running_skill_then_missions_run_concurrently(fleet):
                         "--namespace", fleet.namespace)
         assert out.returncode == 0, out.stdout + out.stderr
         result = _next(feed, accepted.mission_id, "result", 20)
+        while result.event.step != first.event.step:  # the arm's pick runs alongside (parallel)
+            result = _next(feed, accepted.mission_id, "result", 20)
     assert result.event.result.code == "cancelled"
     status = run_status(client, accepted.mission_id, 30)
     assert status.state == M.MissionState.CANCELLED and "operator" in status.reason

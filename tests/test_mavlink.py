@@ -16,6 +16,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 import yaml
@@ -373,3 +374,21 @@ def test_robot_file_errors_name_the_field():
     n, e, down = d.config.ned["position#1"]
     assert abs(n) < 1e-6 and 9.0 < e < 9.2 and down == -6.0
 
+
+
+def test_the_example_drone_fleet_file_matches_the_office_world():
+    """deploy/fleets/drone-mavlink.yaml: valid, and its NED map is the office world's."""
+    from fleet_cli.sitefiles import load_site
+    from fleet_cli.supervisor import load_fleet_file
+    from robot_agent.config import parse_agent_config
+    from sim_world.layout import build_layout
+
+    path = Path(__file__).resolve().parent.parent / "deploy" / "fleets" / "drone-mavlink.yaml"
+    spec = load_fleet_file(path)
+    [drone] = [a for a in spec.agents if isinstance(a, dict) and a["name"] == "ro_drone1"]
+    config = parse_agent_config(drone, str(path))
+    driver = MavlinkDriver(**config.driver.options)
+    want = ned_positions(build_layout(load_site(spec.planner.site)))
+    assert set(driver.config.ned) == set(want)
+    for name, ned in want.items():
+        assert math.dist(driver.config.ned[name], ned) < 0.01, name

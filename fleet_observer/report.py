@@ -38,6 +38,8 @@ def describe(body: M.EventBody) -> str:
         return f"rejected {body.raw!r} [{body.code}] {body.reason} (attempt {body.attempt})"
     if isinstance(body, M.Signalled):
         return f"signal {body.signal}" + (f": {body.reason}" if body.reason else "")
+    if isinstance(body, M.Waiting):
+        return body.reason or f"waiting for {', '.join(body.resources)}"
     if isinstance(body, M.Ended):
         return f"ended {body.state} after {body.steps} step(s): {body.reason}"
     return body.type
@@ -74,6 +76,20 @@ def bars(steps: list[StepRow]) -> list[Bar]:
     return out
 
 
+def overlap_s(chart: list[Bar]) -> tuple[float, float]:
+    """(makespan, seconds during which two or more robots ran steps at once): what the parallel
+    mode gains shows as the second number."""
+    if not chart:
+        return 0.0, 0.0
+    edges = sorted([(b.start, 1) for b in chart] + [(b.end, -1) for b in chart])
+    together, running, last = 0.0, 0, edges[0][0]
+    for t, change in edges:
+        if running >= 2:
+            together += t - last
+        running, last = running + change, t
+    return max(b.end for b in chart) - min(b.start for b in chart), together
+
+
 def gantt_png(mission: MissionRow, steps: list[StepRow], out: str | Path) -> Path | None:
     """Write the robots x time chart; None when no step was dispatched."""
     chart = bars(steps)
@@ -97,8 +113,11 @@ def gantt_png(mission: MissionRow, steps: list[StepRow], out: str | Path) -> Pat
                 clip_on=True)
     ax.set_yticks(range(len(robots)), robots)
     ax.set_xlabel("seconds since the first dispatch")
+    makespan, together = overlap_s(chart)
     ax.set_title(f"mission {mission.id}: {mission.state}" +
-                 (f" - {mission.task[:60]}" if mission.task else ""), fontsize=9)
+                 (f" - {mission.task[:60]}" if mission.task else "") +
+                 f"\nmakespan {makespan:.2f} s, robots working at once for {together:.2f} s",
+                 fontsize=9)
     ax.invert_yaxis()
     ax.grid(axis="x", alpha=0.3)
     fig.tight_layout()

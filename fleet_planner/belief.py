@@ -92,6 +92,13 @@ class WorldBelief:
             else:
                 self._floors[robot] = _Floor(None, time.time() - duration_s / 2, False)
 
+    def busy_elsewhere(self, robot: str) -> bool:
+        """The robot reports a call running that is none of this planner's (an operator's
+        direct call, another planner's)."""
+        report = dict(self._reports()).get(robot) if self._reports is not None else None
+        with self._lock:
+            return bool(report is not None and report.busy and not self._running.get(robot))
+
     def confirmed(self, robots: Iterable[str]) -> bool:
         """Each of these robots has reported since its last call (or never had one)."""
         with self._lock:

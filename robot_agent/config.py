@@ -23,28 +23,19 @@ from typing import Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic_core import PydanticCustomError
 
 from protocol.errors import FleetError
 from protocol.keys import DEFAULT_NAMESPACE, validate_namespace
 from protocol.site import PositionName, RobotCard, RobotKind, RobotName, kind_from_name
+
+from .drivers import DriverConfig
 
 MAX_CONFIG_BYTES = 1 << 20
 
 
 class AgentConfigError(FleetError, ValueError):
     """A robot file that cannot be used; the message names the file and the field."""
-
-
-class DriverSpec(BaseModel):
-    """`type` picks the driver; every other key is passed to its constructor."""
-
-    model_config = ConfigDict(extra="allow")
-
-    type: str = "kinematic"
-
-    @property
-    def options(self) -> dict[str, Any]:
-        return dict(self.model_extra or {})
 
 
 class AgentConfig(BaseModel):
@@ -55,7 +46,8 @@ class AgentConfig(BaseModel):
     workload: int = Field(ge=0, le=10_000_000)
     position: PositionName
     skills: list[Any] = Field(min_length=1)
-    driver: DriverSpec = Field(default_factory=DriverSpec)
+    driver: DriverConfig = Field(default_factory=lambda: DriverConfig.parse("kinematic"),
+                                 description="the driver and its options (see the schema)")
     namespace: str = DEFAULT_NAMESPACE
     state_period_s: float = Field(default=1.0, gt=0.01, le=60)
     stop_grace_s: float = Field(default=2.0, ge=0, le=300)
@@ -65,8 +57,11 @@ class AgentConfig(BaseModel):
 
     @field_validator("driver", mode="before")
     @classmethod
-    def _driver_shorthand(cls, value: Any) -> Any:
-        return {"type": value} if isinstance(value, str) else value
+    def _driver(cls, value: Any) -> DriverConfig:
+        try:
+            return DriverConfig.parse(value)  # the registered config of its type
+        except ValueError as exc:
+            raise PydanticCustomError("driver", str(exc).removeprefix("driver ")) from None
 
     @field_validator("namespace")
     @classmethod

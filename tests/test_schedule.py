@@ -198,3 +198,12 @@ def _until(predicate, timeout=5.0):
             return True
         done.wait(0.02)
     return False
+
+
+def test_the_gantt_figures_count_the_time_robots_work_at_once():
+    from fleet_observer.report import Bar, overlap_s
+
+    chart = [Bar("ro_dog1", 0.0, 1.0, "moveto", True), Bar("ro_arm1", 0.5, 1.5, "pick", True),
+             Bar("ro_arm1", 1.5, 2.0, "place", True)]
+    assert overlap_s(chart) == (2.0, 0.5)
+    assert overlap_s([]) == (0.0, 0.0)

@@ -75,8 +75,7 @@ def _run_fleet(run: Path, seed: int, fps: float, timeout_s: float) -> list[tuple
     for robot in ROBOTS:
         path = run / f"{robot['name']}.yaml"
         path.write_text(yaml.safe_dump({**robot, "namespace": ns, "state_period_s": 0.5,
-                                        "driver": {"type": "sim", "connect": [endpoint],
-                                                   "namespace": ns}}))
+                                        "driver": {"type": "sim"}}))
         files.append(str(path))
     spec = FleetSpec(namespace=ns, router=RouterSpec(listen=[endpoint]), ready_timeout_s=120)
     sup = Supervisor(spec, run, run)

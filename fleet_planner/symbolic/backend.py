@@ -21,6 +21,7 @@ loop never has to reject one unless the fleet changed in between.
 from __future__ import annotations
 
 import logging
+import threading
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -38,6 +39,10 @@ from .grounding import Grounding, ground
 from .solve import DEFAULT_TIMEOUT_S, OPTIMAL, Solution, Step, load, solve
 
 log = logging.getLogger(__name__)
+
+# unified-planning keeps one global environment (types, expressions) that concurrent missions'
+# threads corrupt when they compile at once: one problem is compiled and solved at a time.
+_PLANNING = threading.Lock()
 
 
 @dataclass(slots=True)
@@ -252,6 +257,10 @@ class SymbolicBackend:
     def _solve(self, state: WorldState) -> tuple[Solution, float]:
         """Plan with a small team first, then with the whole fleet if that team cannot do it."""
         load()  # the one-off import is not part of any plan's time
+        with _PLANNING:
+            return self._solve_alone(state)
+
+    def _solve_alone(self, state: WorldState) -> tuple[Solution, float]:
         team = choose_team(state, self.goals)
         solution, compile_ms = None, 0.0
         for members in (team, None) if len(team) < len(state.robots) else (None,):

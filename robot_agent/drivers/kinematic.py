@@ -15,12 +15,7 @@ from protocol.messages import SkillErrorCode
 from protocol.site import RobotCard
 
 from ..driver import Driver, DriverState, SkillOutcome
-
-
-def _seconds(value: object, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not 0 <= value <= 3600:
-        raise ValueError(f"{what} must be seconds between 0 and 3600, got {value!r}")
-    return float(value)
+from .configs import KinematicConfig
 
 
 class KinematicDriver(Driver):
@@ -28,13 +23,10 @@ class KinematicDriver(Driver):
 
     def __init__(self, durations: Mapping[str, float] | None = None, default_s: float = 0.2,
                  fail: Mapping[str, str] | None = None) -> None:
-        if durations is not None and not isinstance(durations, Mapping):
-            raise ValueError("durations must map skill names to seconds")
-        self._durations = {str(k): _seconds(v, f"durations.{k}")
-                           for k, v in (durations or {}).items()}
-        self._default_s = _seconds(default_s, "default_s")
-        # fail: {skill: error code}, to rehearse failures in dry runs
-        self._fail = {str(k): SkillErrorCode(v) for k, v in (fail or {}).items()}
+        # one validation, the robot file's (pydantic ValidationError: a ValueError naming the field)
+        config = KinematicConfig(durations=durations or {}, default_s=default_s, fail=fail or {})
+        self._durations, self._default_s = config.durations, config.default_s
+        self._fail: Mapping[str, SkillErrorCode] = config.fail  # to rehearse failures
         self._lock = threading.Lock()
         self._state = DriverState(position="position#0")
 

@@ -7,10 +7,11 @@ sim_world/server.py). The agent code above this driver is the code that drives a
 Robot file:
 
 ```yaml
-driver: {type: sim, connect: [tcp/127.0.0.1:7447], namespace: fleet/default,
+driver: {type: sim,
          policies: {pick: policies/act_pick}, policy_device: cpu}
 ```
-`connect` defaults to FLEET_ZENOH_CONNECT or the local router; `mode` is client or peer.
+It speaks on its agent's session (`attach`: the robot file's `zenoh:` section, TLS included),
+in the agent's namespace; options are typed in configs.py (SimConfig).
 `policies` names the skills a learned policy runs (a lerobot saved-policy folder each, loaded
 when the robot opens; needs the [policy] extra); the other skills stay scripted.
 """
@@ -20,17 +21,18 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections.abc import Sequence
+
+import zenoh
 
 from protocol import names as N
-from protocol.keys import DEFAULT_NAMESPACE, Keys
+from protocol.keys import Keys
 from protocol.messages import SkillErrorCode
 from protocol.sim import SpawnRequest
 from protocol.site import RobotCard, RobotKind
 
 from ..driver import Driver, DriverState, SkillOutcome
 from .sim_control import yaw_of
-from .sim_link import Lockstep, SimLink, SkillAbort, default_connect, zenoh_config
+from .sim_link import Lockstep, SimLink, SkillAbort
 from .sim_skills import OBJECT_SKILLS, SimSkills
 
 log = logging.getLogger(__name__)
@@ -39,21 +41,13 @@ log = logging.getLogger(__name__)
 class SimDriver(Driver):
     kind = "sim"
 
-    def __init__(self, connect: Sequence[str] | str | None = None, mode: str = "client",
-                 listen: Sequence[str] | str | None = None,
-                 namespace: str = DEFAULT_NAMESPACE, query_timeout_s: float = 10.0,
+    def __init__(self, query_timeout_s: float = 10.0,
                  robot_kind: str | None = None, policies: dict[str, str] | None = None,
                  policy_device: str = "cpu") -> None:
-        self._connect = _endpoints(connect, "connect") if connect is not None \
-            else default_connect()
-        self._listen = _endpoints(listen, "listen") if listen is not None else []
-        self._mode = mode
-        self._keys = Keys(namespace)
-        if not 0.1 <= float(query_timeout_s) <= 600:
-            raise ValueError(f"query_timeout_s {query_timeout_s!r}: give 0.1 to 600 seconds")
+        self._bus: zenoh.Session | None = None  # the agent's session and keys (attach)
+        self._keys: Keys | None = None
         self._query_timeout = float(query_timeout_s)
         self._kind_override = RobotKind(robot_kind) if robot_kind else None
-        self._config = zenoh_config(mode, self._connect, self._listen)  # checks the endpoints
         self._link: SimLink | None = None
         self._skills: SimSkills | None = None
         self._lock = threading.Lock()
@@ -64,12 +58,18 @@ class SimDriver(Driver):
         self._policy_device = policy_device
 
     # --- lifecycle -----------------------------------------------------------------------------
+    def attach(self, session: zenoh.Session, keys: Keys) -> None:
+        self._bus, self._keys = session, keys
+
     def open(self, card: RobotCard) -> None:
+        if self._bus is None or self._keys is None:
+            raise RuntimeError(f"{card.name}: the sim driver speaks on its agent's session; "
+                               "attach(session, keys) it before open")
         kind = self._kind_override or card.kind
         if kind is RobotKind.OTHER:
             kind = RobotKind.CAR if "moveto" in card.skill_names else RobotKind.ARM
         self._card = card
-        link = SimLink(self._keys, self._config, self._query_timeout)
+        link = SimLink(self._keys, self._bus, self._query_timeout)
         try:
             reply = link.open(SpawnRequest(robot=card.name, kind=kind, workload=card.workload,
                                            position=card.position))
@@ -173,11 +173,3 @@ def _policy_dirs(value) -> dict[str, str]:
             raise ValueError(f"policies: {skill}: give the policy folder as a path")
         out[skill] = path
     return out
-
-
-def _endpoints(value: Sequence[str] | str, what: str) -> list[str]:
-    if isinstance(value, str):
-        value = [v.strip() for v in value.split(",") if v.strip()]
-    if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
-        raise ValueError(f"{what}: give an endpoint or a list of endpoints")
-    return list(value)

@@ -1,19 +1,18 @@
 """The sim driver's line to the world process: NS/sim/... keys only (protocol.sim).
 
-`SimLink` owns a zenoh session of its own (a driver that needs one, DESIGN.md). It spawns the
-robot, keeps the latest observation, queries the world, and runs `Lockstep` control sessions:
-activate, answer each observation with the command of its tick, release.
+`SimLink` speaks on a session it is given (a sim driver's: its agent's, so one session per
+robot from the one config path, TLS included) or, given a zenoh.Config (fleet_bus.zenoh_config
+built it), on a session of its own that it closes. It spawns the robot, keeps the latest
+observation, queries the world, and runs `Lockstep` control sessions: activate, answer each
+observation with the command of its tick, release.
 """
 
 from __future__ import annotations
 
 import contextlib
-import json
 import logging
-import os
 import threading
 import time
-from collections.abc import Sequence
 
 import zenoh
 from pydantic import BaseModel
@@ -34,7 +33,6 @@ from protocol.sim import (
 
 log = logging.getLogger(__name__)
 
-DEFAULT_ROUTER = "tcp/127.0.0.1:7447"
 OBS_TIMEOUT_S = 30.0  # longer than the world waits for a slow controller (10 s)
 
 
@@ -46,31 +44,11 @@ class SkillAbort(Exception):
         super().__init__(message)
 
 
-def zenoh_config(mode: str, connect: Sequence[str], listen: Sequence[str]) -> zenoh.Config:
-    """A minimal config: explicit endpoints, no multicast scouting."""
-    if mode not in ("client", "peer"):
-        raise ValueError(f"zenoh mode {mode!r}: use client or peer")
-    conf = zenoh.Config()
-    inserts: dict = {"mode": mode, "scouting/multicast/enabled": False,
-                     "connect/timeout_ms": 2000, "connect/exit_on_failure": True}
-    if connect:
-        inserts["connect/endpoints"] = list(connect)
-    if listen:
-        inserts["listen/endpoints"] = list(listen)
-    for key, value in inserts.items():
-        conf.insert_json5(key, json.dumps(value))
-    return conf
-
-
-def default_connect() -> list[str]:
-    env = os.environ.get("FLEET_ZENOH_CONNECT", "")
-    return [e.strip() for e in env.split(",") if e.strip()] or [DEFAULT_ROUTER]
-
-
 class SimLink:
-    def __init__(self, keys: Keys, config: zenoh.Config, query_timeout_s: float = 10.0) -> None:
+    def __init__(self, keys: Keys, bus: zenoh.Session | zenoh.Config,
+                 query_timeout_s: float = 10.0) -> None:
         self.keys = keys
-        self._config = config
+        self._bus = bus  # a Session is borrowed; a Config opens one this link owns
         self._timeout = query_timeout_s
         self._session: zenoh.Session | None = None
         self._sub = None
@@ -82,7 +60,8 @@ class SimLink:
         self.last: Observation | None = None
 
     def open(self, req: SpawnRequest) -> SpawnReply:
-        self._session = zenoh.open(self._config)
+        self._session = zenoh.open(self._bus) if isinstance(self._bus, zenoh.Config) \
+            else self._bus
         self.robot = req.robot
         self._sub = self._session.declare_subscriber(
             self.keys.sim("robot", req.robot, "obs"), self._on_obs)
@@ -97,9 +76,9 @@ class SimLink:
                 with contextlib.suppress(zenoh.ZError):
                     entity.undeclare()
         self._sub = self._pub = None
-        if self._session is not None:
+        if self._session is not None and self._session is not self._bus:
             self._session.close()
-            self._session = None
+        self._session = None
 
     def _on_obs(self, sample: zenoh.Sample) -> None:
         with self._cond:  # the callback only keeps the newest bytes (a one-slot ring)

@@ -41,6 +41,7 @@ class Mission:
     requester: str | None = None
     max_steps: int = 40
     reference_plan: list[str] | None = None
+    first_step: int = 0  # a mission resumed after a restart numbers its steps on from there
 
 
 @dataclass(slots=True)
@@ -186,7 +187,7 @@ class PlanningLoop:
                 return self._end(mission, memory, state, M.MissionState.STEP_LIMIT,
                                  f"stopped after {mission.max_steps} steps")
             state = self._current(state)
-            record = StepRecord(step=len(memory))
+            record = StepRecord(step=mission.first_step + len(memory))
             memory.append(record)
             action, state = self._accepted_proposal(mission, state, memory, record)
             if action is None:
@@ -203,6 +204,10 @@ class PlanningLoop:
                                        reason=record.attempts[-1].raw))
                 outcome = (M.MissionState.SUCCEEDED if action.is_end
                            else M.MissionState.IMPRACTICAL)
+                lost = [] if action.is_end else self._lost_robots(memory)
+                if lost:  # feasible with them: the loss is the reason, not "impractical"
+                    return self._end(mission, memory, state, M.MissionState.ROBOT_LOST,
+                                     f"lost {', '.join(lost)} (without them: {action.skill})")
                 return self._end(mission, memory, state, outcome, action.skill, action.skill)
             plan = self._plan_ahead(action)
             try:
@@ -223,7 +228,9 @@ class PlanningLoop:
                 state, failed = self._execute(mission, state, record, action, cancel)
             failures = failures + 1 if failed else 0
             if failures > self.max_failures:
-                return self._end(mission, memory, state, M.MissionState.FAILED,
+                ended = (M.MissionState.ROBOT_LOST if self._lost_robots(memory[-1:])
+                         else M.MissionState.FAILED)
+                return self._end(mission, memory, state, ended,
                                  f"{failures} execution failures in a row; last: "
                                  f"{record.result.code}: {record.result.message}")  # type: ignore[union-attr]
 

@@ -69,6 +69,8 @@ def router(
     connect: list[str] = _connect_opt(),
     zenoh_config: Path = _zenoh_file_opt(),
     lease_s: float = typer.Option(None, "--lease-s", help="transport lease in seconds (default 3)"),
+    program: str = typer.Option("fleet", "--program", help="fleet (this Python zenoh) or zenohd "
+                                "(Eclipse's router binary, on PATH), same settings"),
 ) -> None:
     """Run a zenoh router (the fleet's rendezvous point) until SIGTERM or Ctrl-C."""
     from fleet_bus.zenoh_config import open_session
@@ -80,6 +82,13 @@ def router(
                          config_file=_path(zenoh_config))
     _warn_plain(settings)
     stop = StopSignal().install()
+    if program == "zenohd":
+        from ..zenohd import run_zenohd
+
+        raise typer.Exit(run_zenohd(settings, stop.event))
+    if program != "fleet":
+        from ..output import fail
+        fail("RouterError", f"--program {program!r}: use fleet or zenohd")
     with open_session(settings) as session:
         logging.getLogger("fleet.router").info("router %s listening on %s", session.zid(),
                                                ", ".join(settings.listen_endpoints))
@@ -148,8 +157,22 @@ def planner(
                                          help="timeout of one tool call"),
     warm_up: bool = typer.Option(True, "--warm-up/--no-warm-up",
                                  help="load the backend's models at start, in the background"),
+    sequential: bool = typer.Option(False, "--sequential", help="one step at a time, as in the "
+                                    "paper (language-model backends always are); default: a "
+                                    "plan's independent steps run at once"),
+    wait_timeout_s: float = typer.Option(300.0, "--wait-timeout-s", min=0.1, max=86400,
+                                         help="how long a mission waits for robots another "
+                                         "mission holds (or a busy robot) before it fails"),
+    db: Path = typer.Option(None, "--db", help="SQLite file for missions, events and belief "
+                            "(restored at start; default: kept in memory only)"),
+    resume: bool = typer.Option(True, "--resume/--no-resume", help="resume missions that were "
+                                "running at a restart (else end them: 'planner restarted')"),
+    link_grace_s: float = typer.Option(None, "--link-grace-s", min=0, max=3600,
+                                       help="how long a robot lost mid-step may take to come "
+                                       "back before the planner replans (default: lease + 5 s)"),
 ) -> None:
-    """Serve mission submit/status/cancel and run missions over the live fleet."""
+    """Serve mission submit/status/cancel and run missions over the live fleet. A second
+    planner on the same namespace stands by and takes over if the first one goes."""
     from fleet_bus.zenoh_config import open_session
     from fleet_planner.service import backend_factory, serve_planner
 
@@ -157,19 +180,20 @@ def planner(
 
     _logging()
     loaded_site = _load_site(site)
-    sequential: bool = typer.Option(False, "--sequential", help="one step at a time, as in the "
-                                    "paper (language-model backends always are); default: a "
-                                    "plan's independent steps run at once"),
-    wait_timeout_s: float = typer.Option(300.0, "--wait-timeout-s", min=0.1, max=86400,
-                                         help="how long a mission waits for robots another "
-                                         "mission holds (or a busy robot) before it fails"),
-    backends = backend_factory(backend, allowed=allow_backend, warm_up=warm_up)
+    import threading
+
+    from fleet_planner.linkloss import DEFAULT_GRACE_S
+
+    warmed = threading.Event()  # the planner says ready once its backend can plan
+    backends = backend_factory(backend, allowed=allow_backend, warm_up=warm_up, warmed=warmed)
     stop = StopSignal().install()
     with open_session(_settings(connect, config_file=_path(zenoh_config))) as session:
         stop.arm()
         serve_planner(session, _namespace(namespace), loaded_site, backends, stop.event,
                       max_missions=max_missions, call_timeout_s=call_timeout_s,
-                      sequential=sequential, wait_timeout_s=wait_timeout_s)
+                      sequential=sequential, wait_timeout_s=wait_timeout_s,
+                      db=_path(db), resume=resume, ready=warmed,
+                      link_grace_s=DEFAULT_GRACE_S if link_grace_s is None else link_grace_s)
 
 
 def _load_site(spec: str):
@@ -241,12 +265,14 @@ def robots(
     namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
     zenoh_config: Path = _zenoh_file_opt(),
     wait_s: float = typer.Option(1.0, "--wait-s", help="how long to listen before printing"),
+    as_json: bool = typer.Option(False, "--json", help="print JSON records (for scripts)"),
 ) -> None:
-    """The robots alive now: kind, position, holding, busy, skills."""
+    """The robots alive now: kind, current call, position, load/limit, holding, health,
+    battery, joined-at, last heard."""
     from ..operator import show_robots
 
     show_robots(_operator_settings(connect, zenoh_config, 5.0), _namespace(namespace),
-                watch=watch, wait_s=wait_s)
+                watch=watch, wait_s=wait_s, as_json=as_json)
 
 
 def mission(
@@ -256,16 +282,23 @@ def mission(
     reference: Path = typer.Option(None, "--reference", help="reference plan, one action a line "
                                    "(for RPAS in fleet report)"),
     max_steps: int = typer.Option(40, "--max-steps", min=1, max=1000),
+    timeout_s: float = typer.Option(None, "--timeout-s", min=0.1, help="with --wait: stop "
+                                    "following after this long (exit 3; default: until it ends, "
+                                    "across planner failovers)"),
+    ready_timeout_s: float = typer.Option(120.0, "--ready-timeout-s", min=0.1,
+                                          help="how long to wait for a planner able to plan"),
     connect: list[str] = _connect_opt(),
     namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
     zenoh_config: Path = _zenoh_file_opt(),
 ) -> None:
-    """Submit a mission; with --wait, show its steps live and exit 0 only if it succeeded."""
+    """Submit a mission (once a planner is ready); with --wait, show its steps live and exit 0
+    only if it succeeded."""
     from ..operator import submit_mission
 
     raise typer.Exit(submit_mission(_operator_settings(connect, zenoh_config, 5.0),
                                     _namespace(namespace), task=task, goals=goal or [],
-                                    wait=wait, reference=reference, max_steps=max_steps))
+                                    wait=wait, reference=reference, max_steps=max_steps,
+                                    timeout_s=timeout_s, ready_timeout_s=ready_timeout_s))
 
 
 def missions(

@@ -154,8 +154,8 @@ class Fleet:
         return proc.ready() if wait else proc
 
     def robot_file(self, spec: dict[str, Any], namespace: str | None = None) -> Path:
-        spec = {**spec, "namespace": namespace or self.namespace,
-                "zenoh": {"connect": [self.endpoint]}}
+        spec = {**spec, "namespace": namespace or self.namespace,  # a spec may pick its router
+                "zenoh": spec.get("zenoh") or {"connect": [self.endpoint]}}
         path = self.tmp / f"{spec['name']}-{uuid.uuid4().hex[:6]}.yaml"
         path.write_text(yaml.safe_dump(spec))
         return path

@@ -242,7 +242,8 @@ class FleetRegistry:
     def _robot_of(self, key: object, leaf: str) -> str | None:
         parsed = self.keys.parse_robot_key(str(key))
         if parsed is None or parsed[1] != leaf or not is_robot(parsed[0]):
-            log.warning("registry: ignored %s on %s (not a robot key)", leaf, key)
+            BAD_INPUT.report(f"{leaf}:{key}", f"registry: ignored {leaf} on {key} (not a robot "
+                             "key)")
             return None
         return parsed[0]
 

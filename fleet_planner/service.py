@@ -29,7 +29,8 @@ from functools import partial
 
 import zenoh
 
-from fleet_bus.provenance import Stamp
+from fleet_bus.badinput import BadInput
+from fleet_bus.provenance import Stamp, querier
 from fleet_bus.readiness import declare_ready
 from fleet_bus.registry import FleetRegistry
 from fleet_bus.serve import QueryServer, refuse, reply
@@ -79,6 +80,8 @@ class MissionRun:
     lock: threading.Lock = field(default_factory=threading.Lock)
     request: M.MissionRequest | None = None
     resumed: bool = False  # restored unfinished from the store: settle its call in flight first
+    submitted_by: str | None = None  # session ids, as stamped on the queries (provenance.py)
+    cancelled_by: str | None = None
 
     def status(self, with_events: bool, planner: str | None = None) -> M.MissionStatus:
         with self.lock:
@@ -89,7 +92,7 @@ class MissionRun:
                 created=self.created, updated=self.updated,
                 events=list(self.events) if with_events else [],
                 reference_plan=self.mission.reference_plan, request=self.request,
-                planner=planner)
+                planner=planner, submitted_by=self.submitted_by, cancelled_by=self.cancelled_by)
 
 
 class MissionService:
@@ -109,6 +112,7 @@ class MissionService:
         self.started = time.time()
         self.restored = 0
         self._restore_done = threading.Event()  # "ready" in PlannerInfo waits for it too
+        self.bad_input = BadInput(log)  # bad payloads: counted, logged at a bounded rate
         self._link_loss = LinkLoss(session, keys, registry, grace_s=link_grace_s)
         self.site = site
         self.registry = registry
@@ -189,7 +193,7 @@ class MissionService:
         try:
             request = decode(_payload(query), M.MissionRequest)
         except DecodeError as exc:
-            log.warning("planner: bad mission request dropped: %s", exc)
+            self.bad_input.report("submit", f"planner: bad mission request dropped: {exc}")
             return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
         try:
             run = self.submit(request)
@@ -197,6 +201,8 @@ class MissionService:
             return _refuse(query, M.ErrorCode.BAD_REQUEST, str(exc), "d.backend")
         except OverflowError as exc:
             return _refuse(query, M.ErrorCode.OVERLOADED, str(exc))
+        run.submitted_by = querier(query) or "unstamped"
+        log.info("mission %s submitted by session %s", run.mission.mission_id, run.submitted_by)
         _reply(query, self.keys.mission_submit(),
                M.MissionAccepted(mission_id=run.mission.mission_id, queued_at=run.created))
 
@@ -236,7 +242,9 @@ class MissionService:
         key = self.keys.mission_cancel(run.mission.mission_id)
         if run.done.is_set():
             return _reply(query, key, M.Ack(ok=False, message=f"already {run.state}"))
-        run.reason = order.reason
+        run.cancelled_by = querier(query) or "unstamped"
+        run.reason = f"{order.reason} (by session {run.cancelled_by})"
+        log.info("mission %s cancelled by session %s", run.mission.mission_id, run.cancelled_by)
         run.cancel.set()
         _reply(query, key, M.Ack(ok=True, message=f"cancelling {run.mission.mission_id}"))
 

@@ -24,6 +24,7 @@ from functools import partial
 import zenoh
 from pydantic import ValidationError
 
+from fleet_bus.badinput import BadInput
 from fleet_bus.provenance import Stamp
 from fleet_bus.serve import QueryServer, reply
 from fleet_bus.serve import payload as payload_bytes
@@ -77,6 +78,7 @@ class Agent:
         self.card = card
         self._on_disconnect = on_disconnect  # None: motion stops, other skills finish
         self._recent = RecentResults()
+        self.bad_input = BadInput(log)  # bad payloads: counted, logged at a bounded rate
         self._link: LinkWatch | None = None
         self._outage: list[str] = []  # what the agent did while the link was down
         self._up_since: float | None = None
@@ -187,7 +189,7 @@ class Agent:
         try:
             cancel = decode(payload_bytes(query), Cancel, max_bytes=self._max_payload)
         except DecodeError as exc:
-            log.warning("%s: bad cancel payload dropped: %s", self.name, exc)
+            self.bad_input.report("cancel", f"{self.name}: bad cancel payload dropped: {exc}")
             return reply_error(query, ErrorCode.DECODE_ERROR, str(exc), exc.field)
         job = self._running
         if job is None or cancel.call_id not in (None, job.call.call_id):
@@ -207,11 +209,12 @@ class Agent:
         try:
             call = decode(payload_bytes(query), ToolCall, max_bytes=self._max_payload)
         except DecodeError as exc:
-            log.warning("%s: bad %s call dropped: %s", self.name, skill, exc)
+            self.bad_input.report(skill, f"{self.name}: bad {skill} call dropped: {exc}")
             return reply_error(query, ErrorCode.DECODE_ERROR, str(exc), exc.field)
         problem = self.check_call(call, skill)
         if problem is not None:
-            log.warning("%s: refused %s call %s: %s", self.name, skill, call.call_id, problem[1])
+            self.bad_input.report(skill, f"{self.name}: refused {skill} call {call.call_id}: "
+                                  f"{problem[1]}")
             return reply_error(query, ErrorCode.BAD_REQUEST, problem[1], problem[0])
         if self._stopping.is_set():
             return reply_error(query, ErrorCode.UNAVAILABLE, f"{self.name} is shutting down")

@@ -17,7 +17,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from fleet_bus.client import FleetClient, PlannerError
-from fleet_bus.readiness import wait_ready
+from fleet_bus.readiness import ready_members, wait_ready
 from fleet_bus.registry import FleetRegistry, RobotEntry
 from fleet_bus.zenoh_config import ZenohSettings, open_session
 from fleet_observer.report import describe, gantt_png, timeline
@@ -134,7 +134,12 @@ def submit_mission(settings: ZenohSettings, namespace: str, *, task: str, goals:
 
 
 def _wait_planner_ready(session, keys: Keys, timeout_s: float) -> None:
-    """A mission goes to a planner able to plan (its backend warmed up), with a visible wait."""
+    """A mission goes to a planner able to plan (its backend warmed up), with a visible wait;
+    with no planner up at all (no candidacy token) it says so at once."""
+    if not ready_members(session, keys, "planner") and not list(
+            session.liveliness().get(keys.any_planner_leader(), timeout=1.0)):
+        fail("PlannerError", f"no planner answered in {keys.namespace} (is `fleet planner` "
+             "running there?)")
     with console.status("waiting for a planner able to plan...") as status:
         ready = wait_ready(session, keys, "planner", timeout_s, on_wait=lambda t: status.update(
             f"waiting for a planner able to plan ({t:.0f}/{timeout_s:.0f} s; is `fleet planner` "

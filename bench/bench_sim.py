@@ -33,41 +33,20 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 import yaml  # noqa: E402
 from fleetproc import Fleet, child_env  # noqa: E402
 from rich.progress import track  # noqa: E402
+from sim_site import ARM, join_world  # noqa: E402
+from sim_site import MOVE as SIM_MOVE  # noqa: E402
+from sim_site import SKILL_SITE as SITE  # noqa: E402
 
 import sim_world  # noqa: E402,F401  (picks the GL backend before MuJoCo loads)
 from protocol.codec import decode  # noqa: E402
 from protocol.keys import Keys  # noqa: E402
 from protocol.messages import SkillErrorCode as E  # noqa: E402
 from protocol.sim import Command, ObjectStates, SpawnRequest  # noqa: E402
-from protocol.site import RobotCard, Site  # noqa: E402
+from protocol.site import Site  # noqa: E402
 from robot_agent.drivers.sim import SimDriver  # noqa: E402
 from sim_world.world import World  # noqa: E402
 
-SITE = {
-    "name": "bench",
-    "workspaces": [
-        {"name": "ws_ground", "positions": [f"position#{i}" for i in range(1, 10)]},
-        {"name": "ws_table", "furniture": "table",
-         "positions": [f"position#{i}" for i in range(10, 16)]},
-        {"name": "ws_desk", "furniture": "desk",
-         "positions": [f"position#{i}" for i in range(20, 24)]},
-        {"name": "ws_shelf", "furniture": "shelf", "positions": ["position#30", "position#31"]},
-    ],
-    "objects": [
-        {"name": "obj_box", "position": "position#10", "weight": 200},
-        {"name": "obj_heavy", "position": "position#11", "weight": 5000},
-        {"name": "obj_cube", "position": "position#13", "weight": 150},
-        {"name": "obj_crate", "position": "position#30", "weight": 300},
-        {"name": "obj_spill", "position": "position#20", "weight": 80},
-        {"name": "obj_jar", "position": "position#21", "weight": 300},
-        {"name": "obj_button", "position": "position#22", "weight": 200},
-        {"name": "obj_letter", "position": "position#3", "weight": 50},
-        {"name": "obj_brick", "position": "position#4", "weight": 2000},
-        {"name": "obj_tissue", "position": "position#23", "weight": 60},
-    ],
-}
-MOVE = ["moveto(name, position#x)"]
-ARM = ["pick(name)", "place(position#x)", "wipe(name)", "unscrew(name)", "press(name)"]
+MOVE = [SIM_MOVE]
 ONE_CPU = {0}
 
 
@@ -90,8 +69,7 @@ def one_seed(fleet: Fleet, site_file: Path, seed: int, tally, walls) -> None:
     drivers = []
 
     def join(name, kind, pos, workload, skills):
-        d = SimDriver(connect=[fleet.endpoint], namespace=ns)
-        d.open(RobotCard(name=name, kind=kind, position=pos, workload=workload, skills=skills))
+        d = join_world(fleet, ns, name, kind, pos, workload, skills)
         drivers.append(d)
         return d
 
@@ -216,8 +194,7 @@ def _four_busy(fleet: Fleet, seconds: float) -> float:
     ]
     drivers = {}
     for name, kind, pos, skills, _ in plans:
-        d = SimDriver(connect=[fleet.endpoint], namespace=fleet.namespace)
-        d.open(RobotCard(name=name, kind=kind, position=pos, workload=1000, skills=skills))
+        d = join_world(fleet, fleet.namespace, name, kind, pos, 1000, skills)
         drivers[name] = d
     stop = time.monotonic() + seconds
 

@@ -19,10 +19,10 @@ zenoh: {mode: client, connect: [tcp/127.0.0.1:7447]}   # read by the CLI, not he
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator
 from pydantic_core import PydanticCustomError
 
 from protocol.errors import FleetError
@@ -78,6 +78,19 @@ class AgentConfig(BaseModel):
             workload=self.workload, position=self.position, driver=self.driver.type,
             software_version=self.software_version,
         )
+
+
+def robot_file_schema() -> dict[str, Any]:
+    """The JSON schema of a robot file, `driver:` as one of every registered driver's config."""
+    drivers = tuple(DriverConfig.registry.values())
+    union = TypeAdapter(Annotated[Union[drivers], Field(discriminator="type")])  # noqa: UP007
+    schema = AgentConfig.model_json_schema()
+    driver = union.json_schema(ref_template="#/$defs/{model}")
+    schema.setdefault("$defs", {}).update(driver.pop("$defs", {}))
+    schema["$defs"].pop("DriverConfig", None)  # the base: every driver's config replaces it
+    schema["properties"]["driver"] = {**driver, "description": "the driver and its options; "
+                                      "`type` picks the driver"}
+    return schema
 
 
 def parse_agent_config(data: Any, origin: str = "robot config") -> AgentConfig:

@@ -11,43 +11,17 @@ import threading
 import pytest
 import yaml
 from fleetproc import Fleet
+from sim_site import ARM, MOVE, join_world
+from sim_site import SKILL_SITE as SITE
 
 from protocol.codec import decode, encode
 from protocol.keys import Keys
 from protocol.messages import ErrorReply, SkillErrorCode
 from protocol.sim import Layout, LayoutQuery, ObjectStates, SpawnRequest
-from protocol.site import RobotCard
 from robot_agent.drivers.sim import SimDriver
 
 pytestmark = pytest.mark.integration
 
-SITE = {
-    "name": "simtest",
-    "workspaces": [
-        {"name": "ws_ground", "positions": [*(f"position#{i}" for i in range(1, 10)),
-                                            "position#40", "position#41"]},
-        {"name": "ws_table", "furniture": "table",
-         "positions": [f"position#{i}" for i in range(10, 16)]},
-        {"name": "ws_desk", "furniture": "desk",
-         "positions": [f"position#{i}" for i in range(20, 24)]},
-        {"name": "ws_shelf", "furniture": "shelf", "positions": ["position#30", "position#31"]},
-    ],
-    "objects": [
-        {"name": "obj_box", "position": "position#10", "weight": 200},
-        {"name": "obj_heavy", "position": "position#11", "weight": 5000},
-        {"name": "obj_parcel", "position": "position#12", "weight": 800},
-        {"name": "obj_cube", "position": "position#13", "weight": 150},
-        {"name": "obj_crate", "position": "position#30", "weight": 300},
-        {"name": "obj_spill", "position": "position#20", "weight": 80},
-        {"name": "obj_jar", "position": "position#21", "weight": 300},
-        {"name": "obj_button", "position": "position#22", "weight": 200},
-        {"name": "obj_letter", "position": "position#3", "weight": 50},
-        {"name": "obj_brick", "position": "position#4", "weight": 2000},
-        {"name": "obj_pack", "position": "position#40", "weight": 250},
-    ],
-}
-MOVE = "moveto(name, position#x)"
-ARM = ["pick(name)", "place(position#x)", "wipe(name)", "unscrew(name)", "press(name)"]
 
 
 @pytest.fixture(scope="module")
@@ -69,8 +43,7 @@ def world(tmp_path_factory):
 
 def join(world, name: str, kind: str, position: str, workload: int, skills) -> SimDriver:
     fleet, drivers = world
-    d = SimDriver(connect=[fleet.endpoint], namespace=fleet.namespace)
-    d.open(RobotCard(name=name, kind=kind, position=position, workload=workload, skills=skills))
+    d = join_world(fleet, fleet.namespace, name, kind, position, workload, skills)
     drivers.append(d)
     return d
 
@@ -254,9 +227,7 @@ def test_a_seed_reproduces_a_lockstep_run_over_the_bus(tmp_path):
             proc = fleet.spawn("sim", "sim", "--site", str(site), "--fast", "--seed", "7",
                                "-e", fleet.endpoint, "-n", ns)
             assert proc.wait_log("sim world ready", 30), proc.log()
-            d = SimDriver(connect=[fleet.endpoint], namespace=ns)
-            d.open(RobotCard(name="ro_arm1", kind="arm", position="position#15",
-                             workload=1000, skills=ARM))
+            d = join_world(fleet, ns, "ro_arm1", "arm", "position#15", 1000, ARM)
             try:
                 _ok(run(d, "pick", "obj_cube"))
                 _ok(run(d, "place", "position#14"))
@@ -281,9 +252,7 @@ def test_a_paced_world_steps_on_its_own_and_serves_skills(tmp_path):
         clocks: list = []
         with session.declare_subscriber(Keys(fleet.namespace).sim("clock"),
                                         lambda s: clocks.append(s.payload.to_bytes())):
-            d = SimDriver(connect=[fleet.endpoint], namespace=fleet.namespace)
-            d.open(RobotCard(name="ro_dog1", kind="dog", position="position#1", workload=1000,
-                             skills=[MOVE]))
+            d = join_world(fleet, fleet.namespace, "ro_dog1", "dog", "position#1", 1000, [MOVE])
             try:
                 _ok(run(d, "moveto", "none", "position#2"))
                 assert d.state().position == "position#2"

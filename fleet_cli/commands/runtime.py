@@ -113,26 +113,35 @@ def _warn_plain(settings) -> None:
 
 
 def agent(
-    config: list[Path] = typer.Option(..., "--config", "-c",
+    config: list[Path] = typer.Option([], "--config", "-c",
                                       help="robot file (repeat to host several robots)"),
     connect: list[str] = _connect_opt(),
     namespace: str = typer.Option(None, "--namespace", "-n", help=NS_HELP),
     zenoh_config: Path = _zenoh_file_opt(),
+    schema: bool = typer.Option(False, "--schema", help="print the JSON schema of a robot "
+                                "file (every driver's options) and exit"),
 ) -> None:
     """Run robot agents: liveliness token, card, skills, cancel, state; stop on SIGTERM."""
     from fleet_bus.zenoh_config import open_session
-    from robot_agent.config import load_agent_config
+    from robot_agent.config import load_agent_config, robot_file_schema
     from robot_agent.host import run_agents
 
+    from ..output import fail
     from ..signals import StopSignal
 
+    if schema:
+        import json
+
+        print(json.dumps(robot_file_schema(), indent=2))
+        return
+    if not config:
+        fail("UsageError", "give a robot file with --config (or --schema to see its fields)")
     _logging()
     configs = [load_agent_config(p) for p in config]
     if namespace:
         configs = [c.model_copy(update={"namespace": _namespace(namespace)}) for c in configs]
     names = [c.name for c in configs]
     if len(set(names)) != len(names):
-        from ..output import fail
         fail("AgentConfigError", f"the same robot name twice in {', '.join(names)}")
     zfile = _path(zenoh_config)
     stop = StopSignal().install()

@@ -49,7 +49,7 @@ DEFAULT_PARAMS: dict[str, float] = {
 BATT_FULL, BATT_EMPTY = 12.6, 10.0
 # streamed messages and their default periods in wall seconds
 STREAMS: dict[str, float] = {
-    "HEARTBEAT": 1.0, "SYS_STATUS": 1.0, "GPS_RAW_INT": 0.5, "EXTENDED_SYS_STATE": 1.0,
+    "HEARTBEAT": 1.0, "SYS_STATUS": 1.0, "GPS_RAW_INT": 0.5, "EXTENDED_SYS_STATE": 0.25,
     "LOCAL_POSITION_NED": 0.1, "GLOBAL_POSITION_INT": 0.1, "ATTITUDE": 0.1, "VFR_HUD": 0.25,
 }
 SENSORS = (mav.MAV_SYS_STATUS_SENSOR_3D_GYRO | mav.MAV_SYS_STATUS_SENSOR_3D_ACCEL

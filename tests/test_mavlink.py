@@ -25,6 +25,7 @@ from fleetproc import Fleet, free_port, wait_until
 os.environ.setdefault("MAVLINK20", "1")
 from pymavlink import mavutil  # noqa: E402
 
+from fleet_bus.client import FleetClient  # noqa: E402
 from protocol import messages as M  # noqa: E402
 from protocol.codec import decode, encode  # noqa: E402
 from protocol.keys import Keys  # noqa: E402
@@ -37,8 +38,9 @@ from sim_world.mavlink_vehicle import ned_positions  # noqa: E402
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 mav = mavutil.mavlink
 SITE = {"name": "mavtest", "workspaces": [
-    {"name": "ws_ground", "positions": [f"position#{i}" for i in range(1, 9)]}],
-    "objects": [{"name": "obj_letter", "position": "position#1", "weight": 50},
+    {"name": "ws_ground", "positions": [f"position#{i}" for i in range(1, 9)]},
+    {"name": "ws_table", "furniture": "table", "positions": ["position#10", "position#11"]}],
+    "objects": [{"name": "obj_letter", "position": "position#10", "weight": 50},
                 {"name": "obj_brick", "position": "position#8", "weight": 2000}]}
 MOVE = ["moveto(name, position#x)"]
 
@@ -132,10 +134,10 @@ def world(tmp_path_factory):
     with Fleet(tmp) as fleet:
         fleet.router()
         proc = fleet.spawn(
-            "sim", "sim", "--site", str(site), "--rtf", "2", "-e", fleet.endpoint,
+            "sim", "sim", "--site", str(site), "--rtf", "3", "-e", fleet.endpoint,
             "-n", fleet.namespace,
             "--mavlink", f"ro_drone1=tcp:127.0.0.1:{ports[0]},tcp:127.0.0.1:{ports[1]},"
-                         "at=position#1,workload=300",
+                         "at=position#10,workload=300",
             "--mavlink", f"ro_drone2=tcp:127.0.0.1:{ports[2]},tcp:127.0.0.1:{ports[3]},"
                          "at=position#4,workload=300,sysid=1")
         assert proc.wait_log("sim world ready", 30), proc.log()
@@ -170,26 +172,35 @@ def near(world, robot: str, position: str, tol: float = 0.25) -> bool:
     return math.hypot(x - p[0], y - p[1]) < tol
 
 
-# --- the agent --------------------------------------------------------------------------------
-def test_agent_flies_its_cargo_over_tcp_and_lands_where_the_world_says(world):
-    """An agent process with the mavlink driver; the test calls its skill as the planner does."""
+# --- the mission --------------------------------------------------------------------------------
+def test_a_mission_flies_the_drone_through_its_agent_over_tcp(world):
+    """Planner and agents as processes: the arm (kinematic) hands the letter over, the agent with
+    the mavlink driver flies it off the table; the world says where drone and letter are."""
     fleet = world["fleet"]
-    fleet.agents({"name": "ro_drone1", "kind": "drone", "workload": 300,
-                  "position": "position#1", "skills": MOVE, "state_period_s": 0.5,
-                  "driver": {"type": "mavlink", "connection": f"tcp:127.0.0.1:"
-                             f"{world['ports'][0]}", "altitude_m": 1.2, "positions": world["ned"],
-                             "site": str(world["site"])}})
+    planner = fleet.planner(world["site"])
+    arm = {"name": "ro_arm1", "kind": "arm", "workload": 1000, "position": "position#11",
+           "skills": ["pick(name)", "place(position#x)"],
+           "driver": {"type": "kinematic", "default_s": 0.05}}
+    drone = {"name": "ro_drone1", "kind": "drone", "workload": 300, "position": "position#10",
+             "skills": MOVE, "state_period_s": 0.5,
+             "driver": {"type": "mavlink", "connection": f"tcp:127.0.0.1:{world['ports'][0]}",
+                        "altitude_m": 1.2, "positions": world["ned"],
+                        "site": str(world["site"])}}
+    fleet.agents(arm, drone)
+    fleet.joined(planner, "ro_arm1", "ro_drone1")
     keys = Keys(fleet.namespace)
     states: list[bytes] = []
     fleet.session().declare_subscriber(keys.robot_state("ro_drone1"),
                                        lambda s: states.append(s.payload.to_bytes()))
-    call = M.ToolCall(call_id="fly1", robot="ro_drone1", skill="moveto",
-                      args=["obj_letter", "position#6"], timeout_s=120)
-    replies = list(fleet.session().get(keys.robot_skill("ro_drone1", "moveto"),
-                                       payload=encode(call), timeout=130))
-    result = decode(replies[0].ok.payload.to_bytes(), M.SkillResult)
-    assert result.ok, result
-    assert result.end_state.position == "position#6" and result.measured["error_m"] < 0.25
+    client = FleetClient(fleet.session(), keys, timeout_s=10)
+    accepted = client.submit(M.MissionRequest(goals=[M.GoalSpec.parse("obj_letter@position#6")]))
+    got: list[M.MissionStatus] = []
+    assert wait_until(lambda: got.append(client.status(accepted.mission_id, with_events=True))
+                      or got[-1].state.finished, 120, step=0.2), got[-1]
+    status = got[-1]
+    assert status.state == M.MissionState.SUCCEEDED, status
+    assert any("ro_drone1" in a and "moveto" in a and "position#6" in a
+               for a in status.executed), status.executed
     assert near(world, "ro_drone1", "position#6")
     replies = list(fleet.session().get(keys.sim("objects"), timeout=10))
     objects = {o.name: o for o in decode(replies[0].ok.payload.to_bytes(), ObjectStates).objects}
@@ -197,10 +208,10 @@ def test_agent_flies_its_cargo_over_tcp_and_lands_where_the_world_says(world):
     target = world["layout"].position("position#6").xyz
     assert math.dist(objects["obj_letter"].xyz[:2], target[:2]) < 0.3
     flying = [decode(b, M.RobotState) for b in states]
-    assert any(s.busy for s in flying) and flying[-1].battery is not None
     last = flying[-1]  # the autopilot's view, published by the agent
+    assert last.position == "position#6" and last.battery is not None
     assert last.gps_fix == 3 and last.armed is False and last.mode == "LAND", last
-    assert any(s.armed and s.mode == "GUIDED" for s in flying)
+    assert any(s.busy and s.armed and s.mode == "GUIDED" for s in flying)
 
 
 def test_mavproxy_connects_and_reads_mode_and_position(world):
@@ -357,6 +368,22 @@ def test_a_failsafe_mode_change_ends_the_skill_with_its_cause(world, drone):
     assert not out.ok and out.code is SkillErrorCode.DRIVER_ERROR, out
     assert "failsafe" in out.message and "LAND" in out.message, out.message
     gcs.grounded(60)
+
+
+def test_low_battery_in_flight_ends_the_skill_with_its_cause(world, drone):
+    driver, _, gcs = drone
+    t, box = in_background(fly, driver, "position#3")
+    assert wait_until(lambda: gcs.altitude > 0.9, 30)
+    gcs.param("SIM_BATT_VOLTAGE", 10.4)  # SITL's way to drain a battery at once
+    try:
+        t.join(20)
+        out = box[0]
+        assert not out.ok and out.code is SkillErrorCode.DRIVER_ERROR, out
+        assert "attery" in out.message, out.message  # the vehicle's failsafe text or ours
+        assert wait_until(lambda: gcs.mode == 6, 10)  # returning to launch
+        gcs.grounded(60)
+    finally:
+        gcs.param("SIM_BATT_VOLTAGE", 12.6)
 
 
 def test_robot_file_errors_name_the_field():

@@ -178,7 +178,7 @@ class Flight:
     def _hold(self) -> str:
         """Hold position where the vehicle is (cancel, timeout, no progress)."""
         self.link.set_setpoint(None)
-        if not self.t.armed or self.t.landed_state == ON_GROUND:
+        if not self.t.armed:  # armed: hold, whatever a late landed state says
             return "on the ground"
         mode = self.ap.hold_modes[self.cfg.hold_mode]
         result = self.link.command(mav.MAV_CMD_DO_SET_MODE, *self.ap.mode_params(mode))

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import threading
-import time
 
 import pytest
 from fleetproc import free_port, wait_until
 
-from fleet_bus.registry import Change, FleetRegistry
+from fleet_bus.registry import BAD_INPUT, Change, FleetRegistry
 from fleet_bus.zenoh_config import (
     ZenohConfigError,
     ZenohSettings,
@@ -170,8 +169,10 @@ def test_registry_sees_robots_already_up_and_ignores_garbage(arm, bus):
         planner.put(KEYS.robot_card("ro_arm1"), encode(RobotCard(
             name="ro_fake", skills=["pick(name)"], workload=1, position="position#1")))
         planner.put(f"{NS}/robot/notarobot/state", b"x")
+        bad = f"alive:{NS}/robot/BAD/alive"  # counted once the registry has turned it away
+        seen = BAD_INPUT.by_source.get(bad, 0)
         with planner.liveliness().declare_token(f"{NS}/robot/BAD/alive"):
-            time.sleep(0.3)
+            assert wait_until(lambda: BAD_INPUT.by_source.get(bad, 0) > seen, 5)
         assert list(reg.robots()) == ["ro_arm1"]
         assert reg.card("ro_arm1").name == "ro_arm1"
 

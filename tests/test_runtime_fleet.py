@@ -36,7 +36,11 @@ def test_two_namespaces_on_one_router_do_not_see_each_other(fleet):
     mine, theirs = fleet.registry(), fleet.registry(other)
     assert mine.wait_for(lambda r: len(r) == 2, 20)
     assert theirs.wait_for(lambda r: len(r) == 1, 20)
-    time.sleep(0.3)
+    # a barrier instead of a pause: a robot joining `other` now reaches their registry; had it
+    # leaked, it would have reached ours on the same path by then
+    with fleet.session().liveliness().declare_token(Keys(other).robot_alive("ro_car9")):
+        assert wait_until(lambda: theirs.entry("ro_car9") is not None, 10)  # joined, no card
+        assert mine.entry("ro_car9") is None
     assert sorted(mine.robots()) == ["ro_arm1", "ro_dog1"]
     assert mine.card("ro_dog1").position == "position#1"
     assert theirs.card("ro_dog1").position == "position#7"

@@ -128,7 +128,7 @@ def test_router_and_agents_on_separate_network_namespaces(topo, tmp_path):
             threading.Thread(target=lambda: list(session.get(
                 keys.robot_skill("ro_dog1", "moveto"), payload=encode(long), timeout=40)),
                 daemon=True).start()
-            time.sleep(0.3)
+            assert reg.wait_for(lambda r: (s := r["ro_dog1"].state) is not None and s.busy, 5)
             lost = threading.Event()
             reg.watch("ro_dog1", lambda _n: lost.set())
             t0 = time.monotonic()

@@ -5,7 +5,7 @@
 office:
   workspaces: {ws_desk: [1, 2, 3, 4], ws_cupboard: [5, 6], ws_printer: [7, 8], ws_ground: [9, 10, 11, 12]}
   objects: {obj_cup: 1 250, obj_stapler: 5 300, obj_paper_ream: 6 2500, obj_documents: 2 400,
-            obj_laptop: 3 1500, obj_coffee_spill: 4 0, obj_toner: 8 900}
+            obj_laptop: 4 1500, obj_coffee_spill: 4 0, obj_toner: 8 900}
   users: {"user#1": 3}
   robots: {ro_arm: 2 3000 pick place wipe, ro_arm2: 5 3000 pick place, ro_arm3: 7 3000 pick place,
            ro_dog: 9 8000 moveto, ro_drone: 10 1000 moveto}

@@ -136,7 +136,7 @@ def world(tmp_path_factory):
         proc = fleet.spawn(
             "sim", "sim", "--site", str(site), "--rtf", "3", "-e", fleet.endpoint,
             "-n", fleet.namespace,
-            "--mavlink", f"ro_drone1=tcp:127.0.0.1:{ports[0]},tcp:127.0.0.1:{ports[1]},"
+            "--mavlink", f"ro_drone1=tcp:127.0.0.1:{ports[0]},udpout:127.0.0.1:{ports[1]},"
                          "at=position#10,workload=300",
             "--mavlink", f"ro_drone2=tcp:127.0.0.1:{ports[2]},tcp:127.0.0.1:{ports[3]},"
                          "at=position#4,workload=300,sysid=1")
@@ -215,12 +215,13 @@ def test_a_mission_flies_the_drone_through_its_agent_over_tcp(world):
 
 
 def test_mavproxy_connects_and_reads_mode_and_position(world):
-    """A real ground station on the vehicle's second port: it sees a copter, its parameters,
-    its home waypoint, changes its mode and prints its local position."""
+    """A real ground station where the vehicle sends its UDP stream (as a GCS listens on
+    14550): it sees a copter, its parameters, its home waypoint, sets its mode and prints its
+    local position."""
     port = world["ports"][1]
     commands = b"param fetch\nwp list\nmode GUIDED\nstatus LOCAL_POSITION_NED\nstatus HEARTBEAT\n"
     proc = subprocess.Popen([os.path.join(os.path.dirname(sys.executable), "mavproxy.py"),
-                             f"--master=tcp:127.0.0.1:{port}", "--state-basedir",
+                             f"--master=udpin:127.0.0.1:{port}", "--state-basedir",
                              str(world["fleet"].tmp)], cwd=world["fleet"].tmp,
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, env={**os.environ, "MAVLINK20": "1"})

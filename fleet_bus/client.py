@@ -13,6 +13,7 @@ from contextlib import contextmanager
 
 import zenoh
 
+from fleet_bus.provenance import Stamp
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.errors import FleetError
@@ -29,10 +30,19 @@ class FleetClient:
         self.keys = keys
         self._session = session
         self._timeout = timeout_s
+        self._stamp: Stamp | None = None
 
-    def _ask(self, key: str, payload: bytes | None, expected: type, what: str) -> list:
+    def _source(self) -> zenoh.SourceInfo:
+        """Our session's id on submit and cancel, so the planner records who asked."""
+        if self._stamp is None:  # a local entity lends its id (publishers cost no traffic)
+            self._stamp = Stamp(self._session.declare_publisher(self.keys.mission_submit()))
+        return self._stamp()
+
+    def _ask(self, key: str, payload: bytes | None, expected: type, what: str, *,
+             stamped: bool = False) -> list:
         out = []
-        for rep in self._session.get(key, payload=payload, timeout=self._timeout):
+        source = {"source_info": self._source()} if stamped else {}
+        for rep in self._session.get(key, payload=payload, timeout=self._timeout, **source):
             try:
                 if rep.ok is not None:
                     out.append(decode(rep.ok.payload.to_bytes(), expected))
@@ -43,8 +53,9 @@ class FleetClient:
             raise PlannerError(f"{what}: {err.code}: {err.message}")
         return out
 
-    def _one(self, key: str, payload: bytes | None, expected: type, what: str):
-        replies = self._ask(key, payload, expected, what)
+    def _one(self, key: str, payload: bytes | None, expected: type, what: str, *,
+             stamped: bool = False):
+        replies = self._ask(key, payload, expected, what, stamped=stamped)
         if not replies:
             raise PlannerError(f"{what}: no planner answered on {key} within {self._timeout:g} s "
                                f"(is `fleet planner` running in namespace {self.keys.namespace}?)")
@@ -52,7 +63,7 @@ class FleetClient:
 
     def submit(self, request: M.MissionRequest) -> M.MissionAccepted:
         return self._one(self.keys.mission_submit(), encode(request), M.MissionAccepted,
-                         "submit")
+                         "submit", stamped=True)
 
     def status(self, mission_id: str, *, with_events: bool = False) -> M.MissionStatus:
         return self._one(self.keys.mission_status(mission_id),
@@ -66,7 +77,7 @@ class FleetClient:
 
     def cancel(self, mission_id: str, reason: str = "cancelled by operator") -> M.Ack:
         return self._one(self.keys.mission_cancel(mission_id), encode(M.Cancel(reason=reason)),
-                         M.Ack, f"cancel {mission_id}")
+                         M.Ack, f"cancel {mission_id}", stamped=True)
 
     def site(self) -> Site:
         return self._one(self.keys.site(), None, Site, "site")

@@ -50,3 +50,9 @@ def replier(reply: zenoh.Reply) -> str | None:
 
 def session_id(session: zenoh.Session) -> str:
     return str(session.zid())
+
+
+def querier(query: zenoh.Query) -> str | None:
+    """The session id a query says it came from (FleetClient stamps submit and cancel)."""
+    info = query.source_info
+    return str(info.source_id.zid) if info is not None else None

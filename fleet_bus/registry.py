@@ -101,6 +101,7 @@ class FleetRegistry:
         self._next_watch = 0
         self._epoch = 0
         self._newly_conflicted: list[str] = []  # worker thread only
+        self._checking: set[str] = set()  # conflicted robots with a check round in flight
         self._entities: list = []
         self._thread: threading.Thread | None = None
 
@@ -282,15 +283,17 @@ class FleetRegistry:
 
         self._ask_card(name, on_reply, on_done)
 
-    def _ask_card(self, name: str, on_reply: Callable, on_done: Callable) -> None:
+    def _ask_card(self, name: str, on_reply: Callable, on_done: Callable) -> bool:
         # Every queryable answers (target ALL, no consolidation): a second one is a stranger.
         try:
             self._session.get(self.keys.robot_card(name), zenoh.handlers.Callback(on_reply, on_done),
                               target=zenoh.QueryTarget.ALL,
                               consolidation=zenoh.ConsolidationMode.NONE,
                               timeout=self._card_timeout)
+            return True
         except zenoh.ZError as exc:
             log.warning("registry: cannot ask %s for its card: %s", name, exc)
+            return False
 
     def _on_card_reply(self, name: str, epoch: int, rep: zenoh.Reply) -> None:
         if rep.ok is None:
@@ -386,13 +389,16 @@ class FleetRegistry:
 
     def _recheck(self) -> None:
         with self._lock:
-            names = [(n, e.epoch) for n, e in self._robots.items() if e.conflict]
+            names = [(n, e.epoch) for n, e in self._robots.items()
+                     if e.conflict and n not in self._checking]
         for name, epoch in names:
+            self._checking.add(name)  # one round at a time per robot
             answers: dict[str, bytes] = {}
             started = time.time()
-            self._ask_card(name, lambda r, n=name, a=answers: self._inbox.put(
-                ("check_reply", r, a)), lambda n=name, e=epoch, a=answers, t=started:
-                self._inbox.put(("check_done", n, e, a, t)))
+            if not self._ask_card(name, lambda r, a=answers: self._inbox.put(
+                    ("check_reply", r, a)), lambda n=name, e=epoch, a=answers, t=started:
+                    self._inbox.put(("check_done", n, e, a, t))):
+                self._checking.discard(name)
 
     @staticmethod
     def _on_check_reply(rep: zenoh.Reply, answers: dict[str, bytes]) -> None:
@@ -401,13 +407,14 @@ class FleetRegistry:
 
     def _on_check_done(self, name: str, epoch: int, answers: dict[str, bytes],
                        started: float) -> None:
+        self._checking.discard(name)
         card = None
         if len(answers) == 1 and "(unknown)" not in answers:
             card = self._from(name, next(iter(answers.values())), RobotCard, "card")
         with self._lock:
             entry = self._robots.get(name)
             if card is None or entry is None or entry.epoch != epoch or \
-                    entry.stranger_at >= started:
+                    entry.conflict is None or entry.stranger_at >= started:
                 return
             entry.session, entry.conflict, entry.card = next(iter(answers)), None, card
             self._lock.notify_all()

@@ -60,9 +60,12 @@ def _join(sup: Supervisor, name: str, robot_file: Path) -> None:
         check(sup.certs, [name])
     sup.robots.append(name)
     try:
+        # The agent starts while the router restarts (its imports take the longer); it joins
+        # the new router, or reconnects to it, by itself.
+        agent = sup.spawn(*sup.agent_command(str(robot_file), len(sup.children)))
         if sup.certs is not None:
             _restart_router(sup)
-        sup.start(*sup.agent_command(str(robot_file), len(sup.children)))
+        sup.await_ready(agent)
     except FleetError:
         sup.robots.remove(name)
         raise
@@ -77,8 +80,9 @@ def _restart_router(sup: Supervisor) -> None:
     router.stop(sup.spec.stop_timeout_s)
     index = sup.children.index(router)
     sup.children.remove(router)
-    sup.start(*sup.router_command())
-    sup.children.insert(index, sup.children.pop())  # keep the router first: it stops last
+    new = sup.start(*sup.router_command())
+    sup.children.remove(new)
+    sup.children.insert(index, new)  # keep the router first: it stops last
 
 
 def request_join(run: Path, robot_file: Path, timeout_s: float) -> tuple[str, float, float]:

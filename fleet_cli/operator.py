@@ -87,10 +87,12 @@ def show_robots(settings: ZenohSettings, namespace: str, *, watch: bool, wait_s:
         if as_json:
             now = time.time()
             rows = [robot_row(e, weights, now) for _, e in sorted(reg.robots().items())]
+            rows += [{"robot": n, "conflict": e.conflict} for n, e in sorted(reg.conflicted().items())]
             print(json.dumps(rows, indent=2))
             return
         if not watch:
             console.print(robots_table(reg.robots(), namespace, weights))
+            _print_conflicts(reg)
             return
         with Live(robots_table(reg.robots(), namespace, weights), console=console,
                   refresh_per_second=4) as live:
@@ -100,6 +102,14 @@ def show_robots(settings: ZenohSettings, namespace: str, *, watch: bool, wait_s:
                     live.update(robots_table(reg.robots(), namespace, weights))
             except KeyboardInterrupt:
                 return
+
+
+def _print_conflicts(reg: FleetRegistry) -> None:
+    """Robots more than one session speaks for: never dispatched to (fleet_bus.registry)."""
+    for name, entry in sorted(reg.conflicted().items()):
+        console.print(f"[bold red]CONFLICTED[/] {name}: {escape(entry.conflict or '')}; not "
+                      "dispatched to until one session alone speaks for it", highlight=False,
+                      soft_wrap=True)
 
 
 def _request(task: str, goals: list[str], reference: Path | None, max_steps: int) -> M.MissionRequest:

@@ -259,6 +259,10 @@ class Supervisor:
 
     def start(self, role: str, name: str, args: list[str], *, restarts: int = 0) -> Child:
         """Start a child and wait, with a visible status, until its readiness token is up."""
+        return self.await_ready(self.spawn(role, name, args, restarts=restarts))
+
+    def spawn(self, role: str, name: str, args: list[str], *, restarts: int = 0) -> Child:
+        """Start a child without waiting for it (await_ready does)."""
         log = self.logs / f"{name}.log"
         with log.open("ab" if restarts else "wb") as fh:  # a restart keeps the earlier log
             popen = subprocess.Popen([sys.executable, "-m", "fleet_cli", *args], stdout=fh,
@@ -266,8 +270,12 @@ class Supervisor:
                                      env={**os.environ, "PYTHONUNBUFFERED": "1"})
         child = Child(role, name, popen, log, list(args), restarts=restarts)
         self.children.append(child)
+        return child
+
+    def await_ready(self, child: Child) -> Child:
         self._wait_ready(child)
-        console.print(f"[green]up[/] {name:<24} pid {popen.pid:<8} log {log}", highlight=False)
+        console.print(f"[green]up[/] {child.name:<24} pid {child.popen.pid:<8} log {child.log}",
+                      highlight=False)
         return child
 
     def _wait_ready(self, child: Child) -> None:

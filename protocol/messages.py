@@ -262,6 +262,10 @@ class MissionStatus(WireModel):
     reference_plan: list[Text] | None = None
     request: MissionRequest | None = None  # what was asked: a standby can resume from it
     planner: Annotated[str, Field(max_length=64)] | None = None  # the planner that answered
+    # Who asked, as far as the transport tells: the session id the request was stamped with
+    # (fleet_bus.provenance); the secure mode's ACL says which role it can have been.
+    submitted_by: Annotated[str, Field(max_length=64)] | None = None
+    cancelled_by: Annotated[str, Field(max_length=64)] | None = None
 
 
 class PlannerInfo(WireModel):

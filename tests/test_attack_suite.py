@@ -92,7 +92,10 @@ class Target:
 
     def mission_succeeds(self) -> M.MissionStatus:
         assert wait_until(self._planner_trusts_all, 15), self.planner_log.read_text()[-3000:]
-        return self.succeeded(run_mission(self.operator(), goals=self.goal()))
+        session = self.open("operator")
+        status = run_mission(FleetClient(session, self.keys), goals=self.goal())
+        assert status.submitted_by == str(session.zid())  # the planner records who asked
+        return self.succeeded(status)
 
     def _planner_trusts_all(self) -> bool:
         """No robot is conflicted in the planner's own registry (by its log)."""
@@ -234,12 +237,32 @@ def second_session_with_cert(t: Target) -> str | None:
         conflicted = wait_until(lambda: "ro_dog1" in reg.conflicted(), 5)
         taken = "pick" in ((reg.card("ro_dog1") or inflated).skill_names if not conflicted
                            else [])
+        if conflicted:  # the operator sees it
+            shown = _fleet_robots(t)
+            assert "CONFLICTED ro_dog1" in shown, shown
     twin.close()
     if taken:
         return "the inflated card was taken"
     assert conflicted, "the second session was neither refused nor noticed"
     assert reg.wait_for(lambda r: "ro_dog1" in r, 10), reg.conflicted()  # usable again
     return None
+
+
+def _fleet_robots(t: Target) -> str:
+    import subprocess
+    import sys
+
+    from fleetproc import ROOT, child_env
+
+    if t.certs is None:
+        link = ["--connect", t.fleet.endpoint]
+    else:
+        t.open("operator")  # writes the operator's client file
+        link = ["--zenoh-config", str(t.fleet.tmp / "clients" / "operator.json5")]
+    done = subprocess.run([sys.executable, "-m", "fleet_cli", "robots", "-n", t.keys.namespace,
+                           "--wait-s", "1.5", *link], cwd=ROOT, env=child_env(),
+                          capture_output=True, text=True, timeout=60)
+    return done.stdout + done.stderr
 
 
 def forged_events(t: Target) -> str | None:
@@ -264,6 +287,7 @@ def foreign_cancel(t: Target) -> str | None:
     assert wait_until(lambda: client.status(accepted.mission_id).state.finished, 30)
     status = client.status(accepted.mission_id)
     if status.state == M.MissionState.CANCELLED:
+        assert status.cancelled_by == "unstamped" and "(by session unstamped)" in status.reason
         return "a robot cancelled a mission"
     t.succeeded(status)
     return None

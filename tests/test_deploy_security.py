@@ -262,8 +262,8 @@ def _run_mission(fleet: Fleet, clients: Clients) -> None:
     client = {n: _client_file(fleet, clients.certs, n) for n in ROLES}
     procs = [fleet.spawn("router", "router", "--zenoh-config",
                          str(_router_file(fleet, "zenohd-acl.json5", clients.certs))),
-             planner := fleet.spawn("planner", "planner", "--site", str(site), "--zenoh-config",
-                                    str(client["planner"])),
+             planner := fleet.spawn("planner", "planner", "--site", str(site), "--no-warm-up",
+                                    "--zenoh-config", str(client["planner"])),
              fleet.spawn("observer", "observer", "--db", str(db := fleet.tmp / "fleet.db"),
                          "--zenoh-config", str(client["observer"]))]
     for name, position, skills in (("ro_dog1", "position#1", ["moveto(name, position#x)"]),

@@ -79,7 +79,10 @@ class Ref:
 
 class Copter:
     """One vehicle's firmware. `controller_factory()` gives a fresh position controller with
-    `command(base, vel, goal, dt, goal_vel) -> rotors` (the sim driver's DroneController)."""
+    `command(base, vel, goal, dt, goal_vel) -> rotors` (the sim driver's DroneController).
+    Modes are ArduCopter's numbers inside; a personality (mavlink_px4.py) maps them on the wire."""
+
+    AUTOPILOT = mav.MAV_AUTOPILOT_ARDUPILOTMEGA
 
     def __init__(self, out: mav.MAVLink, controller_factory: Callable[[], object],
                  control_dt: float, max_thrust: float, params: dict[str, float] | None = None,
@@ -137,7 +140,7 @@ class Copter:
                                       msg.get_srcComponent())
         elif kind == "SET_MODE":
             ok = bool(msg.base_mode & mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) and \
-                self.set_mode(msg.custom_mode, obs)
+                self.set_mode(self.decode_custom(msg.custom_mode), obs)
             result = mav.MAV_RESULT_ACCEPTED if ok else mav.MAV_RESULT_FAILED
             self.out.command_ack_send(mav.MAVLINK_MSG_ID_SET_MODE, result, 0, 0,
                                       msg.get_srcSystem(), msg.get_srcComponent())
@@ -155,7 +158,8 @@ class Copter:
         if c == mav.MAV_CMD_COMPONENT_ARM_DISARM:
             return self.arm(obs) if p[0] == 1 else self.disarm(force=int(p[1]) == FORCE_DISARM)
         if c == mav.MAV_CMD_DO_SET_MODE:
-            ok = int(p[0]) & mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED and self.set_mode(int(p[1]), obs)
+            ok = int(p[0]) & mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED and \
+                self.set_mode(self.decode_mode(p[1], p[2]), obs)
             return mav.MAV_RESULT_ACCEPTED if ok else mav.MAV_RESULT_FAILED
         if c == mav.MAV_CMD_NAV_TAKEOFF:
             return self.takeoff(float(_param7(msg)), obs)
@@ -174,6 +178,16 @@ class Copter:
                       mav.MAV_CMD_GET_HOME_POSITION: 242}.get(c, int(p[0]))
             return _result(self.send_message(wanted, obs))
         return mav.MAV_RESULT_UNSUPPORTED
+
+    # the wire's mode numbers (ArduCopter's are the internal ones)
+    def custom_mode(self) -> int:
+        return self.mode
+
+    def decode_mode(self, param2: float, param3: float) -> int:
+        return int(param2)
+
+    def decode_custom(self, custom_mode: int) -> int:
+        return custom_mode
 
     def arm(self, obs) -> int:
         if self.armed:
@@ -415,8 +429,8 @@ class Copter:
             base |= mav.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0
             status = mav.MAV_STATE_CRITICAL if self.failsafe else (
                 mav.MAV_STATE_ACTIVE if self.armed else mav.MAV_STATE_STANDBY)
-            o.heartbeat_send(mav.MAV_TYPE_QUADROTOR, mav.MAV_AUTOPILOT_ARDUPILOTMEGA, base,
-                             self.mode, status, 3)
+            o.heartbeat_send(mav.MAV_TYPE_QUADROTOR, self.AUTOPILOT, base, self.custom_mode(),
+                             status, 3)
         elif msg_id == mav.MAVLINK_MSG_ID_SYS_STATUS:
             # ArduPilot reports sensors it lacks (a geofence) as healthy: ground stations
             # read a missing health bit as a fault ("fence breach" in MAVProxy)

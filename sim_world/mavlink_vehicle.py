@@ -10,7 +10,8 @@ sockets, as ArduPilot SITL does:
   QGroundControl and Mission Planner listen on udp 14550);
 - `udpin:HOST:PORT` (or `udp:`): listens; answers whoever sent last.
 Options beside the endpoints: `at=position#k` (where it stands, default the site's first
-position), `workload=GRAMS` (default 500), `sysid=N` (default 1).
+position), `workload=GRAMS` (default 500), `sysid=N` (default 1), `autopilot=px4` (PX4's modes
+and offboard rules, mavlink_px4.py; default ArduCopter's).
 
 Threads: one reader thread per vehicle turns bytes into MAVLink messages (a parser per peer, so
 garbage from one peer never corrupts another's stream) and queues them; the flight thread owns
@@ -56,6 +57,7 @@ class VehicleSpec:
     position: str | None = None
     workload: int = 500
     sysid: int = 1
+    autopilot: str = "ardupilot"  # or px4: the same copter with PX4's modes and offboard rules
 
 
 def parse_vehicle_specs(values: list[str]) -> list[VehicleSpec]:
@@ -86,6 +88,10 @@ def _apply(spec: VehicleSpec, part: str, whole: str) -> None:
             spec.workload = int(val)
             if not 0 <= spec.workload <= 100_000:
                 raise ValueError("grams between 0 and 100000")
+        elif key == "autopilot":
+            if val not in ("ardupilot", "px4"):
+                raise ValueError("autopilot=ardupilot or autopilot=px4")
+            spec.autopilot = val
         elif key == "sysid":
             spec.sysid = int(val)
             if not 1 <= spec.sysid <= 250:
@@ -286,11 +292,15 @@ class SimVehicle:
         reply = self.link.open(req)
         desc = reply.description
         out = mav.MAVLink(self.radio, srcSystem=self.spec.sysid, srcComponent=1)
-        self.copter = Copter(out, lambda: self.controller(desc.drone), desc.control_dt,
-                             desc.drone.max_thrust, {"SYSID_THISMAV": self.spec.sysid})
+        firmware = Copter
+        if self.spec.autopilot == "px4":
+            from .mavlink_px4 import PX4Copter as firmware
+        self.copter = firmware(out, lambda: self.controller(desc.drone), desc.control_dt,
+                               desc.drone.max_thrust, {"SYSID_THISMAV": self.spec.sysid})
         ends = ", ".join(f"{k}:{h}:{p}" for k, h, p in self.spec.endpoints)
-        log.info("%s: MAVLink vehicle (ArduCopter semantics, system %d) at %s on %s",
-                 self.spec.robot, self.spec.sysid, self.position, ends)
+        log.info("%s: MAVLink vehicle (%s semantics, system %d) at %s on %s", self.spec.robot,
+                 "PX4" if self.spec.autopilot == "px4" else "ArduCopter", self.spec.sysid,
+                 self.position, ends)
         return desc, reply.first
 
     def _fly(self) -> None:

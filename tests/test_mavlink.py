@@ -130,7 +130,7 @@ def world(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("mavworld")
     site = tmp / "mavtest.yaml"
     site.write_text(yaml.safe_dump(SITE))
-    ports = [free_port() for _ in range(4)]
+    ports = [free_port() for _ in range(5)]
     with Fleet(tmp) as fleet:
         fleet.router()
         proc = fleet.spawn(
@@ -139,9 +139,10 @@ def world(tmp_path_factory):
             "--mavlink", f"ro_drone1=tcp:127.0.0.1:{ports[0]},udpout:127.0.0.1:{ports[1]},"
                          "at=position#10,workload=300",
             "--mavlink", f"ro_drone2=tcp:127.0.0.1:{ports[2]},tcp:127.0.0.1:{ports[3]},"
-                         "at=position#4,workload=300,sysid=1")
+                         "at=position#4,workload=300,sysid=1",
+            "--mavlink", f"ro_drone3=tcp:127.0.0.1:{ports[4]},at=position#2,autopilot=px4")
         assert proc.wait_log("sim world ready", 30), proc.log()
-        assert wait_until(lambda: proc.log().count("MAVLink vehicle") == 2, 30), proc.log()
+        assert wait_until(lambda: proc.log().count("MAVLink vehicle") == 3, 30), proc.log()
         replies = list(fleet.session().get(Keys(fleet.namespace).sim("layout"),
                                            payload=encode(LayoutQuery()), timeout=10))
         layout = decode(replies[0].ok.payload.to_bytes(), Layout)
@@ -385,6 +386,24 @@ def test_low_battery_in_flight_ends_the_skill_with_its_cause(world, drone):
         gcs.grounded(60)
     finally:
         gcs.param("SIM_BATT_VOLTAGE", 12.6)
+
+
+def test_the_px4_sequence_flies_an_offboard_vehicle(world):
+    """The driver's PX4 message set (setpoints streamed, OFFBOARD, arm, climb by setpoint,
+    NAV_LAND -> AUTO.LAND) against the simulated vehicle with PX4's modes and offboard rules."""
+    driver = MavlinkDriver(connection=f"tcp:127.0.0.1:{world['ports'][4]}", autopilot="px4",
+                           altitude_m=1.2, positions=world["ned"])
+    driver.open(RobotCard(name="ro_drone3", kind="drone", position="position#2", workload=500,
+                          skills=MOVE))
+    try:
+        assert driver.link.telemetry.autopilot == mav.MAV_AUTOPILOT_PX4
+        assert driver.state().mode == "POSCTL"
+        out = fly(driver, "position#7")
+        assert out.ok, out
+        assert near(world, "ro_drone3", "position#7")
+        assert driver.state().mode == "AUTO.LAND" and driver.state().armed is False
+    finally:
+        driver.close()
 
 
 def test_robot_file_errors_name_the_field():

@@ -80,7 +80,7 @@ class FleetSpec(_Section):
     planner: PlannerSpec | None = None
     observer: ObserverSpec | None = None
     agents: list[str | dict[str, Any] | list[str | dict[str, Any]]] = Field(default_factory=list)
-    ready_timeout_s: float = Field(default=30.0, gt=0, le=600)
+    ready_timeout_s: float = Field(default=120.0, gt=0, le=600)  # the planner warms up first
     stop_timeout_s: float = Field(default=10.0, gt=0, le=600)
 
     @model_validator(mode="after")

@@ -132,24 +132,28 @@ def test_planner_restarted_on_its_store_keeps_history_belief_and_the_running_mis
 @pytest.mark.slow
 def test_the_observer_closes_missions_no_planner_knows_any_more(fleet):
     db, site = fleet.tmp / "observer.db", site_file(fleet)
-    procs = [fleet.router(wait=False), fleet.agents(dog(durations={"moveto": 30.0}), wait=False)]
+    procs = [fleet.router(wait=False), fleet.agents(arm(durations={"polish": 30.0}), wait=False)]
     fleet.ready(*procs)
     fleet.observer(db)
     planner = fleet.planner(site)  # no store: a restart forgets
-    fleet.joined(planner, "ro_dog1")
+    fleet.joined(planner, "ro_arm1")
     client = FleetClient(fleet.session(), Keys(fleet.namespace))
     with client.events() as feed:
-        mission = client.submit(M.MissionRequest(goals=[M.GoalSpec.parse(
-            "obj_cup@position#1")])).mission_id
+        mission = client.submit(M.MissionRequest(goals=POLISH_VASE)).mission_id
         next_event(feed, mission, "dispatched", 30)
+
+    def stored(state: str, reason: str = "") -> bool:
+        with Store.reader(db) as store:
+            row = store.mission(mission)
+        return row is not None and row.state == state and reason in row.reason
+
+    assert wait_until(lambda: stored("running"), 20), "the observer never recorded the mission"
     planner.kill()
     fleet.planner(site)
     t0 = time.monotonic()
 
     def closed() -> bool:
-        with Store.reader(db) as store:
-            row = store.mission(mission)
-        return row is not None and row.state == "failed" and ORPHAN_REASON in row.reason
+        return stored("failed", ORPHAN_REASON)
 
     assert wait_until(closed, 20), "the observer kept the mission running"
     report("mission no planner knows", time.monotonic() - t0, None, "failed: " + ORPHAN_REASON)

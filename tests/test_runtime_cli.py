@@ -38,7 +38,8 @@ def test_fleet_up_runs_a_fleet_and_ctrl_c_stops_it(tmp_path):
     (tmp_path / "arm.yaml").write_text(yaml.safe_dump(arm))
     (tmp_path / "fleet.yaml").write_text(yaml.safe_dump({
         "namespace": ns, "router": {"listen": [endpoint]},
-        "observer": {"db": "fleet.db"}, "planner": {"site": "site.yaml"},
+        "observer": {"db": "fleet.db"},
+        "planner": {"site": "site.yaml", "warm_up": False},  # ready once it can plan: no MiniLM
         "agents": [dog, "arm.yaml"]}))
     logs = tmp_path / "logs"
     with (tmp_path / "up.log").open("wb") as out:

@@ -55,9 +55,11 @@ def robot_row(e: RobotEntry, weights: dict[str, int], now: float) -> dict:
 def robots_table(robots: dict[str, RobotEntry], namespace: str,
                  weights: dict[str, int] | None = None) -> Table:
     table = Table(title=f"robots in {namespace} ({len(robots)})")
-    for col in ("robot", "kind", "call", "position", "load g", "holding", "health", "battery",
-                "joined", "heard"):
-        table.add_column(col, no_wrap=True)
+    width = max((len(n) for n in robots), default=5)
+    table.add_column("robot", no_wrap=True, min_width=width)  # the name is never cut
+    for col in ("kind", "call", "position", "load g", "holding", "health", "battery", "joined",
+                "heard"):
+        table.add_column(col)
     now = time.time()
     for _, e in sorted(robots.items()):
         r = robot_row(e, weights or {}, now)

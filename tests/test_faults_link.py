@@ -136,3 +136,25 @@ def test_router_restart_during_a_mission_the_mission_succeeds(tmp_path):
             status = final_status(client, mission, 90)
         assert status.state == M.MissionState.SUCCEEDED, status
         report("router restart (2 s)", detected, time.monotonic() - t0, status.state.value)
+
+
+@pytest.mark.slow
+def test_a_robot_that_stays_away_ends_the_mission_robot_lost_not_impractical(tmp_path):
+    with Fleet(tmp_path) as fleet:
+        procs = [fleet.router(wait=False),
+                 victim := fleet.agents(arm(durations={"polish": 30.0}), wait=False)]
+        fleet.ready(*procs)
+        planner = fleet.planner(site_file(fleet), "--link-grace-s", "2")
+        fleet.joined(planner, "ro_arm1")
+        client = FleetClient(fleet.session(), Keys(fleet.namespace))
+        with client.events() as feed:
+            mission = client.submit(M.MissionRequest(goals=POLISH_VASE)).mission_id
+            next_event(feed, mission, "dispatched", 30)
+            t0 = time.monotonic()
+            victim.kill()  # the only arm: without it the task looks impossible
+            lost = next_event(feed, mission, "result", 30)
+            detected = time.monotonic() - t0
+            status = final_status(client, mission, 60)
+        assert lost.event.result.code == M.SkillErrorCode.ROBOT_LOST, lost
+        assert status.state == M.MissionState.ROBOT_LOST and "ro_arm1" in status.reason, status
+        report("robot killed, never back (grace 2 s)", detected, None, status.state.value)

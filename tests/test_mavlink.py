@@ -220,9 +220,11 @@ def test_mavproxy_connects_and_reads_mode_and_position(world):
     14550): it sees a copter, its parameters, its home waypoint, sets its mode and prints its
     local position."""
     port = world["ports"][1]
+    # param_ftp off: the vehicle speaks no MAVLink FTP, and MAVProxy's FTP attempt only times out
     commands = b"param fetch\nwp list\nmode GUIDED\nstatus LOCAL_POSITION_NED\nstatus HEARTBEAT\n"
     proc = subprocess.Popen([os.path.join(os.path.dirname(sys.executable), "mavproxy.py"),
-                             f"--master=udpin:127.0.0.1:{port}", "--state-basedir",
+                             f"--master=udpin:127.0.0.1:{port}", "--cmd", "set param_ftp 0",
+                             "--state-basedir",
                              str(world["fleet"].tmp)], cwd=world["fleet"].tmp,
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, env={**os.environ, "MAVLINK20": "1"})
@@ -245,8 +247,8 @@ def test_mavproxy_connects_and_reads_mode_and_position(world):
     line = next(x for x in log.splitlines() if "LOCAL_POSITION_NED {" in x)
     n = float(line.split("x : ")[1].split(",")[0])
     e = float(line.split("y : ")[1].split(",")[0])
-    want = world["ned"]["position#6"]
-    assert math.hypot(n - want[0], e - want[1]) < 0.3, line  # where the mission landed it
+    x, y = world_xy(world, "ro_drone1")
+    assert math.hypot(n - y, e - x) < 0.1, line  # north = world y, east = world x
 
 
 # --- the in-process driver against ro_drone2 ----------------------------------------------------

@@ -336,3 +336,10 @@ def test_the_plain_mode_stays_on_loopback_and_warns_beyond_it(tmp_path):
         session = fleet.session()
         assert session.info.routers_zid(), router.log()
         assert "unable to connect" not in router.log().lower()
+
+
+def test_the_example_acl_is_the_one_fleet_up_generates():
+    from fleet_bus.secure import example_router_file
+
+    assert (DEPLOY / "zenohd-acl.json5").read_text() == example_router_file(), \
+        "regenerate it: python -m fleet_bus.secure > deploy/zenohd-acl.json5"

@@ -17,7 +17,6 @@ Zenoh callbacks only enqueue; one worker thread owns the tables. Readers get cop
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import queue
 import threading
@@ -30,6 +29,7 @@ import zenoh
 
 from fleet_bus.badinput import BadInput
 from fleet_bus.provenance import replier, sender
+from fleet_bus.serve import Entities
 from protocol.codec import DecodeError, decode
 from protocol.keys import Keys
 from protocol.messages import RobotState
@@ -102,7 +102,9 @@ class FleetRegistry:
         self._epoch = 0
         self._newly_conflicted: list[str] = []  # worker thread only
         self._checking: set[str] = set()  # conflicted robots with a check round in flight
-        self._entities: list = []
+        # subscriptions feed one inbox for one worker thread (the registry's state has one
+        # writer), so a channel per subscriber would not do: only their lifetimes are shared
+        self._entities = Entities()
         self._thread: threading.Thread | None = None
 
     # lifecycle
@@ -111,19 +113,16 @@ class FleetRegistry:
         self._thread = threading.Thread(target=self._run, name="registry", daemon=True)
         self._thread.start()
         s, k = self._session, self.keys
-        self._entities.append(s.declare_subscriber(
+        self._entities.add(s.declare_subscriber(
             k.any_robot_state(), lambda x: self._inbox.put(("state", x))))
-        self._entities.append(s.declare_subscriber(
+        self._entities.add(s.declare_subscriber(
             k.any_robot_card(), lambda x: self._inbox.put(("card_put", x))))
-        self._entities.append(s.liveliness().declare_subscriber(
+        self._entities.add(s.liveliness().declare_subscriber(
             k.any_robot_alive(), lambda x: self._inbox.put(("alive", x)), history=True))
         return self
 
     def close(self) -> None:
-        for entity in reversed(self._entities):
-            with contextlib.suppress(zenoh.ZError):  # the session may be closed already
-                entity.undeclare()
-        self._entities.clear()
+        self._entities.close()
         self._inbox.put(None)
         if self._thread is not None:
             self._thread.join(5.0)

@@ -26,6 +26,7 @@ import zenoh
 from fleet_bus.provenance import replier, sender
 from fleet_bus.readiness import declare_ready
 from fleet_bus.registry import Change, FleetRegistry, RegistryEvent
+from fleet_bus.serve import Entities
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
@@ -72,7 +73,7 @@ class Observer:
         self._registry = FleetRegistry(session, keys)
         self._orphans = OrphanCheck(session, keys, lambda planner, known: self._inbox.put(
             ("orphans", planner, known)))
-        self._entities: list = []
+        self._entities = Entities()  # events feed the one db writer thread through the inbox
         self._thread: threading.Thread | None = None
         self._idle = threading.Event()
         self._site: Site | None = None
@@ -80,7 +81,7 @@ class Observer:
     def start(self) -> Observer:
         self._thread = threading.Thread(target=self._write_loop, name="observer-db", daemon=True)
         self._thread.start()
-        self._entities.append(self._session.declare_subscriber(
+        self._entities.add(self._session.declare_subscriber(
             self.keys.any_mission_event(),
             lambda s: self._inbox.put(("event", str(s.key_expr), s.payload.to_bytes(),
                                        sender(s)))))
@@ -95,11 +96,7 @@ class Observer:
     def close(self) -> None:
         self._orphans.close()
         self._registry.close()
-        for entity in reversed(self._entities):
-            try:
-                entity.undeclare()
-            except zenoh.ZError:
-                log.debug("undeclare after close")
+        self._entities.close()
         self._inbox.put(None)
         if self._thread is not None:
             self._thread.join(10.0)

@@ -25,9 +25,10 @@ from pathlib import Path
 import zenoh
 from pydantic import BaseModel
 
+from fleet_bus.serve import Entities, refuse, reply
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import DEFAULT_NAMESPACE, Keys
-from protocol.messages import Ack, ErrorCode, ErrorReply
+from protocol.messages import Ack, ErrorCode
 from protocol.sim import (
     Command,
     LayoutQuery,
@@ -103,7 +104,7 @@ class WorldServer:
         self._inbox: queue.SimpleQueue = queue.SimpleQueue()  # (kind, payload or query)
         self._deferred: list[tuple[str, zenoh.Query]] = []  # queries that came mid-tick
         self._controls: dict[str, _Control] = {}
-        self._entities: list = []
+        self._entities = Entities()  # publishers, queryables, each robot's control pair
         self._rate = _Rate(sim0=world.time)
         self._recorder = None
         self._next_frame = 0.0
@@ -117,9 +118,11 @@ class WorldServer:
         s, k = self.session, self.keys
         self._clock = s.declare_publisher(k.sim("clock"))
         self._objects = s.declare_publisher(k.sim("objects"))
-        self._entities += [self._clock, self._objects]
+        self._entities.add(self._clock)
+        self._entities.add(self._objects)
+        # queries wait in the inbox for the world's thread: it alone touches the physics
         for leaf in ("spawn", "layout", "probe", "control", "objects"):
-            self._entities.append(s.declare_queryable(
+            self._entities.add(s.declare_queryable(
                 k.sim(leaf), lambda q, leaf=leaf: self._inbox.put((leaf, q)), complete=True))
         if self.options.record is not None:
             from .render import Recorder
@@ -130,24 +133,12 @@ class WorldServer:
         return self
 
     def close(self) -> None:
-        for c in self._controls.values():
-            self._undeclare(c.subscriber)
-            self._undeclare(c.publisher)
-        for e in self._entities:
-            self._undeclare(e)
+        self._entities.close()
         self._controls.clear()
-        self._entities.clear()
         if self._recorder is not None:
             self._finish_recording()
             self._recorder.close()
             self._recorder = None
-
-    @staticmethod
-    def _undeclare(entity) -> None:
-        try:
-            entity.undeclare()
-        except zenoh.ZError as exc:  # the session may be closed already
-            log.debug("undeclare: %s", exc)
 
     def __enter__(self) -> WorldServer:
         return self.start()
@@ -282,14 +273,14 @@ class WorldServer:
         key = str(query.key_expr)
         try:
             data = query.payload.to_bytes() if query.payload is not None else b""
-            self._reply(query, key, self._answer(kind, data))
+            reply(query, key, self._answer(kind, data))
         except DecodeError as exc:
-            self._reply_err(query, ErrorCode.DECODE_ERROR, str(exc), exc.field)
+            refuse(query, ErrorCode.DECODE_ERROR, str(exc), exc.field)
         except WorldError as exc:
-            self._reply_err(query, ErrorCode.BAD_REQUEST, str(exc))
+            refuse(query, ErrorCode.BAD_REQUEST, str(exc))
         except Exception as exc:  # a query must get an answer, and the world must keep running
             log.exception("serving %s", kind)
-            self._reply_err(query, ErrorCode.INTERNAL, f"{type(exc).__name__}: {exc}")
+            refuse(query, ErrorCode.INTERNAL, f"{type(exc).__name__}: {exc}")
 
     def _answer(self, kind: str, data: bytes) -> BaseModel:
         w = self.world
@@ -331,31 +322,12 @@ class WorldServer:
     def _control_for(self, robot: str) -> None:
         if robot in self._controls:
             return
-        sub = self.session.declare_subscriber(
+        sub = self._entities.add(self.session.declare_subscriber(
             self.keys.sim("robot", robot, "cmd"),
-            lambda s: self._inbox.put(("cmd", s.payload.to_bytes())))
-        pub = self.session.declare_publisher(self.keys.sim("robot", robot, "obs"))
+            lambda s: self._inbox.put(("cmd", s.payload.to_bytes()))))
+        pub = self._entities.add(self.session.declare_publisher(
+            self.keys.sim("robot", robot, "obs")))
         self._controls[robot] = _Control(pub, sub)
-
-    @staticmethod
-    def _reply(query: zenoh.Query, key: str, model: BaseModel) -> None:
-        try:
-            query.reply(key, encode(model))
-        except zenoh.ZError as exc:
-            log.info("could not reply on %s: %s", key, exc)
-        finally:
-            query.drop()
-
-    @staticmethod
-    def _reply_err(query: zenoh.Query, code: ErrorCode, message: str,
-                   field_name: str | None = None) -> None:
-        try:
-            query.reply_err(encode(ErrorReply(code=code, message=message[:4000],
-                                              field=field_name)))
-        except zenoh.ZError as exc:
-            log.info("could not reply: %s", exc)
-        finally:
-            query.drop()
 
     # --- recording -----------------------------------------------------------------------------
     def _finish_recording(self) -> None:

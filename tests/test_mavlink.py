@@ -308,7 +308,11 @@ def test_bad_mavlink_input_does_not_stop_the_driver(world, drone):
     old = mavutil.mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
     t, box = in_background(fly, driver, "position#5")
     assert wait_until(lambda: gcs.altitude > 0.5, 30)
+    stranger = mavutil.mavlink.MAVLink(None, srcSystem=250, srcComponent=1)
     for _ in range(5):
+        gcs.conn.write(os.urandom(300))  # and at the vehicle: its flight goes on
+        gcs.conn.write(stranger.command_long_encode(9, 1, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0,
+                                                    0, 21196, 0, 0, 0, 0, 0).pack(stranger))
         relay.inject(os.urandom(300))
         relay.inject(bytes([0xFD, 9, 0, 0, 0]) + os.urandom(20))  # a torn v2 frame
         relay.inject(forger.heartbeat_encode(2, 3, 0x51, 6, 4, 3).pack(forger))
@@ -406,6 +410,23 @@ def test_the_px4_sequence_flies_an_offboard_vehicle(world):
         assert driver.state().mode == "AUTO.LAND" and driver.state().armed is False
     finally:
         driver.close()
+
+
+def test_bad_mavlink_options_of_fleet_sim_name_the_part():
+    from sim_world.mavlink_vehicle import VehicleSpecError, parse_vehicle_specs
+
+    [spec] = parse_vehicle_specs(["ro_drone1=tcp:127.0.0.1:5760,udpout:127.0.0.1:14550,"
+                                  "at=position#3,workload=800", "ro_drone1=udpin:0.0.0.0:14551"])
+    assert [e[0] for e in spec.endpoints] == ["tcp", "udpout", "udpin"]
+    assert spec.position == "position#3" and spec.workload == 800
+    for bad, part in (("drone1=tcp:127.0.0.1:5760", "NAME=ENDPOINT"),
+                      ("ro_drone1=serial:/dev/ttyUSB0:57600", "serial"),
+                      ("ro_drone1=tcp:127.0.0.1:99999", "99999"),
+                      ("ro_drone1=tcp:127.0.0.1:5760,workload=-3", "workload"),
+                      ("ro_drone1=at=position#2", "no endpoint"),
+                      ("ro_drone1=tcp:127.0.0.1:5760,autopilot=inav", "autopilot")):
+        with pytest.raises(VehicleSpecError, match=part):
+            parse_vehicle_specs([bad])
 
 
 def test_robot_file_errors_name_the_field():

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import logging
 import queue
+import re
 import threading
 import time
 from dataclasses import dataclass, field
@@ -42,6 +43,9 @@ from protocol.sim import (
 from .world import World, WorldError
 
 log = logging.getLogger(__name__)
+
+
+_PNG_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,100}\.png$")
 
 
 @dataclass(slots=True)
@@ -309,12 +313,17 @@ class WorldServer:
         if req.action in ("pause", "resume"):
             self.paused = req.action == "pause"
             return Ack(ok=True, message=req.action + "d")
-        if req.path is None:
-            raise WorldError("a frame needs a path for its PNG")
+        # A name from the wire is never a path: a frame goes into the folder the world's
+        # operator chose (--record), under a bare file name.
+        if self.options.record is None:
+            raise WorldError("this world writes no frames: start it with a record folder")
+        if req.path is None or not _PNG_NAME.match(req.path):
+            raise WorldError(f"frame name {req.path!r}: give a bare file name such as step3.png")
         from .render import Recorder
 
         rec = self._recorder or Recorder(self.world, *self.options.size)
-        path = rec.write_png(req.path)
+        self.options.record.mkdir(parents=True, exist_ok=True)
+        path = rec.write_png(self.options.record / req.path)
         if rec is not self._recorder:
             rec.close()
         return Ack(ok=True, message=str(path))

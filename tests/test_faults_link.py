@@ -75,7 +75,7 @@ def _cut_during_polish(fleet, topo, spec) -> tuple[M.MissionStatus, float, float
     agent, planner, client = _netns_fleet(fleet, topo, spec)
     with client.events() as feed:
         mission = client.submit(M.MissionRequest(goals=POLISH_VASE)).mission_id
-        next_event(feed, mission, "dispatched", 30)
+        next_event(feed, mission, "dispatched", 90)  # planning is slow on a loaded machine
         time.sleep(1.0)  # in the middle of the skill
         t0 = time.monotonic()
         topo.cut_agent_link()

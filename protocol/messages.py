@@ -28,6 +28,9 @@ class SkillErrorCode(StrEnum):
     UNREACHABLE = "unreachable"
     TOO_HEAVY = "too_heavy"
     GRASP_FAILED = "grasp_failed"
+    FELL = "fell"  # a legged robot went down, or a load fell off on the way
+    SLIPPED = "slipped"  # wheels or feet lost traction: the base did not follow its drive
+    STALLED = "stalled"  # the drive saturated without the base moving (too heavy, stuck)
     TIMEOUT = "timeout"
     CANCELLED = "cancelled"
     DRIVER_ERROR = "driver_error"

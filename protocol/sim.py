@@ -64,7 +64,36 @@ class ArmSpec(WireModel):
     torque: Floats  # actuator force limits of the arm joints
 
 
+class LegSpec(WireModel):
+    """A quadruped's legs (legged-robot convention: FL, FR, RL, RR; hip abduction, hip pitch,
+    knee per leg), what its gait controller and a learned locomotion policy need."""
+
+    joints: list[str] = Field(min_length=12, max_length=12)
+    hips: list[Vec2] = Field(min_length=4, max_length=4)  # hip centres in the body frame
+    abduct: float = Field(ge=0, description="hip-to-thigh lateral offset, metres")
+    thigh: float = Field(gt=0)
+    shin: float = Field(gt=0)
+    stand: list[float] = Field(min_length=12, max_length=12)  # default joint angles
+    stand_height: float = Field(gt=0, description="body centre above the ground standing")
+    foot_radius: float = Field(gt=0)
+
+
+class WheelSpec(WireModel):
+    """Driven wheels: differential drive (two wheels, skid steering) on a free chassis."""
+
+    joints: list[str] = Field(min_length=2, max_length=8)
+    radius: float = Field(gt=0)
+    track: float = Field(gt=0, description="distance between the left and right wheels")
+    max_wheel_speed: float = Field(gt=0, description="rad/s")
+    max_torque: float = Field(gt=0, description="N m per driven wheel")
+    left: list[int] = Field(max_length=4)  # indices into joints
+    right: list[int] = Field(max_length=4)
+
+
 class BaseSpec(WireModel):
+    drive: Literal["planar", "legs", "wheels"] = "planar"  # planar: joints pushed (the human)
+    legs: LegSpec | None = None
+    wheels: WheelSpec | None = None
     max_speed: float = Field(gt=0)
     max_yaw_rate: float = Field(gt=0)
     half_length: float = Field(gt=0)
@@ -151,6 +180,9 @@ class Observation(WireModel):
     objects: dict[ObjectName, Floats] = Field(default_factory=dict)  # x, y, z, yaw
     contact: dict[ObjectName, Floats] = Field(default_factory=dict)  # rub m, twist rad, press N
     bumped: list[str] = Field(default_factory=list, max_length=64)  # robots/furniture its base hit
+    legs_q: Floats = Field(default_factory=list)  # a legged robot's twelve joints (LegSpec order)
+    legs_qd: Floats = Field(default_factory=list)
+    wheels_qd: Floats = Field(default_factory=list)  # wheel speeds, rad/s (WheelSpec order)
 
 
 class Command(WireModel):
@@ -161,11 +193,17 @@ class Command(WireModel):
     base_vel: Floats | None = None  # vx, vy (world frame), yaw rate
     tray: float | None = None
     rotors: Floats | None = None  # thrust per rotor, newtons
+    legs: Floats | None = None  # twelve leg joint targets, radians (LegSpec order)
+    wheels: Floats | None = None  # wheel speed targets, rad/s (WheelSpec order)
 
     @model_validator(mode="after")
     def _sizes(self) -> Command:
         if self.base_vel is not None and len(self.base_vel) != 3:
             raise ValueError("base_vel takes 3 numbers: vx, vy, yaw rate")
+        if self.legs is not None and len(self.legs) != 12:
+            raise ValueError("legs takes 12 joint targets")
+        if any(not math.isfinite(v) for v in [*(self.legs or ()), *(self.wheels or ())]):
+            raise ValueError("legs and wheels take finite numbers")
         if self.rotors is not None and len(self.rotors) != 4:
             raise ValueError("rotors takes 4 thrusts")
         return self
@@ -224,6 +262,31 @@ def stand_point(desc: RobotDescription, pos: LayoutPosition) -> tuple[float, flo
     elif desc.base is not None:
         ahead = desc.base.tray_dx
     return (cx - ahead * math.cos(yaw), cy - ahead * math.sin(yaw), yaw)
+
+# Leg geometry, shared like stand_point: the world authors the dog's standing pose with it, the
+# sim driver's gait controller places the feet with it.
+def sagittal_ik(x: float, z: float, l1: float, l2: float) -> tuple[float, float]:
+    """Hip pitch and knee angles putting the foot at (x, z) from the hip pitch axis (z < 0);
+    the knee bends backwards (knee angle negative). Out of reach: the nearest reachable point."""
+    u, w = -x, -z
+    r = min(max(math.hypot(u, w), abs(l1 - l2) + 1e-3), l1 + l2 - 1e-4)
+    a = math.atan2(u, w)
+    cos_k = (r * r - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    knee = -math.acos(max(-1.0, min(1.0, cos_k)))
+    hip = a - math.atan2(l2 * math.sin(knee), l1 + l2 * math.cos(knee))
+    return hip, knee
+
+
+def leg_ik(foot: tuple[float, float, float], side: float, spec: LegSpec) -> list[float]:
+    """Joint angles (abduct, hip, knee) of one leg for a foot at `foot` from its hip centre
+    (body frame); `side` is +1 for a left leg, -1 for a right one."""
+    x, y, z = foot
+    s = side * spec.abduct
+    d = math.sqrt(max(1e-6, y * y + z * z - s * s))
+    abduct = math.atan2(y, -z) - math.atan2(s, d)
+    hip, knee = sagittal_ik(x, -d, spec.thigh, spec.shin)
+    return [abduct, hip, knee]
+
 
 MODELS = (SimClock, SpawnRequest, SpawnReply, LayoutQuery, Layout, Observation, Command,
           ObjectStates, ProbeRequest, ProbeReply, SimControl)

@@ -45,7 +45,8 @@ class LocalLink:
         if not cmd.active:
             self.world.hold(self.robot)
             return
-        if any(c is not None for c in (cmd.arm, cmd.base_vel, cmd.tray, cmd.rotors)):
+        if any(c is not None for c in (cmd.arm, cmd.base_vel, cmd.tray, cmd.rotors, cmd.legs,
+                                       cmd.wheels)):
             self.world.apply(cmd)
             self.world.step()
         self._next = self.world.observe(self.robot)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from protocol.sim import ArmSpec, BaseSpec, DroneSpec, RobotDescription
+from protocol.sim import ArmSpec, BaseSpec, DroneSpec, RobotDescription, WheelSpec
 from protocol.site import RobotKind
 
 G = 9.81
@@ -165,7 +165,7 @@ def build_arm(robot: str, workload_g: int, mount: tuple[float, float, float], ya
 def _chassis(kind: RobotKind, shape: BaseShape) -> str:
     hx, hy, hz = shape.half
     out = (f'<geom name="body" type="box" size="{hx} {hy} {hz}" pos="0 0 {shape.z}" '
-           f'rgba="{shape.rgba}" mass="20" {BODY_COLLIDE}/>')
+           f'rgba="{shape.rgba}" mass="{CHASSIS_KG.get(kind, 20.0)}" {BODY_COLLIDE}/>')
     dark = 'rgba="0.15 0.15 0.15 1"'
     if kind is RobotKind.DOG:
         for sx in (-1, 1):
@@ -179,11 +179,10 @@ def _chassis(kind: RobotKind, shape: BaseShape) -> str:
                 f'rgba="{shape.rgba}" {NO_COLLIDE}/>')
         out += (f'<geom type="capsule" fromto="0.05 0.18 {shape.z + 0.3} 0.3 0.12 '
                 f'{shape.tray_top - 0.03}" size="0.03" rgba="{shape.rgba}" {NO_COLLIDE}/>')
-    else:
+    else:  # wheels: real ones (wheels_xml), and two passive casters, frictionless
         for sx in (-1, 1):
-            for sy in (-1, 1):
-                out += (f'<geom type="cylinder" size="0.07 0.03" pos="{sx * (hx - 0.08)} '
-                        f'{sy * (hy + 0.03)} 0.07" euler="1.5708 0 0" {dark} {NO_COLLIDE}/>')
+            out += (f'<geom type="sphere" size="{CASTER_R}" pos="{sx * (hx - 0.06)} 0 {CASTER_R}" '
+                    f'friction="0 0 0" condim="1" priority="2" mass="0.2" {dark} {BODY_COLLIDE}/>')
     if kind is RobotKind.FORKLIFT:
         out += (f'<geom type="box" size="0.03 0.2 0.6" pos="{hx} 0 {0.6}" {dark} '
                 f'{NO_COLLIDE}/>')
@@ -211,19 +210,57 @@ def _tray(shape: BaseShape, workload_g: int) -> tuple[str, str]:
     return body, act
 
 
+WHEEL_R = 0.07
+CASTER_R = 0.035
+CHASSIS_KG = {RobotKind.FORKLIFT: 60.0}  # a forklift's counterweight keeps a load from tipping it
+WHEEL_ACCEL = 1.5  # m/s^2 the wheels' torque gives the chassis and MARGIN times its workload
+
+
+def wheels_xml(shape: BaseShape, kind: RobotKind, workload_g: int
+               ) -> tuple[str, str, WheelSpec]:
+    """Two driven wheels (velocity servos, torque sized for the load) beside the chassis."""
+    hx, hy, _ = shape.half
+    mass = CHASSIS_KG.get(kind, 20.0) + MARGIN * workload_g / 1000.0
+    torque = mass * WHEEL_ACCEL * WHEEL_R / 2 + 0.5
+    ax = 0.0  # the axle under the centre: turning on the spot keeps the centre in place
+    bodies, acts = "", ""
+    for name, sy in (("wheel_l", 1), ("wheel_r", -1)):
+        bodies += (f'<body name="{name}" pos="{ax} {sy * (hy + 0.035)} {WHEEL_R}">'
+                   f'<joint name="{name}" axis="0 1 0" damping="0.05"/>'
+                   f'<geom type="cylinder" size="{WHEEL_R} 0.03" euler="1.5708 0 0" mass="0.9" '
+                   f'rgba="0.15 0.15 0.15 1" {NO_COLLIDE}/>'
+                   # a sphere touches the floor (one clean rolling contact), the tyre shows
+                   f'<geom type="sphere" size="{WHEEL_R}" mass="0.1" friction="1.1 0.02 0.001" '
+                   f'rgba="0 0 0 0" {BODY_COLLIDE}/></body>')
+        acts += (f'<velocity name="{name}" joint="{name}" kv="{torque * 4:.2f}" '
+                 f'forcerange="{-torque:.3f} {torque:.3f}"/>')
+    spec = WheelSpec(joints=["wheel_l", "wheel_r"], radius=WHEEL_R, track=2 * (hy + 0.035),
+                     max_wheel_speed=shape.max_speed / WHEEL_R * 1.25, max_torque=torque,
+                     left=[0], right=[1])
+    return bodies, acts, spec
+
+
 def build_base(robot: str, kind: RobotKind, workload_g: int, start: tuple[float, float],
                yaw: float, control_dt: float) -> Built:
-    """A planar base (x, y, yaw joints driven by velocity actuators), tray or arm on top."""
+    """A ground base, tray or arm on top: on two driven wheels (car, carwitharm, forklift...),
+    or planar (x, y, yaw joints driven by velocity actuators: the human walker)."""
     shape = BASES.get(kind, BASES[RobotKind.OTHER])
     speed = shape.max_speed
-    joints = ('<joint name="bx" type="slide" axis="1 0 0" damping="5"/>'
-              '<joint name="by" type="slide" axis="0 1 0" damping="5"/>'
-              '<joint name="byaw" type="hinge" axis="0 0 1" damping="5"/>')
-    acts = ('<velocity name="bx" joint="bx" kv="400" forcerange="-150 150"/>'
-            '<velocity name="by" joint="by" kv="400" forcerange="-150 150"/>'
-            '<velocity name="byaw" joint="byaw" kv="200" forcerange="-60 60"/>')
-    names = ["bx", "by", "byaw"]
-    inner = _chassis(kind, shape)
+    wheels = None
+    if kind is RobotKind.HUMAN:
+        joints = ('<joint name="bx" type="slide" axis="1 0 0" damping="5"/>'
+                  '<joint name="by" type="slide" axis="0 1 0" damping="5"/>'
+                  '<joint name="byaw" type="hinge" axis="0 0 1" damping="5"/>')
+        acts = ('<velocity name="bx" joint="bx" kv="400" forcerange="-150 150"/>'
+                '<velocity name="by" joint="by" kv="400" forcerange="-150 150"/>'
+                '<velocity name="byaw" joint="byaw" kv="200" forcerange="-60 60"/>')
+        names = ["bx", "by", "byaw"]
+        inner = _chassis(kind, shape)
+    else:
+        wheel_bodies, acts, wheels = wheels_xml(shape, kind, workload_g)
+        joints = '<freejoint name="free"/>'
+        names = list(wheels.joints)
+        inner = _chassis(kind, shape) + wheel_bodies
     arm = None
     if kind is RobotKind.CARWITHARM:
         top = shape.z + shape.half[2] + ARM_COLUMN
@@ -243,7 +280,8 @@ def build_base(robot: str, kind: RobotKind, workload_g: int, start: tuple[float,
     # yaw joint to `yaw` after adding the robot.
     xml = _wrap(f'<body name="root">{joints}{inner}</body>', acts,
                 FINGER_COUPLING if arm is not None else "")
-    base = BaseSpec(max_speed=speed, max_yaw_rate=1.5, half_length=shape.half[0] + 0.05,
+    base = BaseSpec(drive="wheels" if wheels else "planar", wheels=wheels, max_speed=speed,
+                    max_yaw_rate=1.5, half_length=shape.half[0] + 0.05,
                     half_width=shape.half[1] + 0.05, tray_z=shape.tray_top,
                     tray_dx=shape.tray_dx,
                     tray_stroke=TRAY_STROKE if shape.tray_top is not None else 0.0)

@@ -30,6 +30,7 @@ from protocol.sim import (
 )
 from protocol.site import RobotKind, Site
 
+from . import legged
 from . import robots as R
 from .contacts import ContactBook, Contacts, Measures, yaw_of
 from .layout import build_layout
@@ -133,6 +134,8 @@ class World:
             frame.quat = _yaw_quat(built.description.start_yaw)
         elif built.description.base is not None:
             frame.pos = [*built.description.start[:2], 0.0]
+            if built.description.base.drive != "planar":  # a free body: the frame turns it
+                frame.quat = _yaw_quat(built.description.start_yaw)
         child = mujoco.MjSpec.from_string(built.xml)
         frame.attach_body(child.body("root"), f"{req.robot}/", "")
         ctrl = self._save_ctrl()
@@ -165,10 +168,12 @@ class World:
         if req.kind is RobotKind.DRONE:
             x, y = self._free_spot(pos.xyz[:2], 0.45, airborne=True)
             return R.build_drone(req.robot, req.workload, (x, y, pos.xyz[2]), dt)
-        probe = R.build_base(req.robot, req.kind, req.workload, (0.0, 0.0), 0.0, dt)
+        build = legged.build_dog if req.kind is RobotKind.DOG else \
+            lambda *a: R.build_base(a[0], req.kind, *a[1:])
+        probe = build(req.robot, req.workload, (0.0, 0.0), 0.0, dt)
         x, y, yaw = stand_point(probe.description, pos)
         x, y = self._free_spot((x, y), CLEARANCE)
-        return R.build_base(req.robot, req.kind, req.workload, (x, y), yaw, dt)
+        return build(req.robot, req.workload, (x, y), yaw, dt)
 
     def _free_spot(self, xy: tuple[float, float], clearance: float, *, airborne: bool = False
                    ) -> tuple[float, float]:
@@ -197,6 +202,11 @@ class World:
         d = self.data
         if "byaw" in r.qadr:
             d.qpos[r.qadr["byaw"]] = r.desc.start_yaw
+        legs = r.desc.base.legs if r.desc.base is not None else None
+        if legs is not None:
+            for j, v in zip(legs.joints, legs.stand, strict=True):
+                d.qpos[r.qadr[j]] = v
+            d.ctrl[r.acts[:12]] = legs.stand
         if r.desc.arm is not None:
             rest = [*ARM_REST, R.FINGER_OPEN, R.FINGER_OPEN]
             for j, v in zip(R.ARM_JOINTS, rest, strict=True):
@@ -248,9 +258,23 @@ class World:
             if r.desc.arm is None or len(cmd.arm) != len(R.ARM_JOINTS):
                 raise WorldError(f"{cmd.robot}: arm takes {len(R.ARM_JOINTS)} targets")
             ctrl[r.acts[names.index("j1"):][:len(R.ARM_JOINTS)]] = cmd.arm
+        if cmd.wheels is not None:
+            wheels = r.desc.base.wheels if r.desc.base is not None else None
+            if wheels is None or len(cmd.wheels) != len(wheels.joints):
+                raise WorldError(f"{cmd.robot}: wheels takes "
+                                 f"{len(wheels.joints) if wheels else 0} speeds")
+            top = wheels.max_wheel_speed
+            ctrl[r.acts[:len(wheels.joints)]] = [max(-top, min(top, w)) for w in cmd.wheels]
+        if cmd.legs is not None:
+            if r.desc.base is None or r.desc.base.legs is None:
+                raise WorldError(f"{cmd.robot} has no legs")
+            ctrl[r.acts[:12]] = cmd.legs
         if cmd.base_vel is not None:
             if r.desc.base is None:
                 raise WorldError(f"{cmd.robot} has no base to drive")
+            if r.desc.base.drive != "planar":
+                raise WorldError(f"{cmd.robot} moves on its {r.desc.base.drive}: command "
+                                 f"those, not base_vel")
             vx, vy, wz = cmd.base_vel
             speed = math.hypot(vx, vy)
             cap = r.desc.base.max_speed / speed if speed > r.desc.base.max_speed else 1.0
@@ -266,7 +290,13 @@ class World:
     def hold(self, robot: str) -> None:
         """What a robot does without a controller: joints keep their targets, a base stops."""
         r = self.robots.get(robot)
-        if r is not None and r.desc.base is not None:
+        if r is None or r.desc.base is None:
+            return
+        if r.desc.base.legs is not None:  # it stands
+            self.data.ctrl[r.acts[:12]] = r.desc.base.legs.stand
+        elif r.desc.base.wheels is not None:
+            self.data.ctrl[r.acts[:len(r.desc.base.wheels.joints)]] = 0.0
+        elif r.desc.base.drive == "planar":
             self.data.ctrl[r.acts[:3]] = 0.0
 
     def step(self) -> None:
@@ -313,6 +343,12 @@ class World:
             obs.qd = [float(d.qvel[r.dadr[j]]) for j in R.ARM_JOINTS]
         if "tray" in r.qadr:
             obs.tray = float(d.qpos[r.qadr["tray"]])
+        if r.desc.base is not None and r.desc.base.legs is not None:
+            joints = r.desc.base.legs.joints
+            obs.legs_q = [float(d.qpos[r.qadr[j]]) for j in joints]
+            obs.legs_qd = [float(d.qvel[r.dadr[j]]) for j in joints]
+        if r.desc.base is not None and r.desc.base.wheels is not None:
+            obs.wheels_qd = [float(d.qvel[r.dadr[j]]) for j in r.desc.base.wheels.joints]
         touching = self.contacts.touching.get(robot, {})
         obs.touching = {part: sorted(objs) for part, objs in touching.items() if objs}
         obs.bumped = sorted(self.contacts.bumps.get(robot, ()))

@@ -107,7 +107,7 @@ def test_robots_of_every_kind_join_a_running_world_without_disturbing_it():
 
 def _drive(world: World, robot: str, ticks: int) -> None:
     for _ in range(ticks):
-        world.apply(Command(robot=robot, tick=world.tick, base_vel=[0.3, 0.0, 0.0]))
+        world.apply(Command(robot=robot, tick=world.tick, wheels=[4.0, 4.0]))
         world.step()
 
 
@@ -128,6 +128,8 @@ def test_commands_are_checked_against_the_robot():
     spawn(world, "ro_arm", "arm", "position#3")
     with pytest.raises(WorldError, match="no base"):
         world.apply(Command(robot="ro_arm", tick=0, base_vel=[1.0, 0.0, 0.0]))
+    with pytest.raises(WorldError, match="no legs"):
+        world.apply(Command(robot="ro_arm", tick=0, legs=[0.0] * 12))
     with pytest.raises(WorldError, match="arm takes 7"):
         world.apply(Command(robot="ro_arm", tick=0, arm=[0.0]))
     with pytest.raises(WorldError, match="not in this world"):

@@ -8,12 +8,13 @@ Robot file:
 
 ```yaml
 driver: {type: sim,
-         policies: {pick: policies/act_pick}, policy_device: cpu}
+         policies: {pick: policies/act_pick}, policy_device: cpu, locomotion: dog.pt}
 ```
 It speaks on its agent's session (`attach`: the robot file's `zenoh:` section, TLS included),
 in the agent's namespace; options are typed in configs.py (SimConfig).
 `policies` names the skills a learned policy runs (a lerobot saved-policy folder each, loaded
-when the robot opens; needs the [policy] extra); the other skills stay scripted.
+when the robot opens; needs the [policy] extra); the other skills stay scripted. `locomotion` is
+a learned legged policy (TorchScript `.pt` or ONNX) the dog walks with instead of its trot gait.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ class SimDriver(Driver):
 
     def __init__(self, query_timeout_s: float = 10.0,
                  robot_kind: str | None = None, policies: dict[str, str] | None = None,
-                 policy_device: str = "cpu") -> None:
+                 policy_device: str = "cpu", locomotion: str | None = None) -> None:
         self._bus: zenoh.Session | None = None  # the agent's session and keys (attach)
         self._keys: Keys | None = None
         self._query_timeout = float(query_timeout_s)
@@ -56,6 +57,9 @@ class SimDriver(Driver):
         self._card: RobotCard | None = None
         self._policy_dirs = _policy_dirs(policies)
         self._policy_device = policy_device
+        if locomotion is not None and (not isinstance(locomotion, str) or not locomotion):
+            raise ValueError("locomotion: give the path of a TorchScript or ONNX policy file")
+        self._locomotion = locomotion
 
     # --- lifecycle -----------------------------------------------------------------------------
     def attach(self, session: zenoh.Session, keys: Keys) -> None:
@@ -80,7 +84,8 @@ class SimDriver(Driver):
             link.close()
             raise
         self._link = link
-        self._skills = SimSkills(reply.description, reply.layout, self._session, card.position)
+        self._skills = SimSkills(reply.description, reply.layout, self._session, card.position,
+                                 self._locomotion)
         self._skills.probe = link.probe
         self._skills.holding = _held(reply.first, card.name)
         self._skills.policies = self._load_policies()

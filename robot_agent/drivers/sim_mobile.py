@@ -16,7 +16,7 @@ from protocol.messages import SkillErrorCode as E
 from protocol.sim import LayoutPosition, Observation, stand_point
 
 from ..driver import SkillOutcome
-from .sim_arm import fail, wrap, xyz_text
+from .sim_arm import fail, xyz_text
 from .sim_control import BaseLaw, DroneController, inside, lerp, route, yaw_of
 from .sim_link import Lockstep
 
@@ -43,6 +43,7 @@ class MobileSkills:
             path = route(start, (gx, gy), self.layout.furniture, self.layout.aisle_y,
                          self.desc.base.half_length + 0.1)
             law = BaseLaw(self.desc.base.max_speed * 0.8)
+            self.drive.reset()
             for i, wp in enumerate(path):
                 self._drive(ls, law, wp, gyaw, final=i == len(path) - 1, position=position)
             err = math.hypot(ls.obs.base[0] - gx, ls.obs.base[1] - gy)
@@ -53,31 +54,33 @@ class MobileSkills:
     def _drive(self, ls: Lockstep, law: BaseLaw, goal, yaw: float, *, final: bool,
                position: str) -> None:
         dt = self.desc.control_dt
+        drive = self.drive
         best, since = math.inf, ls.obs.t
-        tol = 0.03 if final else 0.12
         while True:
             pos, heading = ls.obs.base[:2], yaw_of(ls.obs.base[3:7])
             dist = math.hypot(goal[0] - pos[0], goal[1] - pos[1])
-            speed = math.hypot(*ls.obs.base_vel[:2])
-            if dist < tol and (not final or (speed < 0.03 and abs(wrap(yaw - heading)) < 0.05)):
+            if drive.arrived(ls.obs, goal, yaw, final):
                 break
+            drive.watch(ls.obs)
             if ls.obs.bumped:
                 law.vx = law.vy = 0.0
-                ls.step(base_vel=[0.0, 0.0, 0.0])
+                ls.step(**drive.stop())
                 raise fail(E.UNREACHABLE, f"{self.desc.robot} is blocked by "
                                           f"{', '.join(ls.obs.bumped)} at ({pos[0]:.2f}, "
                                           f"{pos[1]:.2f}), {dist:.2f} m short of {position}")
             if dist < best - 0.02:
                 best, since = dist, ls.obs.t
-            elif ls.obs.t - since > 3.0:
+            elif ls.obs.t - since > drive.tol.stuck_s:
                 law.vx = law.vy = 0.0
-                ls.step(base_vel=[0.0, 0.0, 0.0])
-                raise fail(E.UNREACHABLE, f"{self.desc.robot} is blocked at "
+                ls.step(**drive.stop())
+                raise fail(E.STALLED, f"{self.desc.robot} makes no headway at "
                                           f"({pos[0]:.2f}, {pos[1]:.2f}), {dist:.2f} m short of "
                                           f"{position}")
-            ls.step(base_vel=law.command(pos, heading, goal, yaw, dt, final=final))
+            vel = law.command(pos, heading, goal, yaw, dt, final=final)
+            ls.step(**drive.controls(ls.obs, vel, dist, final))
         if final:
-            ls.step(base_vel=[0.0, 0.0, 0.0])
+            for _ in range(max(1, round(0.3 / dt))):  # come to rest (a dog sets its feet down)
+                ls.step(**drive.stop())
 
     def _check_cargo(self, obs: Observation, cargo: str, arrived: bool = False) -> None:
         if cargo == N.NONE:

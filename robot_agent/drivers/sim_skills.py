@@ -17,6 +17,7 @@ from protocol.sim import Layout, Observation, RobotDescription
 
 from .sim_arm import OBJECT_SKILLS, ArmSkills, fail
 from .sim_control import ArmModel
+from .sim_drive import Drive
 from .sim_link import Lockstep
 from .sim_mobile import MobileSkills
 from .sim_policy import PolicySkills
@@ -28,7 +29,8 @@ class SimSkills(ArmSkills, MobileSkills, PolicySkills):
     """Skill routines for one robot; `session()` opens the lockstep around each."""
 
     def __init__(self, desc: RobotDescription, layout: Layout,
-                 session: Callable[[], Lockstep], position: str) -> None:
+                 session: Callable[[], Lockstep], position: str,
+                 locomotion: str | None = None) -> None:
         self.desc = desc
         self.layout = layout
         self.session = session
@@ -39,6 +41,7 @@ class SimSkills(ArmSkills, MobileSkills, PolicySkills):
         self.grasp_dz = 0.0
         self.probe = None  # set by the driver: (position, ignore) -> ProbeReply
         self.policies = {}  # skill -> a loaded learned policy that runs it instead
+        self.drive = Drive(desc, locomotion) if desc.base is not None else None
 
     def _object(self, obs: Observation, name: str) -> list[float]:
         o = obs.objects.get(name)

@@ -108,8 +108,18 @@ def _endpoint(fleet: Fleet) -> str:
     return f"tls/127.0.0.1:{fleet.port}"
 
 
-def _router(fleet: Fleet, source: str, certs: Path):
-    proc = fleet.spawn("router", "router", "--zenoh-config", str(_router_file(fleet, source, certs)))
+ROUTERS = ["fleet", "zenohd"]  # `fleet router` (Python zenoh) and Eclipse's zenohd binary
+
+
+def _program(request) -> str:
+    if request.param == "zenohd" and shutil.which("zenohd") is None:
+        pytest.skip("zenohd is not on PATH (cargo install zenohd --version 1.10.2 --locked)")
+    return request.param
+
+
+def _router(fleet: Fleet, source: str, certs: Path, program: str = "fleet"):
+    proc = fleet.spawn("router", "router", "--program", program, "--zenoh-config",
+                       str(_router_file(fleet, source, certs)))
     return proc.ready()
 
 
@@ -133,20 +143,20 @@ class Clients:
             session.close()
 
 
-def _routed(tmp_path_factory, certs: Path, source: str):
-    with Fleet(tmp_path_factory.mktemp(source.split(".")[0])) as fleet:
-        _router(fleet, source, certs)
+def _routed(tmp_path_factory, certs: Path, source: str, program: str):
+    with Fleet(tmp_path_factory.mktemp(source.split(".")[0] + "-" + program)) as fleet:
+        _router(fleet, source, certs, program)
         yield fleet
 
 
-@pytest.fixture(scope="module")
-def tls_fleet(tmp_path_factory, certs):
-    yield from _routed(tmp_path_factory, certs, "zenohd-tls.json5")
+@pytest.fixture(scope="module", params=ROUTERS)
+def tls_fleet(request, tmp_path_factory, certs):
+    yield from _routed(tmp_path_factory, certs, "zenohd-tls.json5", _program(request))
 
 
-@pytest.fixture(scope="module")
-def acl_fleet(tmp_path_factory, certs):
-    yield from _routed(tmp_path_factory, certs, "zenohd-acl.json5")
+@pytest.fixture(scope="module", params=ROUTERS)
+def acl_fleet(request, tmp_path_factory, certs):
+    yield from _routed(tmp_path_factory, certs, "zenohd-acl.json5", _program(request))
 
 
 @pytest.fixture
@@ -248,19 +258,35 @@ def _answers(session: zenoh.Session, key: str, timeout: float) -> list[str]:
     return sorted(r.ok.payload.to_string() for r in session.get(key, timeout=timeout) if r.ok)
 
 
-def test_acl_fleet_runs_a_mission_behind_tls_and_acl(tmp_path, certs):
+@pytest.fixture(params=ROUTERS)
+def program(request) -> str:
+    return _program(request)
+
+
+def test_acl_fleet_runs_a_mission_behind_tls_and_acl(tmp_path, certs, program):
     """The policy is complete: planner, agents and operator work through it end to end."""
     with Fleet(tmp_path) as fleet:
         clients = Clients(fleet, certs)
         fleet.closers.append(clients.close)
-        _run_mission(fleet, clients)
+        _run_mission(fleet, clients, program)
 
 
-def _run_mission(fleet: Fleet, clients: Clients) -> None:
+def test_the_plain_deploy_config_serves_a_fleet(tmp_path, program):
+    with Fleet(tmp_path) as fleet:
+        path = _adapt("zenohd.json5", tmp_path / "zenohd.json5",
+                      {"tcp/0.0.0.0:7447": fleet.endpoint})
+        fleet.spawn("router", "router", "--program", program, "--zenoh-config", str(path)).ready()
+        heard = threading.Event()
+        a, b = fleet.session(), fleet.session()
+        with b.declare_subscriber(KEYS.site(), lambda _s: heard.set()):
+            assert wait_until(lambda: (a.put(KEYS.site(), b"x"), heard.wait(0.2))[1], 5)
+
+
+def _run_mission(fleet: Fleet, clients: Clients, program: str = "fleet") -> None:
     site = fleet.tmp / "site.yaml"
     site.write_text(yaml.safe_dump(SITE))
     client = {n: _client_file(fleet, clients.certs, n) for n in ROLES}
-    procs = [fleet.spawn("router", "router", "--zenoh-config",
+    procs = [fleet.spawn("router", "router", "--program", program, "--zenoh-config",
                          str(_router_file(fleet, "zenohd-acl.json5", clients.certs))),
              planner := fleet.spawn("planner", "planner", "--site", str(site), "--no-warm-up",
                                     "--zenoh-config", str(client["planner"])),

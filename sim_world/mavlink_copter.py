@@ -5,8 +5,9 @@ autopilot streams. `mavlink_vehicle.py` puts it on real sockets and on the world
 No I/O here: `handle(msg)` takes one decoded MAVLink message and answers through the encoder it
 was given (a pymavlink `MAVLink` whose file broadcasts to every link); `control(obs)` turns the
 latest observation into four rotor thrusts (None once the motors are off and the airframe is at
-rest); `telemetry(obs)` streams what is due. Flight logic runs on simulated time (obs.t); the
-link (streams, the GCS failsafe) on wall time. One thread calls all three.
+rest); `telemetry(obs)` (mavlink_telemetry.py) streams what is due. Flight logic runs on
+simulated time (obs.t); the link (streams, the GCS failsafe) on wall time. One thread calls all
+three.
 
 Frames: the world is ENU (x east, y north, z up). Local NED has its origin at the world's origin
 (the EKF origin): north = y, east = x, down = -z. The geodetic origin is the SIM_ORIGIN_* params.
@@ -23,10 +24,12 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from pymavlink.dialects.v20 import ardupilotmega as mav
+
+from .mavlink_telemetry import STREAMS, TelemetryMixin
 
 STABILIZE, AUTO, GUIDED, LOITER, RTL, LAND, BRAKE = 0, 3, 4, 5, 6, 9, 17
 MODE_NAMES = {STABILIZE: "STABILIZE", AUTO: "AUTO", GUIDED: "GUIDED", LOITER: "LOITER",
@@ -34,7 +37,6 @@ MODE_NAMES = {STABILIZE: "STABILIZE", AUTO: "AUTO", GUIDED: "GUIDED", LOITER: "L
 FLYABLE = {GUIDED, LOITER, RTL, LAND, BRAKE}  # STABILIZE needs a pilot's sticks: ground only
 ARMABLE = {STABILIZE, GUIDED, LOITER}
 FORCE_DISARM = 21196
-EARTH_R = 6378137.0
 ACCEL = 0.5  # m/s^2 of the position reference (ArduCopter WPNAV_ACCEL 50 cm/s/s: indoors)
 
 # name: (value, ArduCopter meaning). Units as ArduCopter's: cm, cm/s, volts, seconds.
@@ -47,13 +49,6 @@ DEFAULT_PARAMS: dict[str, float] = {
     "SIM_ORIGIN_LAT": -35.363261, "SIM_ORIGIN_LON": 149.165230, "SIM_ORIGIN_ALT": 584.0,
 }
 BATT_FULL, BATT_EMPTY = 12.6, 10.0
-# streamed messages and their default periods in wall seconds
-STREAMS: dict[str, float] = {
-    "HEARTBEAT": 1.0, "SYS_STATUS": 1.0, "GPS_RAW_INT": 0.5, "EXTENDED_SYS_STATE": 0.25,
-    "LOCAL_POSITION_NED": 0.1, "GLOBAL_POSITION_INT": 0.1, "ATTITUDE": 0.1, "VFR_HUD": 0.25,
-}
-SENSORS = (mav.MAV_SYS_STATUS_SENSOR_3D_GYRO | mav.MAV_SYS_STATUS_SENSOR_3D_ACCEL
-           | mav.MAV_SYS_STATUS_SENSOR_GPS | mav.MAV_SYS_STATUS_SENSOR_BATTERY)
 
 
 @dataclass(slots=True)
@@ -77,7 +72,7 @@ class Ref:
             self.pos[i] += self.vel[i] * dt
 
 
-class Copter:
+class Copter(TelemetryMixin):
     """One vehicle's firmware. `controller_factory()` gives a fresh position controller with
     `command(base, vel, goal, dt, goal_vel) -> rotors` (the sim driver's DroneController).
     Modes are ArduCopter's numbers inside; a personality (mavlink_px4.py) maps them on the wire."""
@@ -178,6 +173,11 @@ class Copter:
                       mav.MAV_CMD_GET_HOME_POSITION: 242}.get(c, int(p[0]))
             return _result(self.send_message(wanted, obs))
         return mav.MAV_RESULT_UNSUPPORTED
+
+    def base_mode(self) -> int:
+        base = mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mav.MAV_MODE_FLAG_STABILIZE_ENABLED
+        base |= mav.MAV_MODE_FLAG_GUIDED_ENABLED if self.mode == GUIDED else 0
+        return base | (mav.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0)
 
     # the wire's mode numbers (ArduCopter's are the internal ones)
     def custom_mode(self) -> int:
@@ -408,80 +408,6 @@ class Copter:
             self.failsafe = ""
             self.text(mav.MAV_SEVERITY_INFO, "GCS Failsafe Cleared")
 
-    # --- telemetry -----------------------------------------------------------------------------
-    def telemetry(self, obs) -> None:
-        now = self.wall()
-        for name, due in self._due.items():
-            if now >= due:
-                self._due[name] = now + self.periods[name]
-                self.send_message(getattr(mav, f"MAVLINK_MSG_ID_{name}"), obs)
-
-    def send_message(self, msg_id: int, obs) -> bool:
-        x, y, z = obs.base[:3]
-        vx, vy, vz = obs.base_vel[:3]
-        roll, pitch, yaw = _euler_ned(obs.base[3:7])
-        lat, lon, alt = self._geodetic(obs.base[:3])
-        rel = int((z - (self.home or [0, 0, 0])[2]) * 1000)
-        o, ms = self.out, self._ms()
-        if msg_id == mav.MAVLINK_MSG_ID_HEARTBEAT:
-            base = mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | mav.MAV_MODE_FLAG_STABILIZE_ENABLED
-            base |= mav.MAV_MODE_FLAG_GUIDED_ENABLED if self.mode == GUIDED else 0
-            base |= mav.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0
-            status = mav.MAV_STATE_CRITICAL if self.failsafe else (
-                mav.MAV_STATE_ACTIVE if self.armed else mav.MAV_STATE_STANDBY)
-            o.heartbeat_send(mav.MAV_TYPE_QUADROTOR, self.AUTOPILOT, base, self.custom_mode(),
-                             status, 3)
-        elif msg_id == mav.MAVLINK_MSG_ID_SYS_STATUS:
-            # ArduPilot reports sensors it lacks (a geofence) as healthy: ground stations
-            # read a missing health bit as a fault ("fence breach" in MAVProxy)
-            health = (SENSORS | mav.MAV_SYS_STATUS_GEOFENCE) & ~(
-                0 if self.gps_fix >= 3 else mav.MAV_SYS_STATUS_SENSOR_GPS)
-            o.sys_status_send(SENSORS, SENSORS, health, 100, int(self.battery_v * 1000),
-                              800 if self.flying else 50, self.battery_pct, 0, 0, 0, 0, 0, 0)
-        elif msg_id == mav.MAVLINK_MSG_ID_GPS_RAW_INT:
-            fix = self.gps_fix
-            o.gps_raw_int_send(ms * 1000, fix, lat if fix else 0, lon if fix else 0, alt, 80, 120,
-                               int(math.hypot(vx, vy) * 100), 0, 12 if fix >= 3 else 0)
-        elif msg_id == mav.MAVLINK_MSG_ID_EXTENDED_SYS_STATE:
-            state = mav.MAV_LANDED_STATE_ON_GROUND if not self.flying else (
-                mav.MAV_LANDED_STATE_LANDING if self._landing() else mav.MAV_LANDED_STATE_IN_AIR)
-            o.extended_sys_state_send(mav.MAV_VTOL_STATE_MC, state)
-        elif msg_id == mav.MAVLINK_MSG_ID_LOCAL_POSITION_NED:
-            o.local_position_ned_send(ms, y, x, -z, vy, vx, -vz)
-        elif msg_id == mav.MAVLINK_MSG_ID_GLOBAL_POSITION_INT:
-            hdg = int(math.degrees(yaw) % 360 * 100)
-            o.global_position_int_send(ms, lat, lon, alt, rel, int(vy * 100), int(vx * 100),
-                                       int(-vz * 100), hdg)
-        elif msg_id == mav.MAVLINK_MSG_ID_ATTITUDE:
-            w = obs.base_vel[3:6] if len(obs.base_vel) >= 6 else (0.0, 0.0, 0.0)
-            o.attitude_send(ms, roll, pitch, yaw, w[0], -w[1], -w[2])
-        elif msg_id == mav.MAVLINK_MSG_ID_VFR_HUD:
-            throttle = int(100 * sum(self._last_rotors) / (4 * self.max_thrust)) \
-                if self.flying else 0
-            o.vfr_hud_send(math.hypot(vx, vy), math.hypot(vx, vy), int(math.degrees(yaw) % 360),
-                           throttle, alt / 1000, vz)
-        elif msg_id == mav.MAVLINK_MSG_ID_HOME_POSITION:
-            h = self.home or list(obs.base[:3])
-            hl = self._geodetic(h)
-            o.home_position_send(*hl, h[1], h[0], -h[2], [1.0, 0.0, 0.0, 0.0], 0, 0, 0)
-        elif msg_id == mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
-            caps = (mav.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | mav.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
-                    | mav.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
-                    | mav.MAV_PROTOCOL_CAPABILITY_MISSION_INT | mav.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT)
-            o.autopilot_version_send(caps, (4 << 24) | (5 << 16) | (0 << 8) | 255, 0, 0, 0,
-                                     [0] * 8, [0] * 8, [0] * 8, 0, 0, 0)
-        else:
-            return False
-        return True
-
-    def _geodetic(self, xyz: Sequence[float]) -> tuple[int, int, int]:
-        """lat, lon in 1e-7 degrees and altitude AMSL in mm of a world point."""
-        lat0, lon0 = self.params["SIM_ORIGIN_LAT"], self.params["SIM_ORIGIN_LON"]
-        lat = lat0 + math.degrees(xyz[1] / EARTH_R)
-        lon = lon0 + math.degrees(xyz[0] / (EARTH_R * math.cos(math.radians(lat0))))
-        return int(lat * 1e7), int(lon * 1e7), int((self.params["SIM_ORIGIN_ALT"] + xyz[2]) * 1000)
-
-
 def _result(ok: bool) -> int:
     return mav.MAV_RESULT_ACCEPTED if ok else mav.MAV_RESULT_FAILED
 
@@ -497,12 +423,3 @@ def _text(raw) -> str:
 
 def _at_rest(obs) -> bool:
     return math.hypot(*obs.base_vel[:3]) < 0.02
-
-
-def _euler_ned(q: Sequence[float]) -> tuple[float, float, float]:
-    """Roll, pitch, yaw (NED, yaw from north) of a world-frame (ENU, FLU body) quaternion."""
-    w, x, y, z = q[:4]
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return roll, -pitch, (math.pi / 2 - yaw + math.pi) % (2 * math.pi) - math.pi

@@ -110,4 +110,6 @@ class Replica:
             self.events += self.store.add_event(event)
 
     def _take_belief(self, data: bytes) -> None:
-        self.store.save_belief(decode(data, M.BeliefSnapshot))
+        snapshot, kept = decode(data, M.BeliefSnapshot), self.store.belief()
+        if kept is None or snapshot.version >= kept.version or snapshot.stamp > kept.stamp:
+            self.store.save_belief(snapshot)  # a catch-up reply older than a put is dropped

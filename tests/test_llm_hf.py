@@ -9,7 +9,7 @@ torch = pytest.importorskip("torch")
 pytest.importorskip("transformers")
 pytest.importorskip("xgrammar")
 
-from tinymodel import one_thread, random_world, tiny_model_dir  # noqa: E402
+from tinymodel import random_world  # noqa: E402
 
 from fleet_planner.backends import create_backend  # noqa: E402
 from fleet_planner.llm.hf_backend import HFBackend  # noqa: E402
@@ -25,15 +25,12 @@ from fleet_planner.world import Code, WorldState  # noqa: E402
 NAMING = {Code.UE_ROBOT, Code.UE_SKILL, Code.UE_OBJ, Code.UE_POS, Code.SE}
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _one_thread():
-    with one_thread():
-        yield
+pytestmark = pytest.mark.usefixtures("torch_one_thread")
 
 
 @pytest.fixture(scope="module")
-def model_dir(tmp_path_factory):
-    return tiny_model_dir(tmp_path_factory)
+def model_dir(tiny_model):
+    return tiny_model
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,6 @@ import pytest
 torch = pytest.importorskip("torch")
 pytest.importorskip("peft")
 
-from tinymodel import one_thread, tiny_model_dir  # noqa: E402
 
 from fleet_cli.main import main as fleet  # noqa: E402
 from fleet_lab.datagen.sft import sft_example  # noqa: E402
@@ -55,15 +54,12 @@ def data(tmp_path_factory):
     return path
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _one_thread():
-    with one_thread():
-        yield
+pytestmark = pytest.mark.usefixtures("torch_one_thread")
 
 
 @pytest.fixture(scope="module")
-def model_dir(tmp_path_factory):
-    return tiny_model_dir(tmp_path_factory)
+def model_dir(tiny_model):
+    return tiny_model
 
 
 def config(data, model_dir, out, **kw):

@@ -5,25 +5,16 @@ from __future__ import annotations
 import random
 
 import pytest
+from small_world import ARM, DOG, SITE
+from small_world import PLAN as FULL_PLAN
 
 from fleet_lab.evaluation.mission import mission_rpas
 from fleet_observer.report import bars, gantt_png, timeline
 from fleet_observer.store import Store, StoreError
 from protocol import messages as M
 from protocol.results import executed_plan
-from protocol.site import RobotCard, Site
 
-SITE = Site.model_validate({
-    "workspaces": [{"name": "ws_ground", "positions": ["position#1", "position#2"]},
-                   {"name": "ws_table", "positions": ["position#3"]}],
-    "objects": [{"name": "obj_cup", "position": "position#3", "weight": 50}],
-})
-DOG = RobotCard(name="ro_dog1", kind="dog", skills=["moveto(name, position#x)"], workload=500,
-                position="position#1")
-ARM = RobotCard(name="ro_arm1", kind="arm", skills=["pick(name)", "place(position#x)"],
-                workload=100, position="position#3")
-PLAN = ["ro_dog1.moveto(none, position#3)", "ro_arm1.pick(obj_cup)", "ro_arm1.place(position#3)",
-        "ro_dog1.moveto(obj_cup, position#2)"]
+PLAN = FULL_PLAN[:-1]  # the actions; the store adds the closing signal
 
 
 def mission_events(mid: str = "m1", fail_step: int | None = None) -> list[M.MissionEvent]:
@@ -59,7 +50,7 @@ def test_events_in_any_order_and_twice_give_the_same_record(tmp_path):
         assert [e.seq for e in store.events("m1")] == list(range(len(events)))
         steps = store.steps("m1")
         assert [s.action for s in steps] == PLAN and all(s.ok for s in steps)
-        assert steps[1].robot == "ro_arm1" and steps[1].args == ["obj_cup"]
+        assert steps[1].robot == "ro_arm" and steps[1].args == ["obj_cup"]
         assert steps[0].finished_at > steps[0].dispatched_at > steps[0].planned_at
         mission = store.mission("m1")
         assert (mission.state, mission.events) == ("succeeded", len(events))
@@ -93,15 +84,15 @@ def test_a_status_reply_fills_what_was_missed(tmp_path):
 def test_robots_and_environment(tmp_path):
     with Store(tmp_path / "c.db") as store, store.batch():
         store.robot_joined(DOG, 1.0)
-        store.robot_state(M.RobotState(name="ro_dog1", position="position#2", busy=True))
-        store.robot_left("ro_dog1", 2.0)
+        store.robot_state(M.RobotState(name="ro_dog", position="position#2", busy=True))
+        store.robot_left("ro_dog", 2.0)
         store.set_env("m1", None, [DOG, ARM], 3.0, True)
         store.fill_site(SITE)
     with Store.reader(tmp_path / "c.db") as store:
         [row] = store.robots()
         assert (row["alive"], row["position"], row["busy"], row["left_at"]) == (0, "position#2", 0, 2.0)
         site, robots, exact = store.env("m1")
-        assert site == SITE and [r.name for r in robots] == ["ro_dog1", "ro_arm1"] and exact
+        assert site == SITE and [r.name for r in robots] == ["ro_dog", "ro_arm"] and exact
     with pytest.raises(StoreError, match="no such database"):
         Store.reader(tmp_path / "missing.db")
 
@@ -118,10 +109,10 @@ def test_report_timeline_gantt_and_rpas(tmp_path):
         mission, steps = store.mission("m1"), store.steps("m1")
         evs, env = store.events("m1"), store.env("m1")
     lines = timeline(evs)
-    assert lines[0].t == 0 and "dispatched ro_dog1.moveto(none, position#3)" in lines[1].text
+    assert lines[0].t == 0 and "dispatched ro_dog.moveto(none, position#3)" in lines[1].text
     assert "ended succeeded" in lines[-1].text
     chart = bars(steps)
-    assert [b.robot for b in chart] == ["ro_dog1", "ro_arm1", "ro_arm1", "ro_dog1"]
+    assert [b.robot for b in chart] == ["ro_dog", "ro_arm", "ro_arm", "ro_dog"]
     assert all(b.end > b.start for b in chart)
     png = gantt_png(mission, steps, tmp_path / "g.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -3,16 +3,18 @@
 The running supervisor keeps `LOGS/fleet-run.json` (namespace, router endpoint, certificates
 folder, robots). `fleet join` certifies the robot (secure mode, with the fleet's CA), drops its
 robot file into `LOGS/join/` and waits; the supervisor's watch loop (`take_joins`, every 0.5 s)
-picks it up, restarts the router with the robot in its ACL (zenoh reads the ACL only at start;
-every client reconnects by itself within about a second) and starts the robot's agent, then
-writes `LOGS/joined/NAME` ("ok" or the error). `fleet join` ends once a registry of its own sees
-every robot of the fleet again and prints how long that took.
+picks it up, rewrites the router's file with the robot in its ACL and makes the router reopen
+(SIGHUP: zenoh reads an ACL only when it opens; every client reconnects by itself within about
+a second) while the robot's agent starts, then writes `LOGS/joined/NAME` ("ok" or the error).
+`fleet join` ends once a registry of its own sees every robot of the fleet again and prints how
+long that took.
 """
 
 from __future__ import annotations
 
 import json
 import shutil
+import signal
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -73,16 +75,23 @@ def _join(sup: Supervisor, name: str, robot_file: Path) -> None:
 
 
 def _restart_router(sup: Supervisor) -> None:
+    """Rewrite the router's file (the ACL with the new robot) and make it reopen (SIGHUP)."""
     router = next((c for c in sup.children if c.role == "router"), None)
-    if router is None:
+    if router is None or router.popen.poll() is not None:
         raise FleetError("this fleet runs no router of its own: restart its router with the "
                          "new robot in the ACL by hand")
-    router.stop(sup.spec.stop_timeout_s)
-    index = sup.children.index(router)
-    sup.children.remove(router)
-    new = sup.start(*sup.router_command())
-    sup.children.remove(new)
-    sup.children.insert(index, new)  # keep the router first: it stops last
+    sup.zenoh_file("router")
+    before = _reopened(router.log)
+    router.popen.send_signal(signal.SIGHUP)
+    deadline = time.monotonic() + sup.spec.ready_timeout_s
+    while _reopened(router.log) <= before:
+        if router.popen.poll() is not None or time.monotonic() > deadline:
+            raise FleetError(f"the router did not reopen with the new ACL; see {router.log}")
+        time.sleep(POLL_S / 2)
+
+
+def _reopened(log: Path) -> int:
+    return log.read_text(errors="replace").count("listening on")
 
 
 def request_join(run: Path, robot_file: Path, timeout_s: float) -> tuple[str, float, float]:

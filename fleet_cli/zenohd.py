@@ -13,6 +13,7 @@ import logging
 import shutil
 import subprocess
 import tempfile
+import threading
 from pathlib import Path
 
 from fleet_bus.zenoh_config import ZenohSettings, build_config
@@ -23,7 +24,8 @@ REACHED = "Zenoh can be reached at"
 STOP_S = 5.0
 
 
-def run_zenohd(settings: ZenohSettings, stop) -> int:
+def run_zenohd(settings: ZenohSettings, stop, reload=None) -> int:
+    """Serve until `stop` (or `reload`, when given) is set; zenohd's exit is an error else."""
     exe = shutil.which("zenohd")
     if exe is None:
         raise FleetError("zenohd is not on PATH (cargo install zenohd --version 1.10.2 --locked)")
@@ -35,7 +37,7 @@ def run_zenohd(settings: ZenohSettings, stop) -> int:
         proc = subprocess.Popen([exe, "-c", str(path)], stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True, errors="replace")
         try:
-            return _follow(proc, settings, stop)
+            return _follow(proc, settings, stop, reload or threading.Event())
         finally:
             if proc.poll() is None:
                 proc.terminate()
@@ -45,11 +47,10 @@ def run_zenohd(settings: ZenohSettings, stop) -> int:
                     proc.kill()
 
 
-def _follow(proc: subprocess.Popen, settings: ZenohSettings, stop) -> int:
-    import threading
-
+def _follow(proc: subprocess.Popen, settings: ZenohSettings, stop, reload) -> int:
     def watch_stop() -> None:
-        stop.wait()
+        while not (stop.wait(0.05) or reload.is_set()):
+            pass
         if proc.poll() is None:
             proc.terminate()
 
@@ -61,6 +62,6 @@ def _follow(proc: subprocess.Popen, settings: ZenohSettings, stop) -> int:
             log.info("router (zenohd pid %d) listening on %s", proc.pid,
                      ", ".join(settings.listen_endpoints))
     code = proc.wait()
-    if code and not stop.is_set():
+    if code and not (stop.is_set() or reload.is_set()):
         raise FleetError(f"zenohd exited with {code}")
     return 0

@@ -337,6 +337,9 @@ def test_plain_mode(plain, name):
         assert achieved is None, achieved
     else:  # deploy/README: the plain mode trusts its network; if this changes, say so there
         assert achieved, f"{name} no longer gets through the plain mode: update deploy/README"
+
+
+def test_plain_mode_still_runs_missions_after_the_attacks(plain):
     plain.mission_succeeds()
 
 

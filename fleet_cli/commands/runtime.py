@@ -72,27 +72,23 @@ def router(
     program: str = typer.Option("fleet", "--program", help="fleet (this Python zenoh) or zenohd "
                                 "(Eclipse's router binary, on PATH), same settings"),
 ) -> None:
-    """Run a zenoh router (the fleet's rendezvous point) until SIGTERM or Ctrl-C."""
-    from fleet_bus.zenoh_config import open_session
-
+    """Run a zenoh router (the fleet's rendezvous point) until SIGTERM or Ctrl-C; SIGHUP
+    re-reads its settings (and zenoh file: the ACL) and reopens it."""
+    from ..routing import serve_router
     from ..signals import StopSignal
 
     _logging()
-    settings = _settings(connect, mode="router", listen=listen or None, lease_s=lease_s,
-                         config_file=_path(zenoh_config))
-    _warn_plain(settings)
-    stop = StopSignal().install()
-    if program == "zenohd":
-        from ..zenohd import run_zenohd
 
-        raise typer.Exit(run_zenohd(settings, stop.event))
-    if program != "fleet":
+    def settings():
+        return _settings(connect, mode="router", listen=listen or None, lease_s=lease_s,
+                         config_file=_path(zenoh_config))
+
+    _warn_plain(settings())
+    if program not in ("fleet", "zenohd"):
         from ..output import fail
         fail("RouterError", f"--program {program!r}: use fleet or zenohd")
-    with open_session(settings) as session:
-        logging.getLogger("fleet.router").info("router %s listening on %s", session.zid(),
-                                               ", ".join(settings.listen_endpoints))
-        stop.wait()
+    stop = StopSignal().install()
+    raise typer.Exit(serve_router(settings, program, stop.event))
 
 
 def _warn_plain(settings) -> None:
@@ -120,6 +116,10 @@ def agent(
     zenoh_config: Path = _zenoh_file_opt(),
     schema: bool = typer.Option(False, "--schema", help="print the JSON schema of a robot "
                                 "file (every driver's options) and exit"),
+    shared_session: bool = typer.Option(False, "--shared-session", help="the robots of this "
+                                        "process share one zenoh session (a simulation host "
+                                        "with hundreds of robots; their files' zenoh sections "
+                                        "must agree)"),
 ) -> None:
     """Run robot agents: liveliness token, card, skills, cancel, state; stop on SIGTERM."""
     from fleet_bus.zenoh_config import open_session
@@ -144,9 +144,12 @@ def agent(
     if len(set(names)) != len(names):
         fail("AgentConfigError", f"the same robot name twice in {', '.join(names)}")
     zfile = _path(zenoh_config)
+    if shared_session and any(c.zenoh != configs[0].zenoh for c in configs):
+        fail("AgentConfigError", "--shared-session: the robot files name different zenoh "
+             "settings; give them one zenoh section (or run them in separate processes)")
     stop = StopSignal().install()
     run_agents(configs, lambda c: open_session(_settings(connect, c.zenoh, config_file=zfile)),
-               stop.event, on_ready=stop.arm)
+               stop.event, on_ready=stop.arm, shared_session=shared_session)
 
 
 def planner(

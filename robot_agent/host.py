@@ -27,13 +27,21 @@ SessionFactory = Callable[[AgentConfig], zenoh.Session]
 
 def run_agents(configs: Sequence[AgentConfig], open_session: SessionFactory,
                stop: threading.Event,
-               on_ready: Callable[[list[Agent]], None] | None = None) -> None:
-    """Start every agent, wait for `stop`, stop them all (in parallel), close the sessions."""
+               on_ready: Callable[[list[Agent]], None] | None = None, *,
+               shared_session: bool = False) -> None:
+    """Start every agent, wait for `stop`, stop them all (in parallel), close the sessions.
+
+    `shared_session`: all agents use one session (the first config's), as a simulation host
+    with hundreds of robots does: a router then serves one link per host, not per robot (a
+    zenoh router accepts a few hundred client sessions), and a lost link takes every robot of
+    the host away at once."""
     with ExitStack() as stack:
         agents: list[Agent] = []
+        shared = stack.enter_context(open_session(configs[0])) if shared_session and configs \
+            else None
         for config in configs:
             driver = build_driver(config.driver.type, config.driver.options)
-            session = stack.enter_context(open_session(config))
+            session = shared or stack.enter_context(open_session(config))
             agent = Agent(session, config.card(), driver, namespace=config.namespace,
                           state_period_s=config.state_period_s, stop_grace_s=config.stop_grace_s,
                           on_disconnect=config.on_disconnect)

@@ -161,8 +161,8 @@ class Fleet:
         return path
 
     def agents(self, *specs: dict[str, Any], namespace: str | None = None,
-               wait: bool = True) -> Proc:
-        args = ["agent"]
+               wait: bool = True, extra: tuple[str, ...] = ()) -> Proc:
+        args = ["agent", *extra]
         for spec in specs:
             args += ["--config", str(self.robot_file(spec, namespace))]
         label = specs[0]["name"] + (f"+{len(specs) - 1}" if len(specs) > 1 else "")

@@ -382,15 +382,23 @@ def compile_problem(state: WorldState, goals: GoalSet, team: Iterable[str] | Non
 def choose_team(state: WorldState, goals: GoalSet, per_role: int = 2) -> list[str]:
     """A small team to plan with first: search time grows fast with interchangeable robots.
 
-    Keeps every stationary robot (they add few operators), every robot holding or carrying
-    something the goals need, the robots with a needed object skill, and of the carriers and of
-    the mobile manipulators the `per_role` able to take the most goal objects (then the
-    strongest). The backend plans again with everyone when this team finds no plan."""
+    Keeps the `per_role` strongest stationary robots of each workspace (they add few operators;
+    a site with hundreds of arms would not), every robot holding or carrying something the
+    goals need, the robots with a needed object skill, and of the carriers and of the mobile
+    manipulators the `per_role` able to take the most goal objects (then the strongest). The
+    backend plans again with everyone when this team finds no plan."""
     objs = goals.objects
     skills = {g.skill for g in goals.skills}
     weights = [state.objects[o].weight for o in objs if o in state.objects]
     keep = {r.name for r in state.robots.values()
-            if r.stationary or (r.holding in objs) or skills & set(r.skills)}
+            if (r.holding in objs) or skills & set(r.skills)}
+    by_ws: dict[str | None, list] = {}
+    for r in state.robots.values():
+        if r.stationary:
+            by_ws.setdefault(state.workspace_of(r.position), []).append(r)
+    for arms in by_ws.values():
+        arms.sort(key=lambda r: (-sum(w <= r.workload for w in weights), -r.workload, r.name))
+        keep |= {r.name for r in arms[:per_role]}
     keep |= {o.on for o in state.objects.values() if o.on and o.name in objs}
     for role in ("carrier", "mm"):
         pool = [r for r in state.robots.values() if r.mobile and (

@@ -111,9 +111,11 @@ def _start(state: WorldState, obj: str) -> Node:
     return ("rest", info.position or "")
 
 
-def _edges(node: Node, caps: list[_Caps], weight: int | None) -> list[tuple[Node, str]]:
-    """Successor nodes, each with the robot doing the lifting or carrying."""
-    by_name = {c.name: c for c in caps}
+def _edges(node: Node, caps: list[_Caps], weight: int | None,
+           by_name: dict[str, _Caps] | None = None) -> list[tuple[Node, str]]:
+    """Successor nodes, each with the robot doing the lifting or carrying (`by_name`: caps by
+    robot name, built once per search by the caller: a fleet may have a thousand robots)."""
+    by_name = by_name if by_name is not None else {c.name: c for c in caps}
     kind, where = node
 
     def fits(c: _Caps) -> bool:
@@ -136,9 +138,10 @@ def reachable(state: WorldState, obj: str, caps: list[_Caps], weight: int | None
     start = _start(state, obj)
     seen = {start}
     queue = deque([start])
+    by_name = {c.name: c for c in caps}
     while queue:
         node = queue.popleft()
-        for nxt, _ in _edges(node, caps, weight):
+        for nxt, _ in _edges(node, caps, weight, by_name):
             if nxt not in seen:
                 seen.add(nxt)
                 queue.append(nxt)

@@ -74,15 +74,21 @@ class Grounding:
     notes: list[str] = field(default_factory=list)
     embedder: str = ""
     ms: float = 0.0
+    choices: list[list[str]] = field(default_factory=list)  # alternative goal sets, best first
+    sure: float | None = None  # the inference's confidence (None: from the mentions)
+    ask: bool = False  # unsure or a near tie: the operator should choose among `choices`
 
     @property
     def confidence(self) -> float:
+        if self.sure is not None:
+            return self.sure
         return min((m.score for m in self.mentions if m.chosen), default=1.0)
 
     def to_dict(self) -> dict[str, Any]:
         return {"task": self.task, "goals": self.goals.describe(), "missing": list(self.goals.missing),
                 "confidence": round(self.confidence, 3), "mentions": [m.to_dict() for m in self.mentions],
-                "notes": self.notes, "embedder": self.embedder, "ms": round(self.ms, 1)}
+                "notes": self.notes, "embedder": self.embedder, "ms": round(self.ms, 1),
+                "choices": self.choices, "ask": self.ask}
 
 
 # --- scoring ---------------------------------------------------------------------------------
@@ -401,7 +407,26 @@ def _ordered(acc: _Acc) -> tuple[list[PlaceGoal], list[SkillGoal]]:
 
 def ground(task: str, state: WorldState, *, requester: str | None = None,
            embedder: Embedder | None = None) -> Grounding:
-    """Goals for `task` in `state`; phrases naming nothing present go to `goals.missing`."""
+    """Goals for `task` in `state`, chosen among the goals the site allows (infer.py); what must
+    be acted on and is not present goes to `goals.missing`."""
+    from .infer import infer
+
+    t0 = time.perf_counter()
+    emb = embedder or default_embedder()
+    found = infer(task, state, emb, requester)
+    mentions = [Mention(c.phrase, "skill_object" if isinstance(c.goal, SkillGoal) else "object",
+                        [c.goal.object], min(c.object_score, c.score) if isinstance(c.goal, SkillGoal)
+                        else c.object_score,
+                        [Candidate(a.name, a.score) for a in c.object_alternatives[:3]]
+                        + [Candidate(a.name, a.score) for a in c.place_alternatives[:3]])
+                for c in found.chosen]
+    return Grounding(task, found.goals, mentions, found.notes, emb.name,
+                     (time.perf_counter() - t0) * 1e3, found.choices, found.confidence, found.ask)
+
+
+def ground_by_parse(task: str, state: WorldState, *, requester: str | None = None,
+                    embedder: Embedder | None = None) -> Grounding:
+    """The earlier reading: one parse of the task, phrase by phrase (kept for comparison)."""
     t0 = time.perf_counter()
     g = Grounder(state, embedder or default_embedder(), requester)
     acc = _Acc(locked=bool(re.search(r"\b(locked|unlock)", task.lower())))

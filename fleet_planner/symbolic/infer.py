@@ -1,0 +1,758 @@
+"""Goal inference as a choice among the goals this site allows, for tasks worded as people write.
+
+The task text is cut into clauses (parse.split_clauses) and each clause into spans: runs of
+content words, each opened by the preposition before it (or by none: the verb's object, a
+subject). Every span is scored against every object and every workspace (shared name words,
+plural- and stem-tolerant, initials "the OR", category words "the trash"; and MiniLM sentence
+similarity, whichever is higher), and the clause keeps its markers: the verb, a need ("needs",
+"I'd like", "could I have", "where is"), the requester ("me", "I need"), person words (roles:
+"the surgeon", "the crew at the engine"), a pronoun, a throw-away verb.
+
+Candidate goals are then enumerated per object span: the best objects (all within a margin for
+plurals and categories) times the destinations this site has (every workspace, every user,
+the requester), each destination scored by the spans that name it (a destination preposition
+counts, a source preposition or a phrase naming where the object already is does not: that is
+where it is now). A clause with a skill verb gives skill goals instead (the robots' own skill
+names count as verbs; a verb for an action no robot here has gives a skill goal that
+feasibility answers with LoSError). Goals already holding at the start are never chosen: the
+next destination is, and a note says so.
+
+Each goal keeps its runner-ups and a confidence from the margin between the best and the next
+candidate; `Inference.choices` lists alternative goal sets, best first, for a question to the
+operator when the confidence is low (`ASK_BELOW`) or two readings nearly tie.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from protocol import names as N
+
+from ..world import WorldState
+from . import lexicon as L
+from .embeddings import Embedder
+from .goals import GoalSet, PlaceGoal, SkillGoal, build
+from .parse import SEQUENCE, SUBORDINATORS, split_clauses
+
+OBJ_MATCH = 0.6  # an object span names an object at or above this score
+PLACE_MATCH = 0.55  # a place span names a workspace at or above this score
+PLURAL_MARGIN = 0.12  # plurals and category words take every object this close to the best
+ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
+MAX_CHOICES = 4
+
+PERSON_WORDS = L._w("""
+user users person people operator owner customer customers guest guests visitor patient him her
+surgeon doctor nurse artist painter violinist soloist musician mechanic gardener chemist scientist
+librarian lecturer teacher presenter speaker student students captain firefighter firefighters crew
+worker workers supervisor boss manager waiter diner diners lady gentleman man woman flatmate colleague
+chef cook technician engineer reader client friend team staff clerk receptionist director
+""")
+NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
+                  "have forgot missing run lacks requires require read")
+REQUESTER_SUBJECTS = L._w("i we i'd i'm")
+# Actions that are skills nobody here may have: a verb of this list with no robot skill of
+# that name gives a skill goal, and feasibility answers LoSError (never a silent success).
+ACTION_VERBS = L._w("""
+water heat iron charge sterilize sterilise label scan weld tune repot refill stretch cook boil
+paint sharpen cut wash rinse dry sew glue drill measure weigh print staple vacuum sweep feed
+plug unplug fix repair assemble inspect test adjust calibrate mix stir pour fill seal lock tighten
+loosen sort count cool freeze bake slice chop peel spray
+""")
+# Category words: a kind of thing, matched by the words of the names it covers.
+CATEGORIES: dict[str, frozenset[str]] = {
+    "trash": L._w("bottle bag can wrapper packaging carton box cup"),
+    "garbage": L._w("bottle bag can wrapper packaging carton"),
+    "rubbish": L._w("bottle bag can wrapper packaging carton"),
+    "litter": L._w("bottle bag can wrapper"),
+    "dishes": L._w("plate plates mug cup bowl glass"),
+    "papers": L._w("documents document notes paper files"),
+    "paperwork": L._w("documents document notes paper files"),
+    "tools": L._w("wrench screwdriver hammer shears pliers"),
+}
+MORE_TRANSPORT = L._w("find distribute ship rush file reshelve return lay hang roll serve go goes "
+                      "belong belongs")
+SPILL_WORDS = L._w("spill spilled spilt stain drip mess puddle")
+LOCK_WORDS = L._w("lock padlock latch")
+STOP = (L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.POLITE | L.PRONOUNS | L.REQUESTER_WORDS
+        | L._w("is are was were be been being should must has have had will would can could "
+               "may might do does did not no yes if so asap please pls thanks thank sorry mean "
+               "think there here where what which who whose why how when it's its i'd i'll i'm "
+               "right away today tonight already still soon fresh new spare some any one"))
+SOURCE_PREPS = L._w("from off out behind")
+DEST_PREPS = L._w("to into onto on in at inside toward towards near beside by next for under "
+                  "over upon within")
+AT_PREPS = L._w("at in on by near beside next inside")  # "the crew at the engine"
+OBJECT_PREPS = L._w("for of with")  # "waiting for her violin", "a tube of paint"
+
+
+@dataclass(frozen=True, slots=True)
+class Scored:
+    name: str
+    score: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "score": round(self.score, 3)}
+
+
+@dataclass(slots=True)
+class Span:
+    prep: str | None
+    words: list[str]
+    index: int  # position among the clause's spans
+    objects: list[Scored] = field(default_factory=list)  # best first
+    places: list[Scored] = field(default_factory=list)
+    person: bool = False
+    category: str | None = None
+    plural: bool = False  # "each seat", "all the cups", "both"
+
+    @property
+    def text(self) -> str:
+        return " ".join(([self.prep] if self.prep else []) + self.words)
+
+    @property
+    def obj_score(self) -> float:
+        return self.objects[0].score if self.objects else 0.0
+
+    @property
+    def place_score(self) -> float:
+        return self.places[0].score if self.places else 0.0
+
+
+@dataclass(slots=True)
+class ClauseView:
+    tokens: list[str]
+    spans: list[Span]
+    verb: str | None = None  # a transport verb stem, a skill, or an action verb
+    skill: str | None = None
+    need: bool = False
+    requester: bool = False
+    pronoun: bool = False
+    dispose: bool = False
+    states: list[str] = field(default_factory=list)
+    subject_i: bool = False  # "I", "we": the requester speaks
+    subject_first: bool = False  # "I can rinse it": the requester's own action, not a task
+    action: str | None = None  # an action verb no lexicon skill names ("water", "heat")
+    statement: bool = False  # "there is...", "the crate is padlocked": says, does not ask
+    there: bool = False  # "... it there": at the place named before
+    before: bool = False  # "once it has been unwrapped": happens before the clause it qualifies
+
+
+@dataclass(slots=True)
+class GoalChoice:
+    """One inferred goal with what it beat."""
+
+    goal: PlaceGoal | SkillGoal
+    score: float
+    confidence: float
+    phrase: str
+    object_alternatives: list[Scored] = field(default_factory=list)
+    place_alternatives: list[Scored] = field(default_factory=list)
+    object_score: float = 1.0  # how well the phrase names the object
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"goal": str(self.goal), "score": round(self.score, 3),
+                "confidence": round(self.confidence, 3), "phrase": self.phrase,
+                "object_alternatives": [a.to_dict() for a in self.object_alternatives[:3]],
+                "place_alternatives": [a.to_dict() for a in self.place_alternatives[:3]]}
+
+
+@dataclass(slots=True)
+class Inference:
+    goals: GoalSet
+    chosen: list[GoalChoice] = field(default_factory=list)
+    choices: list[list[str]] = field(default_factory=list)  # alternative goal sets, best first
+    notes: list[str] = field(default_factory=list)
+    missing: list[str] = field(default_factory=list)
+
+    @property
+    def confidence(self) -> float:
+        return min((c.confidence for c in self.chosen), default=1.0 if self.missing else 0.0)
+
+    @property
+    def ask(self) -> bool:
+        return len(self.choices) > 1 and self.confidence < ASK_BELOW
+
+
+# --- words -----------------------------------------------------------------------------------
+def name_words(name: str) -> list[str]:
+    stem = re.sub(r"^(obj|ws|ro)_", "", name)
+    out: list[str] = []
+    for part in re.split(r"[_\-.#\s]+", stem):
+        out += [w for w in re.split(r"(\d+)", part) if w and w not in ("to", "of", "the", "and")]
+    return out
+
+
+def _edit1(a: str, b: str) -> bool:
+    """One insertion, deletion, substitution or swap apart."""
+    if abs(len(a) - len(b)) > 1 or a == b:
+        return False
+    if len(a) == len(b):
+        diff = [i for i in range(len(a)) if a[i] != b[i]]
+        return len(diff) == 1 or (len(diff) == 2 and diff[1] == diff[0] + 1
+                                  and a[diff[0]] == b[diff[1]] and a[diff[1]] == b[diff[0]])
+    short, long_ = (a, b) if len(a) < len(b) else (b, a)
+    return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
+
+
+def correct(tokens: list[str], known: set[str], targets: set[str]) -> list[str]:
+    """Typos one edit away from a word of this site's names or a verb ("dinning", "pollish");
+    short words, known words and plurals of known words are left alone."""
+    out = []
+    for tok in tokens:
+        if (len(tok) >= 5 and tok not in known and L.singular(tok) not in known
+                and not N.is_object(tok) and "#" not in tok):
+            fix = next((v for v in sorted(targets) if len(v) >= 4 and _edit1(tok, v)), None)
+            tok = fix or tok
+        out.append(tok)
+    return out
+
+
+def _initials(name: str) -> str:
+    words = [w for w in name_words(name) if not w.isdigit()]
+    return "".join(w[0] for w in words) if len(words) >= 2 else ""
+
+
+def _word_match(a: str, b: str) -> float:
+    """1 for the same word up to plural or stem, 0.8 for a compound ending in it
+    ("paintbrush" ~ brush; "backstage" still prefers ws_backstage to ws_stage)."""
+    if L.words_match(a, b):
+        return 1.0
+    return 0.8 if len(b) >= 4 and len(a) > len(b) + 2 and a.endswith(b) else 0.0
+
+
+def lexical(words: list[str], name: str) -> float:
+    """Shared words (digits decisive when the phrase has some), initials, category members."""
+    target = name_words(name)
+    digits = {w for w in words if w.isdigit()}
+    have = {w for w in target if w.isdigit()}
+    if digits and have and not digits & have:
+        return 0.0
+    plain = [w for w in target if not w.isdigit()] if not digits else target
+    plain = plain or target
+    if not words or not plain:
+        return 0.0
+    hit_name = sum(max(_word_match(p, n) for p in words) for n in plain)
+    hit_words = sum(max(_word_match(p, n) for n in plain) for p in words)
+    score = 0.5 * hit_name / len(plain) + 0.5 * hit_words / len(words)
+    if (ini := _initials(name)) and ini in words:
+        score = max(score, 0.9)
+    for w in words:
+        if w in CATEGORIES and any(n in CATEGORIES[w] for n in plain):
+            score = max(score, 0.7)
+    return score
+
+
+# --- spans -----------------------------------------------------------------------------------
+def _verb_of(tok: str, skills: set[str]) -> tuple[str | None, str | None]:
+    """(verb stem, skill) for a token that is a verb we know, else (None, None)."""
+    stem = L.verb_stem(tok)
+    for cand in (stem, tok, tok.removesuffix("ing"), tok.removesuffix("s"), tok.removesuffix("ed")):
+        if cand in skills:
+            return cand, cand
+    if stem in L.SKILL_WORDS:
+        return stem, L.SKILL_WORDS[stem]
+    if stem in L.TRANSPORT_VERBS or stem in MORE_TRANSPORT or tok in MORE_TRANSPORT:
+        return stem, None
+    for cand in (tok, stem, tok.removesuffix("ing"), tok.removesuffix("e"), tok.removesuffix("s")):
+        if cand in ACTION_VERBS:
+            return cand, cand
+    return None, None
+
+
+def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = frozenset()) -> ClauseView:
+    view = ClauseView(tokens, [])
+    copula = False
+    last_i = -99  # where "I"/"we" was last said
+    words: list[str] = []
+    prep: str | None = None
+    prev = ""
+
+    quantified = False
+
+    def close() -> bool:
+        nonlocal quantified
+        if words:
+            view.spans.append(Span(prep, list(words), len(view.spans), plural=quantified))
+            quantified = False
+            words.clear()
+            return True
+        return False
+
+    for i, tok in enumerate(tokens):
+        nounish = tok in PERSON_WORDS or tok in L.STATE_SKILLS
+        verb, skill = (None, None) if nounish else _verb_of(tok, skills)
+        polishing = tok.endswith("ing") and skill  # "needs polishing"
+        if verb is not None and not _noun_use(tokens, i, nouns):
+            close()
+            prep = None
+            if skill in ACTION_VERBS and skill not in skills and view.verb is not None:
+                pass  # "need washing - bring them": the transport verb says what to do
+            elif skill in ACTION_VERBS and skill not in skills:
+                view.verb, view.action = verb, skill
+            elif view.verb is None or polishing or skill:
+                view.verb, view.skill = verb, skill or view.skill
+            if view.action and skill is None and verb in L.TRANSPORT_VERBS:
+                view.action = None  # "lock away the laptop... put it in the cupboard"
+            view.subject_first = view.subject_first or 0 <= i - last_i <= 3
+            if verb in L.DISPOSE_VERBS or (verb in ("take", "throw") and tokens[i + 1:i + 2] == ["out"]):
+                view.dispose = True
+        elif tok == "out" and prev in ("run", "is", "are"):
+            view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
+        elif tok in L.STATE_SKILLS or tok in ("padlocked", "screwed"):
+            view.states.append(tok)
+        elif tok in L.PREPS:
+            close()
+            prep = tok
+        elif tok in (",", "and", "or", "not", "but") and not (tok == "or" and prev in L.DETERMINERS):
+            close()
+            prep = "not" if tok == "not" else None
+        elif tok in REQUESTER_SUBJECTS or tok in L.REQUESTER_WORDS:
+            if close():
+                prep = None
+            view.requester = view.requester or tok in L.REQUESTER_WORDS
+            view.subject_i = view.subject_i or tok in REQUESTER_SUBJECTS
+            last_i = i if tok in REQUESTER_SUBJECTS else last_i
+        elif tok in NEED_WORDS or tok == "where":
+            if close():
+                prep = None
+            view.need = True
+        elif tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one"):
+            view.pronoun = True
+        elif tok == "there" and view.verb is not None:
+            view.there = True  # "unwrap it there": at the place named before
+        elif tok == "there" or (tok in ("is", "are", "was", "has") and (view.spans or words)):
+            copula = True  # "there is a ream in the cupboard", "the crate is padlocked"
+        elif tok == "ready":
+            view.need = True  # "the soup for table 2 is ready"
+        elif tok == "of":
+            pass
+        elif tok in L.PLURAL_QUANTIFIERS and tok != "any":
+            quantified = True
+        elif tok in STOP:
+            if close():
+                prep = None
+        else:
+            words.append(tok)
+        prev = tok
+    close()
+    view.requester = view.requester or (view.subject_i and (
+        view.need or (view.verb in L.TO_REQUESTER_VERBS and not view.subject_first)))
+    view.skill = view.skill or view.action
+    if copula and view.verb is None and not view.need:
+        view.statement = True
+    elif view.subject_first and not view.need and not view.requester:
+        view.statement = True  # "I'll grab it on my way out", "so I can rinse it"
+    elif view.verb is None and not view.need and view.subject_i:
+        view.statement = True  # "I knocked my coffee over on the desk"
+    return view
+
+
+def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
+    """"the watering can", "the clean shirt", "the tape measure", "the locker lock": a
+    verb-looking word inside a name of this site, or right after a determiner."""
+    if tokens[i + 1:i + 2] == ["of"]:
+        return True  # "the third set of notes"
+    prev = tokens[i - 1] if i > 0 else ""
+    if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns):
+        return True
+    return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS
+
+
+# --- scoring ---------------------------------------------------------------------------------
+class Scorer:
+    def __init__(self, state: WorldState, embedder: Embedder) -> None:
+        self.state = state
+        self.embedder = embedder
+        self.objects = list(state.objects)
+        self.spaces = [w.name for w in state.site.workspaces]
+
+    def rank(self, words: list[str], names: list[str]) -> list[Scored]:
+        words = [L.ORDINALS.get(w, w) for w in words]
+        if not words or not names:
+            return []
+        lex = [lexical(words, n) for n in names]
+        emb = lex if max(lex) >= 1.0 else self.embedder.similarity(
+            [" ".join(words)], [" ".join(name_words(n)) for n in names])[0]
+        out = []
+        for name, x, e in zip(names, lex, emb, strict=True):
+            digits = {w for w in words if w.isdigit()}
+            own = {w for w in name_words(name) if w.isdigit()}
+            clash = digits and own and not digits & own
+            out.append(Scored(name, x if clash else max(x, e)))
+        return sorted(out, key=lambda c: -c.score)
+
+    def score_span(self, span: Span) -> None:
+        explicit = [w for w in span.words if N.is_object(w) or N.is_workspace(w) or N.is_position(w)
+                    or N.is_user(w)]
+        head = span.words[-1] if span.words else ""
+        span.person = head in PERSON_WORDS or head.endswith(("ist", "ian"))
+        span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)
+        content = [w for w in span.words if w not in PERSON_WORDS]
+        if explicit:
+            span.objects = [Scored(w, 1.0) for w in explicit if w in self.state.objects]
+            span.places = [Scored(w, 1.0) for w in explicit if not N.is_object(w)]
+            return
+        span.objects = self.rank(content, self.objects)
+        span.places = self.rank(content, self.spaces)
+
+
+# --- choosing --------------------------------------------------------------------------------
+def _confidence(ranked: list[Scored], chosen: float) -> float:
+    """From the margin over the runner-up and the score itself; 1 for an exact name."""
+    if chosen >= 1.0 and (len(ranked) < 2 or ranked[1].score < 1.0):
+        return 1.0
+    nxt = ranked[1].score if len(ranked) > 1 else 0.0
+    return max(0.0, min(1.0, 0.35 + 2.5 * (chosen - nxt) + 0.4 * (chosen - OBJ_MATCH)))
+
+
+class Chooser:
+    def __init__(self, state: WorldState, scorer: Scorer, requester: str | None) -> None:
+        self.state = state
+        self.scorer = scorer
+        self.out = Inference(GoalSet())
+        self.users = [u.name for u in state.site.users]
+        self.requester = requester if requester in self.users else (self.users[0] if self.users else None)
+        if self.requester is None and any(w.name == "ws_ground" for w in state.site.workspaces):
+            self.requester = "ws_ground"  # no user: 'me' is taken to be on the ground
+            self.out.notes.append("'me' is taken to be on ws_ground (no requester or user given)")
+        self.places: list[PlaceGoal] = []
+        self.skills: list[SkillGoal] = []
+        self.previous: list[str] = []
+        self.locked = False  # the task says something is locked: "open it" means unlock
+        self.placed: set[str] = set()  # objects given a destination so far
+
+    # destinations
+    def user_targets(self, user: str) -> frozenset[str]:
+        return frozenset({self.state.user_position(user) or ""})
+
+    def ws_targets(self, ws: str) -> frozenset[str]:
+        spec = next(w for w in self.state.site.workspaces if w.name == ws)
+        return frozenset(spec.position_names)
+
+    def place_for(self, name: str) -> PlaceGoal | None:
+        if N.is_user(name):
+            return PlaceGoal("", self.user_targets(name), name) if name in self.users else None
+        if N.is_position(name):
+            return PlaceGoal("", frozenset({name}), name) if self.state.workspace_of(name) else None
+        return PlaceGoal("", self.ws_targets(name), name)
+
+    def person_user(self, view: ClauseView, span: Span | None) -> tuple[str | None, float]:
+        """A person word resolves to a user: the one standing where a nearby span says, else
+        the only user, else the requester (low confidence: several users could be meant)."""
+        if not self.users:
+            return None, 0.0
+        if span is not None:
+            for s in view.spans[span.index + 1:span.index + 3]:
+                if s.prep in AT_PREPS and s.place_score >= PLACE_MATCH:
+                    ws = s.places[0].name
+                    here = [u for u in self.users
+                            if self.state.workspace_of(self.state.user_position(u)) == ws]
+                    if here:
+                        return here[0], 0.9
+        if len(self.users) == 1:
+            return self.users[0], 0.9
+        return self.requester, 0.45
+
+    def _ranked_places(self, objs: list[str], spans: list[Span]) -> list[Scored]:
+        here = {self.state.workspace_of(self.state.where(o)) for o in objs}
+        ranked: dict[str, float] = {}
+        for s in spans:
+            if s.prep in SOURCE_PREPS or s.prep == "not" or s.person:
+                continue
+            weight = 1.0 if s.prep in DEST_PREPS else 0.85
+            for c in s.places:
+                if c.name in here and not N.is_position(c.name):
+                    continue  # where it is now: a source phrase, not where it goes
+                ranked[c.name] = max(ranked.get(c.name, 0.0), c.score * weight)
+        return sorted((Scored(n, v) for n, v in ranked.items()), key=lambda c: -c.score)
+
+    def destination(self, view: ClauseView, objs: list[str], own: list[Span], others: list[Span]
+                    ) -> tuple[str | None, float, list[Scored], str]:
+        """(place name, score, runner-ups, why) for objects, from the spans that may name it:
+        those after the object phrase first, then the others of the clause."""
+        best = self._ranked_places(objs, own)
+        if not best or best[0].score < PLACE_MATCH:
+            best = self._ranked_places(objs, others) or best
+        person = next((s for s in view.spans if s.person), None)
+        if best and best[0].score >= PLACE_MATCH and person is not None:
+            user, conf = self.person_user(view, person)
+            if user is not None and self.state.workspace_of(self.state.user_position(user)) == best[0].name:
+                return user, conf, best, f"person {' '.join(person.words)!r} at {best[0].name}"
+        if best and best[0].score >= PLACE_MATCH:
+            name = best[0].name
+            if N.is_user(name):
+                return name, best[0].score, best[1:], "named user"
+            return name, best[0].score, best[1:], "named place"
+        if person is not None:
+            user, conf = self.person_user(view, person)
+            if user is not None:
+                return user, conf, best, f"person {' '.join(person.words)!r}"
+        if view.requester and self.requester:
+            return self.requester, 0.9, best, "the requester"
+        if view.dispose or view.verb == "clear":
+            dishes = any(w in CATEGORIES["dishes"] for o in objs for w in name_words(o))
+            bins = self.scorer.rank(["dish", "sink"] if dishes else list(L.BIN_WORDS[:2]),
+                                    self.scorer.spaces)
+            if bins and bins[0].score >= PLACE_MATCH:
+                return bins[0].name, 0.8, bins[1:], "thrown away"
+        fetch = view.need or view.verb in L.TO_REQUESTER_VERBS or view.verb in ("find", None, "rush")
+        if fetch and self.requester:
+            return self.requester, 0.7, best, "fetched for the requester"
+        return None, 0.0, best, ""
+
+    # objects
+    def objects_of(self, span: Span, view: ClauseView) -> list[Scored]:
+        if not span.objects or span.obj_score < OBJ_MATCH:
+            return []
+        named = name_words(span.objects[0].name)
+        plural = span.plural or span.category is not None or any(
+            L.is_plural_word(w) and w not in named for w in span.words[-1:])
+        if not plural:
+            return span.objects[:1]
+        cut = max(OBJ_MATCH, span.obj_score - PLURAL_MARGIN)
+        chosen = [c for c in span.objects if c.score >= cut]
+        # "the trash from the dining table": the ones standing where the source phrase says
+        sources = {s.places[0].name for s in view.spans if s.prep in SOURCE_PREPS | AT_PREPS
+                   and s is not span and s.place_score >= PLACE_MATCH}
+        there = [c for c in chosen if self.state.workspace_of(self.state.where(c.name)) in sources]
+        return there or chosen
+
+    def object_spans(self, view: ClauseView) -> list[Span]:
+        """Spans that name what is acted on: no preposition (or "for"/"of"/"with", or a source
+        preposition naming an object: "pour from one beaker"), an object better than a place."""
+        out = []
+        for s in view.spans:
+            if s.person and s.obj_score < 0.8:
+                continue
+            better = s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score - 0.05
+            if better and (s.prep is None or (s.prep in OBJECT_PREPS and s.obj_score >= 0.7)):
+                out.append(s)
+        if not out:  # "pour from one beaker to the other"
+            out = [s for s in view.spans if s.prep in SOURCE_PREPS | {"on", "in", "at"}
+                   and not s.person and not s.category
+                   and s.obj_score >= 0.7 and s.obj_score >= s.place_score - 0.05]
+        return out
+
+    def clause(self, view: ClauseView) -> None:
+        spans = self.object_spans(view)
+        groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
+        groups = [(s, objs) for s, objs in groups if objs]
+        if not groups and view.pronoun and self.previous:
+            groups = [(None, list(self.previous))]
+        if not groups:
+            self._nothing(view)
+            return
+        for k, (span, objs) in enumerate(groups):
+            nxt = groups[k + 1][0].index if k + 1 < len(groups) and groups[k + 1][0] else 99
+            start = span.index + 1 if span is not None else 0
+            own = [s for s in view.spans if start <= s.index < nxt and s not in spans]
+            others = [s for s in view.spans if s not in spans and s not in own]
+            if not view.statement:
+                self._goals(view, span, objs, own, others)
+            self.previous = objs
+
+    def _nothing(self, view: ClauseView) -> None:
+        """A clause that acts but names no object present: LoO for its best object phrase."""
+        acting = view.verb is not None or view.need
+        phrases = [s for s in view.spans if s.prep in (None, "for", "of") and not s.person
+                   and s.place_score < PLACE_MATCH]
+        if acting and phrases:
+            self.out.missing.append(" ".join(phrases[0].words))
+
+    def _goals(self, view: ClauseView, span: Span | None, objs: list[str], own: list[Span],
+               others: list[Span]) -> None:
+        dest_spans = own + others
+        phrase = " ".join(span.words) if span is not None else "it"
+        alts = [c for c in (span.objects if span else []) if c.name not in objs]
+        obj_conf = min(1.0, _confidence(span.objects, span.obj_score)) if span else 0.8
+        skill = self._skill(view, objs)
+        self._guards(view, objs)
+        if skill is not None:
+            for o in objs:
+                goal = self._skill_goal(o, skill, objs)
+                if (view.there or o in self.placed) and not view.before and not goal.gates:
+                    goal = SkillGoal(goal.object, goal.skill, at_goal=True)
+                self.out.chosen.append(GoalChoice(goal, span.obj_score if span else 0.8, obj_conf,
+                                                  phrase, alts))
+                self.skills.append(goal)
+            if not any(s.prep in DEST_PREPS and s.place_score >= 0.7 for s in dest_spans):
+                return
+        name, score, ranked, why = self.destination(view, objs, own, others)
+        if span is not None and len(objs) == 1 and (name is None or not why.startswith("named")):
+            objs, name, score, ranked, why = self._joint(view, span, objs, own, others,
+                                                         (name, score, ranked, why))
+        if name is None:
+            unknown = [s for s in dest_spans if s.prep in DEST_PREPS - {"for"} and not s.person
+                       and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH]
+            if skill is None and unknown:  # "put the remote in the fridge", and no fridge here
+                self.out.missing.append(" ".join(unknown[-1].words))
+            elif skill is None:
+                self.out.notes.append(f"no destination for {', '.join(objs)}")
+            return
+        target = self.place_for(name)
+        if target is None:
+            return
+        dest_conf = _confidence([Scored(name, score), *ranked], score) if why.startswith("named") else score
+        for o in objs:
+            goal = PlaceGoal(o, target.targets, target.label)
+            if self._holds(goal):
+                self.out.notes.append(f"{o} is already at {name}: that phrase says where it is")
+                continue
+            self.out.chosen.append(GoalChoice(goal, score, min(obj_conf, dest_conf),
+                                              f"{phrase} -> {why}", alts, ranked,
+                                              span.obj_score if span else 1.0))
+            self.places.append(goal)
+            self.placed.add(o)
+
+    def _joint(self, view, span, objs, own, others, first):
+        """Object and destination chosen together: a near-tied object that the text sends
+        somewhere (it is not there yet) beats one with nowhere to go ("the confidential papers
+        ... in the cupboard": the documents, not the ream already in the cupboard)."""
+        best = (objs, *first)
+        for alt in span.objects[1:3]:
+            if alt.score < max(OBJ_MATCH, span.obj_score - 0.05):
+                break
+            found = self.destination(view, [alt.name], own, others)
+            if found[0] is not None and found[3].startswith("named"):
+                return ([alt.name], *found)
+        return best
+
+    def _guards(self, view: ClauseView, objs: list[str]) -> None:
+        """"from behind the locker lock": unlock the lock before the objects are picked."""
+        for s in view.spans:
+            lock = s.objects[0].name if s.objects else ""
+            if s.prep == "behind" and s.obj_score >= 0.8 and set(name_words(lock)) & LOCK_WORDS:
+                goal = SkillGoal(lock, "unlock", gates=tuple(objs))
+                self.out.chosen.append(GoalChoice(goal, s.obj_score, 0.9, s.text))
+                self.skills.append(goal)
+
+    def _skill_goal(self, obj: str, skill: str, objs: list[str]) -> SkillGoal:
+        """Unlocking a padlocked crate unlocks the lock standing with it, before the crate moves."""
+        if skill == "unlock" and not set(name_words(obj)) & LOCK_WORDS:
+            here = self.state.where(obj)
+            lock = next((o for o in self.state.objects if o != obj and self.state.where(o) == here
+                         and set(name_words(o)) & LOCK_WORDS), None)
+            if lock is not None:
+                return SkillGoal(lock, skill, gates=tuple(objs))
+        return SkillGoal(obj, skill)
+
+    def _skill(self, view: ClauseView, objs: list[str]) -> str | None:
+        skill = view.skill
+        if view.states:
+            state_skill = {"padlocked": "unlock", "screwed": "unscrew"}.get(view.states[0]) or \
+                L.STATE_SKILLS.get(view.states[0])
+            if skill in (None, "open") and state_skill:
+                skill = state_skill
+        if skill == "open" and self.locked:
+            skill = "unlock"
+        if view.dispose and any(w in SPILL_WORDS for o in objs for w in name_words(o)):
+            return "wipe"  # "clean up the spilled coffee"
+        if skill is None and view.verb in ("clean", "clear") and any(
+                w in SPILL_WORDS for o in objs for w in name_words(o)):
+            return "wipe"
+        return skill
+
+    def _holds(self, goal: PlaceGoal) -> bool:
+        info = self.state.objects.get(goal.object)
+        return info is not None and info.held_by is None and self.state.where(goal.object) in goal.targets
+
+
+def _views(task: str, state: WorldState) -> list[ClauseView]:
+    skills = {s for r in state.robots.values() for s in r.skills} - {"moveto", "pick", "place"}
+    targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | ACTION_VERBS | skills
+    targets |= {w for n in (*state.objects, *(w.name for w in state.site.workspaces)) for w in name_words(n)}
+    known = targets | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE | L.FILLER | L.PRONOUNS
+    known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
+    toks = correct(L.tokens(task), known, targets)
+    # "... so I can rinse it", "... if not, put it there": a new clause
+    toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
+            else t for i, t in enumerate(toks)]
+    toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
+                                                 or (t == "mean" and toks[i - 1:i] == ["i"]))]
+    nouns = frozenset(w for n in (*state.objects, *(w.name for w in state.site.workspaces))
+                      for w in name_words(n))
+    views = []
+    for sub, t in split_clauses(toks):
+        views.append(clause_view(t, skills, nouns))
+        views[-1].before = sub in ("once", "when", "after", "until")
+    return views
+
+
+def _split_trailing_place(view: ClauseView, scorer: Scorer) -> None:
+    """"move the grand piano backstage": an object phrase that ends in a workspace's name."""
+    out: list[Span] = []
+    for s in view.spans:
+        if s.prep is None and len(s.words) >= 2:
+            tail = scorer.rank(s.words[-1:], scorer.spaces)
+            head = scorer.rank(s.words[:-1], scorer.objects)
+            if tail and head and lexical(s.words[-1:], tail[0].name) >= 1.0 and head[0].score >= 0.8:
+                out += [Span(None, s.words[:-1], 0), Span("to", s.words[-1:], 0)]
+                continue
+        out.append(s)
+    for i, s in enumerate(out):
+        s.index = i
+    view.spans = out
+
+
+def _merge(views: list[ClauseView]) -> list[ClauseView]:
+    """A verbless bit joins the clause before: place words ("(operating room)") as its
+    destination, and the objects of "lay the table: a plate and a mug" as its objects."""
+    merged: list[ClauseView] = []
+    for v in views:
+        verbless = v.verb is None and not v.need and not v.requester and not v.pronoun
+        has_objects = any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score for s in v.spans)
+        prev_objects = merged and any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score
+                                      for s in merged[-1].spans)
+        if merged and verbless and (not has_objects or (not prev_objects and merged[-1].verb)):
+            for s in v.spans:
+                s.index = len(merged[-1].spans)
+                s.prep = s.prep or (None if has_objects else "to")
+                merged[-1].spans.append(s)
+            continue
+        merged.append(v)
+    return merged
+
+
+def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None) -> Inference:
+    scorer = Scorer(state, embedder)
+    chooser = Chooser(state, scorer, requester)
+    views = _views(task, state)
+    for v in views:
+        for s in v.spans:
+            scorer.score_span(s)
+        _split_trailing_place(v, scorer)
+        for s in v.spans:
+            if not s.objects and not s.places:
+                scorer.score_span(s)
+    views = _merge(views)
+    chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
+    for v in views:
+        chooser.clause(v)
+    out = chooser.out
+    if not chooser.places and not chooser.skills and not out.missing:
+        out.missing.append(task.strip()[:80])
+        out.notes.append("the task names no object present here")
+    out.goals = build(chooser.places, chooser.skills, state,
+                      out.missing if not (chooser.places or chooser.skills) else [])
+    out.choices = _choices(out)
+    return out
+
+
+def _choices(out: Inference) -> list[list[str]]:
+    """The chosen goal set, then the same with its least sure goal replaced by a runner-up."""
+    base = [str(c.goal) for c in out.chosen]
+    if not base:
+        return []
+    choices = [base]
+    weakest = min(range(len(out.chosen)), key=lambda i: out.chosen[i].confidence)
+    c = out.chosen[weakest]
+    for alt in c.place_alternatives[:2]:
+        if isinstance(c.goal, PlaceGoal):
+            choices.append([*base[:weakest], f"{c.goal.object}@{alt.name}", *base[weakest + 1:]])
+    for alt in c.object_alternatives[:2]:
+        text = (f"{alt.name}@{c.goal.label}" if isinstance(c.goal, PlaceGoal)
+                else f"{c.goal.skill}:{alt.name}")
+        choices.append([*base[:weakest], text, *base[weakest + 1:]])
+    return [list(x) for x in dict.fromkeys(tuple(x) for x in choices)][:MAX_CHOICES]

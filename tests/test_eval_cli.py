@@ -40,7 +40,7 @@ def test_eval_several_planners_one_table_and_show(tmp_path, data):
                 "--teacher-forced", "--out", run)
     assert out.returncode == 0, out.stderr
     assert "expert (rubric)" in out.stdout and "not an LLM judge" in out.stdout
-    rows = {r["planner"]: r for r in csv.DictReader((run / "table.csv").open())}
+    rows = {r["planner"]: r for r in csv.DictReader((run / "table.csv").read_text().splitlines())}
     assert set(rows) == {"oracle", "wrong", "self"}
     assert rows["oracle"]["RPAS"] == "100.00" and rows["oracle"]["TF"] == "100.00"
     assert rows["wrong"]["UE"] == "100.00" and rows["wrong"]["judge"] == "rubric"

@@ -32,6 +32,7 @@ SITE = {"workspaces": [{"name": "ws_ground", "positions": ["position#1", "positi
 
 
 def join_times(tmp: Path, secure: bool, program: str, joins: int) -> list[float]:
+    tmp.mkdir(parents=True)
     with Fleet(tmp) as fleet:
         (tmp / "site.yaml").write_text(yaml.safe_dump(SITE))
         scheme = "tls" if secure else "tcp"

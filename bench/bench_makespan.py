@@ -101,8 +101,18 @@ def makespan(status: M.MissionStatus) -> float:
     return max(back) - min(sent) if sent and back else 0.0
 
 
+def overlapped(status: M.MissionStatus) -> bool:
+    """Two robots ran steps at the same time in this mission."""
+    start = {e.event.step: e.stamp for e in status.events if isinstance(e.event, M.Dispatched)}
+    robot = {e.event.step: e.event.call.robot for e in status.events
+             if isinstance(e.event, M.Dispatched)}
+    spans = [(robot[e.event.step], start[e.event.step], e.stamp) for e in status.events
+             if isinstance(e.event, M.Result) and e.event.step in start]
+    return any(r1 != r2 and a0 < b1 and b0 < a1 for r1, a0, a1 in spans for r2, b0, b1 in spans)
+
+
 def compare(fleet: Fleet, site: Path, robots: list[dict], tasks: list[list[str]],
-            label: str) -> list[tuple[float, float]]:
+            label: str) -> list[tuple[float, float, bool]]:
     _, seq = start(fleet, site, robots, "--sequential")
     _, par = start(fleet, site, robots)
     out = []  # each planner keeps its own world: the same missions in the same order
@@ -111,7 +121,7 @@ def compare(fleet: Fleet, site: Path, robots: list[dict], tasks: list[list[str]]
         for goals in tasks:
             a, b = run(seq, goals), run(par, goals)
             if a.state == b.state == M.MissionState.SUCCEEDED:
-                out.append((makespan(a), makespan(b)))
+                out.append((makespan(a), makespan(b), overlapped(b)))
             else:
                 print(f"  {goals}: sequential {a.state} ({a.reason}), parallel {b.state} "
                       f"({b.reason}): left out")
@@ -141,12 +151,15 @@ def throughput(fleet: Fleet, site: Path, count: int = 30) -> tuple[float, float,
     return count / elapsed, before, rss_mb(planner.popen.pid), ok
 
 
-def summary(label: str, pairs: list[tuple[float, float]]) -> None:
-    seq, par = sum(a for a, _ in pairs), sum(b for _, b in pairs)
-    worst = max((b / a for a, b in pairs if a), default=0.0)
-    print(f"{label}: {len(pairs)} missions, makespan sequential {seq:.2f} s, parallel "
-          f"{par:.2f} s: parallel/sequential {par / seq:.2f}x ({100 * (1 - par / seq):.0f}% "
-          f"shorter); worst single mission {worst:.2f}x")
+def summary(label: str, runs: list[tuple[float, float, bool]]) -> None:
+    for which, chosen in (("all", runs), ("where robots overlapped", [r for r in runs if r[2]])):
+        if not chosen:
+            continue
+        seq, par = sum(r[0] for r in chosen), sum(r[1] for r in chosen)
+        worst = max((b / a for a, b, _ in chosen if a), default=0.0)
+        print(f"{label}, {which}: {len(chosen)} missions, makespan sequential {seq:.2f} s, "
+              f"parallel {par:.2f} s: parallel/sequential {par / seq:.2f}x "
+              f"({100 * (1 - par / seq):.0f}% shorter); worst single mission {worst:.2f}x")
 
 
 def main() -> None:
@@ -163,7 +176,7 @@ def main() -> None:
         gen_site.write_text(yaml.safe_dump(site))
         gen = compare(fleet, gen_site, robots, tasks, "generated tasks")
         rate, before, after, ok = throughput(fleet, office)
-    for (a, b), goals in zip(demo, OFFICE_TASKS, strict=False):
+    for (a, b, _), goals in zip(demo, OFFICE_TASKS, strict=False):
         print(f"  office {goals}: sequential {a:.2f} s, parallel {b:.2f} s ({b / a:.2f}x)")
     summary("office demo", demo)
     summary(f"generated (seed {args.seed})", gen)

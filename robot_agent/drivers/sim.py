@@ -25,7 +25,6 @@ import time
 
 import zenoh
 
-from protocol import names as N
 from protocol.keys import Keys
 from protocol.messages import SkillErrorCode
 from protocol.sim import SpawnRequest
@@ -125,15 +124,9 @@ class SimDriver(Driver):
                 return SkillOutcome.failure(exc.code, str(exc))
 
     def _dispatch(self, skill: str, args: list[str]) -> SkillOutcome:
+        # the agent checked the arguments against the card (Agent.check_call): not again here
         s = self._skills
-        arity = {"moveto": 2, "pick": 1, "place": 1}.get(skill, 1)
-        if len(args) != arity:
-            return SkillOutcome.failure(SkillErrorCode.BAD_ARGS,
-                                        f"{skill} takes {arity} argument(s), got {len(args)}")
         if skill == "moveto":
-            if args[0] != N.NONE and not N.is_object(args[0]) or not N.is_position(args[1]):
-                return SkillOutcome.failure(SkillErrorCode.BAD_ARGS,
-                                            "moveto takes an object or none, and a position")
             return s.moveto(args[0], args[1])
         if skill in s.policies:
             return s.run_policy(skill, args[0])

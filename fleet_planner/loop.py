@@ -367,7 +367,8 @@ class PlanningLoop:
                 result.code = M.SkillErrorCode.INTERNAL
             result.message, result.duration_s = result.message[:4096], max(result.duration_s, 0.0)
             record.result = result
-            self._emit(M.Result(step=record.step, result=result.to_wire(call.call_id)))
+            self._emit(M.Result(step=record.step,
+                                result=result.to_wire(call.call_id, result.end_state)))
             if not result.ok:
                 return state, True  # a failed step never counts as done
             if self.belief is not None:
@@ -376,7 +377,7 @@ class PlanningLoop:
         finally:
             if self.belief is not None:
                 self.belief.end(call.robot, result.duration_s if result else 0.0,
-                                getattr(result, "end_state", None))
+                                result.end_state if result else None)
 
     def _idle(self, action: Action, step: int, cancel: threading.Event) -> bool:
         """Wait while the robot reports a call that is not ours (a `waiting` event says so),

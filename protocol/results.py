@@ -25,6 +25,7 @@ class SkillOutcome:
     message: str = ""
     measured: dict[str, float] = field(default_factory=dict)
     duration_s: float = 0.0
+    end_state: M.RobotState | None = None  # the robot's own report as the call ended (planner)
 
     @classmethod
     def success(cls, message: str = "", **measured: float) -> SkillOutcome:
@@ -44,7 +45,7 @@ class SkillOutcome:
     @classmethod
     def from_wire(cls, result: M.SkillResult) -> SkillOutcome:
         return cls(result.ok, result.code, result.message, dict(result.measured),
-                   result.duration_s)
+                   result.duration_s, result.end_state)
 
 
 def executed_plan(events: Iterable[M.EventBody], *, signal: bool = True) -> list[str]:

@@ -248,8 +248,9 @@ def build_config(settings: ZenohSettings, attempt_s: float = _ATTEMPT_S) -> zeno
             "scouting/multicast/enabled": settings.multicast_scouting,
             "transport/link/tx/lease": lease_ms,
             "transport/link/tx/keep_alive": 4,
-            # Quick, bounded reconnection after a router restart.
-            "connect/retry": {"period_init_ms": 200, "period_max_ms": 1000,
+            # Quick, bounded reconnection after a router restart (or its reopen on SIGHUP,
+            # which `fleet join` uses): a try at 0.1, 0.25, 0.5 s, then every 0.5 s.
+            "connect/retry": {"period_init_ms": 100, "period_max_ms": 500,
                               "period_increase_factor": 2},
             "connect/timeout_ms": max(1, int(attempt_s * 1000)),
             "connect/exit_on_failure": True,

@@ -63,6 +63,8 @@ class PlannerSpec(_Section):
     call_timeout_s: float = Field(default=60.0, gt=0, le=3600)
     warm_up: bool = True  # load the backend's models before saying ready
     db: str | None = None  # the planner's store: missions and belief survive its restarts
+    sequential: bool = False  # one step at a time (the paper's mode), not a plan's graph
+    wait_timeout_s: float = Field(default=300.0, gt=0, le=86400)  # for robots others hold
 
 
 class ObserverSpec(_Section):
@@ -244,6 +246,8 @@ class Supervisor:
                 "planner", "--site", self._path(p.site, example_ok=True), "--backend", p.backend,
                 "--max-missions", str(p.max_missions), "--call-timeout-s", str(p.call_timeout_s),
                 *([] if p.warm_up else ["--no-warm-up"]),
+                *(["--sequential"] if p.sequential else []),
+                "--wait-timeout-s", str(p.wait_timeout_s),
                 *(["--db", self._path(p.db)] if p.db else []), *self._common("planner")]))
         for i, entry in enumerate(s.agents):
             out.append(self.agent_command(entry, i))

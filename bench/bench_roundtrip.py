@@ -4,7 +4,7 @@ Stack: this process dispatches with the planner's ZenohExecutor (registry lookup
 watch, encode, get, decode, result mapping) -> `fleet router` process -> `fleet agent` process
 (kinematic driver, zero-duration skill) -> reply. Baseline: a plain `session.get` of the same
 encoded ToolCall on the same key from the same session, decoded with the same codec. The two are
-interleaved in rounds so drift hits both. Target: ratio of medians <= 1.5.
+interleaved in rounds so drift hits both. Target (issue 12): ratio of medians <= 1.2.
 
     .venv/bin/python bench/bench_roundtrip.py [--calls 2000]
 """
@@ -78,7 +78,7 @@ def main() -> None:
           f"({len(raw)} calls)")
     print(f"whole stack   : median {med_s:.3f} ms, p90 {percentile(stack, .9) * 1e3:.3f} ms "
           f"({len(stack)} calls)")
-    print(f"ratio stack/raw (medians): {ratio:.2f}x (target <= 1.5x)")
+    print(f"ratio stack/raw (medians): {ratio:.2f}x (target <= 1.2x)")
 
 
 if __name__ == "__main__":

@@ -79,6 +79,11 @@ class FleetClient:
         return self._one(self.keys.mission_cancel(mission_id), encode(M.Cancel(reason=reason)),
                          M.Ack, f"cancel {mission_id}", stamped=True)
 
+    def answer(self, mission_id: str, choice: int) -> M.Ack:
+        """The operator's choice (1-based) for the question a mission asked."""
+        return self._one(self.keys.mission_answer(mission_id), encode(M.Answer(choice=choice)),
+                         M.Ack, f"answer {mission_id}", stamped=True)
+
     def site(self) -> Site:
         return self._one(self.keys.site(), None, Site, "site")
 

@@ -204,7 +204,16 @@ def _show(event: M.MissionEvent, seen: set[int], t0: list[float]) -> bool:
     clock = f"{event.stamp - t0[0]:7.2f}s"
     console.print(f"{clock}  [{style}]{escape(text)}[/]" if style else f"{clock}  {escape(text)}",
                   highlight=False)
+    if isinstance(event.event, M.Question):
+        console.print(f"          answer with: fleet answer {event.mission_id} N", highlight=False)
     return isinstance(event.event, M.Ended)
+
+
+def answer_mission(settings: ZenohSettings, namespace: str, mission_id: str, choice: int) -> int:
+    with open_session(settings) as session:
+        ack = FleetClient(session, Keys(namespace)).answer(mission_id, choice)
+    console.print(ack.message, highlight=False)
+    return 0 if ack.ok else 1
 
 
 def show_missions(settings: ZenohSettings, namespace: str) -> None:

@@ -40,6 +40,9 @@ def describe(body: M.EventBody) -> str:
         return f"signal {body.signal}" + (f": {body.reason}" if body.reason else "")
     if isinstance(body, M.Waiting):
         return body.reason or f"waiting for {', '.join(body.resources)}"
+    if isinstance(body, M.Question):
+        options = "; ".join(f"{i}. {c}" for i, c in enumerate(body.choices, 1))
+        return f"question: {body.prompt} {options} (going on with {body.chosen})"
     if isinstance(body, M.Ended):
         return f"ended {body.state} after {body.steps} step(s): {body.reason}"
     return body.type

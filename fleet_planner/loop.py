@@ -330,6 +330,8 @@ class PlanningLoop:
                     self._emit(M.Planned(step=record.step, action=str(action),
                                          raw=proposal.raw[:4096], backend=self.backend.name))
                 record.action = action
+                if isinstance(proposal.meta.get("question"), dict):
+                    self._ask(record.step, proposal.meta["question"])
                 return action, state
             rejected.append(attempt)
             self._emit(M.Rejected(step=record.step, raw=proposal.raw[:4096] or "(empty)",
@@ -423,6 +425,13 @@ class PlanningLoop:
             self.book.release(mission.mission_id)
         self._emit(M.Ended(state=outcome, reason=reason[:4096], steps=executed))
         return MissionRecord(mission, memory, outcome, reason, state, signal, self._events)
+
+    def _ask(self, step: int, question: dict) -> None:
+        """The backend is unsure of the goals: a question event with its numbered choices."""
+        choices = [str(c)[:4096] for c in question.get("choices", [])][:9]
+        if choices:
+            self._emit(M.Question(step=step, prompt=str(question.get("prompt", ""))[:4096],
+                                  choices=choices))
 
     def _emit(self, event: M.EventBody) -> None:
         self._events.append(event)

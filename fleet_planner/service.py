@@ -144,6 +144,7 @@ class MissionService:
         for key, handler in ((self.keys.mission_submit(), self._on_submit),
                              (self.keys.any_mission_status(), self._on_status),
                              (self.keys.any_mission_cancel(), self._on_cancel),
+                             (self.keys.any_mission_answer(), self._on_answer),
                              (self.keys.site(), self._on_site),
                              (self.keys.planner_info(), self._on_info),
                              (self.keys.planner_belief(), self._on_belief)):
@@ -247,6 +248,25 @@ class MissionService:
         log.info("mission %s cancelled by session %s", run.mission.mission_id, run.cancelled_by)
         run.cancel.set()
         _reply(query, key, M.Ack(ok=True, message=f"cancelling {run.mission.mission_id}"))
+
+    def _on_answer(self, query: zenoh.Query) -> None:
+        """The operator's choice for a mission's question: the backend re-targets its goals."""
+        try:
+            answer = decode(_payload(query), M.Answer)
+        except DecodeError as exc:
+            return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        parsed = self.keys.parse_mission_key(str(query.key_expr))
+        with self._lock:
+            run = self._runs.get(parsed[0]) if parsed else None
+        if run is None:
+            return _refuse(query, M.ErrorCode.NOT_FOUND, f"no mission {query.key_expr}")
+        key = self.keys.mission_answer(run.mission.mission_id)
+        take = getattr(run.backend, "answer", None)
+        if run.done.is_set() or take is None:
+            why = f"already {run.state}" if run.done.is_set() else "its backend asks nothing"
+            return _reply(query, key, M.Ack(ok=False, message=why))
+        message = take(answer.choice)
+        _reply(query, key, M.Ack(ok=not message.startswith("no "), message=message))
 
     # missions
 

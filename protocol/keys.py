@@ -137,6 +137,12 @@ class Keys:
     def any_mission_cancel(self) -> str:
         return f"{self.namespace}/mission/*/cancel"
 
+    def mission_answer(self, mission_id: str) -> str:
+        return f"{self.namespace}/mission/{_chunk(mission_id, 'mission id')}/answer"
+
+    def any_mission_answer(self) -> str:
+        return f"{self.namespace}/mission/*/answer"
+
     def any_sim(self) -> str:
         return f"{self.namespace}/sim/**"
 

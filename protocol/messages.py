@@ -233,6 +233,24 @@ class Waiting(WireModel):
     reason: Text = ""
 
 
+class Question(WireModel):
+    """The planner is unsure which goals the task means (low confidence or a near tie): the
+    numbered choices, best first. The mission goes on with `chosen` until the operator answers
+    with `fleet answer MISSION N` (an Answer on NS/mission/{id}/answer)."""
+
+    type: Literal["question"] = "question"
+    step: int = Field(ge=0)
+    prompt: Text
+    choices: list[Annotated[str, Field(max_length=4096)]] = Field(min_length=1, max_length=9)
+    chosen: int = Field(default=1, ge=1, le=9)
+
+
+class Answer(WireModel):
+    """The operator's choice for a mission's question (1-based)."""
+
+    choice: int = Field(ge=1, le=9)
+
+
 class Ended(WireModel):
     type: Literal["ended"] = "ended"
     state: MissionState
@@ -241,7 +259,7 @@ class Ended(WireModel):
 
 
 EventBody = Annotated[
-    Planned | Dispatched | Result | Rejected | Signalled | Waiting | Ended,
+    Planned | Dispatched | Result | Rejected | Signalled | Waiting | Question | Ended,
     Field(discriminator="type")
 ]
 

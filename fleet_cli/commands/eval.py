@@ -166,9 +166,16 @@ def _report(run_dir, result, judge_label, planners, records, console) -> None:
                               f"count as empty plans[/]", highlight=False)
     if broken:
         console.print(f"[yellow]{broken} reference plan(s) have steps the world model rejects; "
-                      f"their goal is what the accepted steps reach[/]", highlight=False)
+                      f"flagged and left out of goal-condition success[/]", highlight=False)
+    asked = {p.label: run_dir.asked(p.label) for p in planners if p.backend is not None}
+    for label, n in asked.items():
+        if n:
+            console.print(f"{label}: would have asked the operator on {n} of {len(records)} "
+                          f"record(s) (low confidence or a near tie; scored with its best "
+                          f"reading)", highlight=False)
     extra = {"data": run_dir.meta["data"], "records": len(records), "reference_violations": broken,
-             "backend_errors": {p.label: p.errors for p in planners if p.backend is not None}}
+             "backend_errors": {p.label: p.errors for p in planners if p.backend is not None},
+             "would_ask": asked}
     tables.write_csv(run_dir.path / "table.csv", summaries, judge_label)
     tables.write_json(run_dir.path / "table.json", summaries, judge_label, extra)
     written = ["table.csv", "table.json"]

@@ -167,6 +167,7 @@ def _print(result: dict[str, Any]) -> None:
                           + (f"; runner-ups: {alts}" if alts else ""), highlight=False)
         for note in g["notes"]:
             console.print(f"  note: {note}", highlight=False)
+        _print_choices(g, console)
     console.print("[bold]Steps[/]")
     for s in result["steps"]:
         tag = {"ok": "[green]ok[/]", "rejected": "[red]rejected[/]", "failed": "[red]failed[/]"}[s["verdict"]]
@@ -179,3 +180,15 @@ def _print(result: dict[str, Any]) -> None:
     if "reference" in result:
         console.print(f"  same outcome as the reference plan: {result['reference']['same_outcome']}",
                       highlight=False)
+
+
+def _print_choices(g: dict[str, Any], console) -> None:
+    """The readings the planner chose among; when unsure, the question a mission would ask."""
+    choices = g.get("choices") or []
+    if len(choices) < 2:
+        return
+    head = ("[yellow]unsure[/]: a mission would ask the operator (fleet answer MISSION N); "
+            "planning with 1" if g.get("ask") else "other readings")
+    console.print(f"  {head}:", highlight=False)
+    for i, choice in enumerate(choices, 1):
+        console.print(f"    {i}. {', '.join(choice)}", highlight=False)

@@ -80,6 +80,8 @@ class Played:
     rejected: int = 0
     end: str = ""
     seconds: float = 0.0
+    reason: str = ""  # why the mission ended (a signal's reason among them)
+    grounding: dict[str, Any] | None = None  # the backend's inferred goals, when it says them
 
 
 # --- playing a backend -----------------------------------------------------------------------
@@ -98,7 +100,10 @@ def play_free(backend: Backend, record: Record, *, retries: int = 0,
     if not result.signal and last is not None and last.action is None and last.attempts:
         plan.append(last.attempts[-1].action or last.attempts[-1].raw)
     rejected = sum(1 for s in result.steps for a in s.attempts if a.code is not None)
-    return Played(plan, None, rejected, str(result.state), time.perf_counter() - t0)
+    grounding = next((a.meta["grounding"] for s in result.steps for a in s.attempts
+                      if isinstance(a.meta.get("grounding"), dict)), None)
+    return Played(plan, None, rejected, str(result.state), time.perf_counter() - t0, result.reason,
+                  grounding)
 
 
 def prefix_context(ref: Reference, prefix: Sequence[str]) -> tuple[Mission, PlanningContext]:
@@ -246,6 +251,14 @@ class RunDir:
             tmp.replace(path)
         return kept
 
+    def asked(self, label: str) -> int:
+        """Samples on which the planner would have asked the operator to choose its goals."""
+        path = self.samples_file(label)
+        if not path.is_file():
+            return 0
+        with path.open(encoding="utf-8") as fh:
+            return sum(1 for line in fh if '"asked": true' in line)
+
     @contextmanager
     def appender(self, label: str) -> Iterator[IO[str]]:
         with self.samples_file(label).open("a", encoding="utf-8") as fh:
@@ -254,16 +267,28 @@ class RunDir:
 
 def sample_line(s: m.SampleScore, played: Played) -> dict[str, Any]:
     return {"id": s.id, "plan": played.plan, "next": played.next, "rejected": played.rejected,
-            "end": played.end, "seconds": round(played.seconds, 4),
+            "end": played.end, "seconds": round(played.seconds, 4), "reason": played.reason,
+            **_grounding_fields(played.grounding),
             "asr": s.asr, "exact": s.exact, "gcs": s.gcs, "types": list(s.types),
             "subtypes": list(s.subtypes), "ending": s.ending, "expert": s.expert,
             "expert_label": s.expert_label, "parts": s.expert_parts,
             "tf": [s.tf_correct, s.tf_total], "rpas": s.rpas}
 
 
+def _grounding_fields(g: dict[str, Any] | None) -> dict[str, Any]:
+    """The inferred goals, their confidence, the alternatives and whether the planner would
+    have asked the operator (it went on with the best)."""
+    if not g:
+        return {}
+    return {"goals": g.get("goals", []), "confidence": g.get("confidence"),
+            "choices": g.get("choices", []), "asked": bool(g.get("ask")),
+            "mentions": g.get("mentions", []), "notes": g.get("notes", [])}
+
+
 def sample_score(d: dict[str, Any]) -> m.SampleScore:
     tf_correct, tf_total = d["tf"]
-    return m.SampleScore(str(d["id"]), float(d["asr"]), bool(d["exact"]), bool(d["gcs"]),
+    gcs = None if d["gcs"] is None else bool(d["gcs"])
+    return m.SampleScore(str(d["id"]), float(d["asr"]), bool(d["exact"]), gcs,
                          tuple(d["types"]), tuple(d["subtypes"]), str(d["ending"]),
                          float(d["expert"]), str(d["expert_label"]), dict(d["parts"]),
                          int(tf_correct), int(tf_total))

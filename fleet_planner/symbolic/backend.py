@@ -32,7 +32,7 @@ from protocol.actions import END, LOA, Action, signal
 from ..loop import Environment, Mission, PlanningContext, Proposal
 from ..world import WorldState
 from .compile import choose_team, compile_problem
-from .embeddings import Embedder, default_embedder
+from .embeddings import Embedder, LexicalEmbedder, default_embedder
 from .feasibility import Feasibility, assess
 from .goals import GoalSet, from_specs
 from .grounding import Grounding, ground
@@ -161,7 +161,7 @@ def expand(steps: list[Step], state: WorldState,
 class SymbolicBackend:
     """loop.Backend that plans with unified-planning + Fast Downward (the offline default)."""
 
-    embedder: Embedder | None = None  # None: the process-wide MiniLM (or its logged fallback)
+    embedder: Embedder | str | None = None  # None: the process-wide MiniLM; "lexical": no model
     engine: str = OPTIMAL
     timeout_s: float = DEFAULT_TIMEOUT_S
     name: str = "symbolic"
@@ -170,6 +170,13 @@ class SymbolicBackend:
     _plan: list[PlannedStep] = field(default_factory=list, init=False, repr=False)
     _cursor: int = field(default=0, init=False, repr=False)
     _announced: bool = field(default=False, init=False, repr=False)
+    _answer: int | None = field(default=None, init=False, repr=False)  # the operator's choice
+
+    def __post_init__(self) -> None:
+        if isinstance(self.embedder, str):  # from a spec: symbolic,embedder=lexical
+            if self.embedder != "lexical":
+                raise ValueError(f"embedder {self.embedder!r}: only 'lexical' may be named")
+            self.embedder = LexicalEmbedder()
 
     @property
     def goals(self) -> GoalSet:
@@ -180,6 +187,27 @@ class SymbolicBackend:
         engines: seconds); a long-running service calls this once at start-up."""
         load()
         (self.embedder or default_embedder()).similarity(["warm up"], ["ready"])
+
+    def answer(self, choice: int) -> str:
+        """The operator's choice among the grounding's goal sets (1-based; from another thread:
+        applied at the next proposal, which replans for it)."""
+        choices = self.grounding.choices if self.grounding is not None else []
+        if not 1 <= choice <= len(choices):
+            return f"no choice {choice}: the question had {len(choices)}"
+        self._answer = choice
+        return f"goals set to {', '.join(choices[choice - 1])}"
+
+    def _apply_answer(self, state: WorldState, requester: str | None) -> None:
+        choice, self._answer = self._answer, None
+        if choice is None or self.grounding is None:
+            return
+        from protocol.messages import GoalSpec
+
+        specs = [GoalSpec.parse(text.split(" (")[0]) for text in self.grounding.choices[choice - 1]]
+        self.grounding.goals = from_specs(specs, state, requester)
+        self.grounding.notes.append(f"the operator chose {choice}")
+        self.grounding.ask = False
+        self._plan, self._cursor = [], 0
 
     def start(self, mission: Mission, env: Environment) -> None:
         self.grounding = self._ground(mission, env.state)
@@ -200,9 +228,15 @@ class SymbolicBackend:
         meta: dict[str, Any] = {}
         if not self._announced:
             meta["grounding"] = self.grounding.to_dict()  # type: ignore[union-attr]
+            if self.grounding.ask:  # type: ignore[union-attr]
+                meta["question"] = question(self.grounding)  # type: ignore[arg-type]
             self._announced = True
         state = ctx.env.state
+        self._apply_answer(state, ctx.mission.requester)
         if self.goals.satisfied(state) and not self.goals.missing:
+            if not ctx.memory:  # never a silent success: say why nothing was done
+                meta["reason"] = already(self.grounding)
+                return Proposal(f"{END}({meta['reason']})", signal(END), meta)
             return Proposal(f"{END}()", signal(END), meta)
         verdict = assess(state, self.goals)
         if not verdict.ok:
@@ -273,6 +307,18 @@ class SymbolicBackend:
             if solution.steps is not None:
                 break
         return solution, compile_ms  # type: ignore[return-value]
+
+
+def question(g: Grounding) -> dict[str, Any]:
+    """What the operator is asked when the goals are unsure: numbered goal sets, best first."""
+    return {"prompt": f"which goals does {g.task!r} mean? (confidence {g.confidence:.2f})",
+            "choices": [", ".join(c) for c in g.choices]}
+
+
+def already(g: Grounding | None) -> str:
+    notes = [n for n in (g.notes if g else []) if "already" in n]
+    goals = ", ".join(g.goals.describe()) if g and g.goals else "no goal"
+    return "the goals already hold at the start (" + ("; ".join(notes) or goals) + "): nothing to do"
 
 
 def _signal(verdict: Feasibility, meta: dict[str, Any]) -> Proposal:

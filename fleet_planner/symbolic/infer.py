@@ -404,7 +404,7 @@ def _confidence(ranked: list[Scored], chosen: float) -> float:
     if chosen >= 1.0 and (len(ranked) < 2 or ranked[1].score < 1.0):
         return 1.0
     nxt = ranked[1].score if len(ranked) > 1 else 0.0
-    return max(0.0, min(1.0, 0.35 + 2.5 * (chosen - nxt) + 0.4 * (chosen - OBJ_MATCH)))
+    return max(0.0, min(1.0, 0.3 + 2.5 * (chosen - nxt) + 0.3 * (chosen - OBJ_MATCH)))
 
 
 class Chooser:
@@ -422,6 +422,7 @@ class Chooser:
         self.previous: list[str] = []
         self.locked = False  # the task says something is locked: "open it" means unlock
         self.placed: set[str] = set()  # objects given a destination so far
+        self.held: list[PlaceGoal] = []  # goals read from the text that hold already
 
     # destinations
     def user_targets(self, user: str) -> frozenset[str]:
@@ -583,6 +584,8 @@ class Chooser:
         if span is not None and len(objs) == 1 and (name is None or not why.startswith("named")):
             objs, name, score, ranked, why = self._joint(view, span, objs, own, others,
                                                          (name, score, ranked, why))
+        if name is None and self._already_there(objs, dest_spans):
+            return
         if name is None:
             unknown = [s for s in dest_spans if s.prep in DEST_PREPS - {"for"} and not s.person
                        and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH]
@@ -599,6 +602,7 @@ class Chooser:
             goal = PlaceGoal(o, target.targets, target.label)
             if self._holds(goal):
                 self.out.notes.append(f"{o} is already at {name}: that phrase says where it is")
+                self.held.append(goal)
                 continue
             self.out.chosen.append(GoalChoice(goal, score, min(obj_conf, dest_conf),
                                               f"{phrase} -> {why}", alts, ranked,
@@ -654,6 +658,16 @@ class Chooser:
             return "wipe"
         return skill
 
+    def _already_there(self, objs: list[str], spans: list[Span]) -> bool:
+        """"leave the drive on the lectern" when it is on the lectern: nothing to do, said so."""
+        here = {self.state.workspace_of(self.state.where(o)) for o in objs}
+        named = [s.places[0].name for s in spans if s.prep in DEST_PREPS
+                 and s.place_score >= PLACE_MATCH and s.places[0].name in here]
+        for o in objs if named else []:
+            self.out.notes.append(f"{o} is already at {named[0]}")
+            self.held.append(PlaceGoal(o, self.ws_targets(named[0]), named[0]))
+        return bool(named)
+
     def _holds(self, goal: PlaceGoal) -> bool:
         info = self.state.objects.get(goal.object)
         return info is not None and info.held_by is None and self.state.where(goal.object) in goal.targets
@@ -661,9 +675,10 @@ class Chooser:
 
 def _views(task: str, state: WorldState) -> list[ClauseView]:
     skills = {s for r in state.robots.values() for s in r.skills} - {"moveto", "pick", "place"}
-    targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | ACTION_VERBS | skills
+    targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | skills
     targets |= {w for n in (*state.objects, *(w.name for w in state.site.workspaces)) for w in name_words(n)}
-    known = targets | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE | L.FILLER | L.PRONOUNS
+    known = targets | ACTION_VERBS | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE
+    known |= L.FILLER | L.PRONOUNS
     known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
     toks = correct(L.tokens(task), known, targets)
     # "... so I can rinse it", "... if not, put it there": a new clause
@@ -731,7 +746,9 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     for v in views:
         chooser.clause(v)
     out = chooser.out
-    if not chooser.places and not chooser.skills and not out.missing:
+    if not chooser.places and not chooser.skills and chooser.held and not out.missing:
+        out.notes.append("every goal the task names holds already")
+    elif not chooser.places and not chooser.skills and not out.missing:
         out.missing.append(task.strip()[:80])
         out.notes.append("the task names no object present here")
     out.goals = build(chooser.places, chooser.skills, state,
@@ -748,10 +765,10 @@ def _choices(out: Inference) -> list[list[str]]:
     choices = [base]
     weakest = min(range(len(out.chosen)), key=lambda i: out.chosen[i].confidence)
     c = out.chosen[weakest]
-    for alt in c.place_alternatives[:2]:
+    for alt in [a for a in c.place_alternatives if a.score >= PLACE_MATCH][:2]:
         if isinstance(c.goal, PlaceGoal):
             choices.append([*base[:weakest], f"{c.goal.object}@{alt.name}", *base[weakest + 1:]])
-    for alt in c.object_alternatives[:2]:
+    for alt in [a for a in c.object_alternatives if a.score >= OBJ_MATCH][:2]:
         text = (f"{alt.name}@{c.goal.label}" if isinstance(c.goal, PlaceGoal)
                 else f"{c.goal.skill}:{alt.name}")
         choices.append([*base[:weakest], text, *base[weakest + 1:]])

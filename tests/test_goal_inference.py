@@ -1,0 +1,97 @@
+"""Goal inference on requests worded as people write them (symbolic/infer.py), with the lexical
+similarity only (no model load): roles, sources, needs, several goals, unknown verbs, ties."""
+
+from fleet_planner.loop import InProcessExecutor, Mission, PlanningLoop
+from fleet_planner.symbolic.backend import SymbolicBackend
+from fleet_planner.symbolic.embeddings import LexicalEmbedder
+from fleet_planner.symbolic.feasibility import assess
+from fleet_planner.symbolic.infer import correct, infer
+from fleet_planner.world import WorldState
+from protocol.site import RobotCard, Site
+
+SITE = Site.model_validate({
+    "workspaces": [{"name": "ws_ground", "positions": ["position#1", "position#2"]},
+                   {"name": "ws_lectern", "positions": ["position#3"]},
+                   {"name": "ws_seat_1", "positions": ["position#4"]},
+                   {"name": "ws_seat_2", "positions": ["position#5"]},
+                   {"name": "ws_shelf", "positions": ["position#6", "position#7"]},
+                   {"name": "ws_operating_room", "positions": ["position#8"]}],
+    "objects": [{"name": "obj_usb_drive", "position": "position#3", "weight": 20},
+                {"name": "obj_notes_1", "position": "position#6", "weight": 100},
+                {"name": "obj_notes_2", "position": "position#7", "weight": 100},
+                {"name": "obj_cup_1", "position": "position#6", "weight": 100},
+                {"name": "obj_cup_2", "position": "position#7", "weight": 100},
+                {"name": "obj_coffee_spill", "position": "position#4", "weight": 0}],
+    "users": [{"name": "user#1", "position": "position#3"}, {"name": "user#2", "position": "position#5"}],
+})
+HUMAN = RobotCard(name="ro_human", kind="human", workload=5000, position="position#1",
+                  skills=["moveto(name, position#x)", "pick(name)", "wipe(name)", "place(position#x)"])
+STATE = WorldState.build(SITE, [HUMAN])
+LEX = LexicalEmbedder()
+
+
+def goals(task):
+    found = infer(task, STATE, LEX)
+    return sorted(found.goals.describe()), found
+
+
+def test_a_person_word_resolves_to_the_user_standing_where_the_text_says():
+    assert goals("bring the USB drive on the lectern to the person in seat 2")[0] == [
+        "obj_usb_drive@user#2"]  # "on the lectern" is where it is, not where it goes
+    assert goals("the student at seat 2 needs notes 1")[0] == ["obj_notes_1@user#2"]
+
+
+def test_needs_and_questions_go_to_the_requester():
+    assert goals("I need notes 2")[0] == ["obj_notes_2@user#1"]
+    assert goals("where is notes 1? could I have it")[0] == ["obj_notes_1@user#1"]
+
+
+def test_several_goals_pair_each_object_with_its_own_place():
+    assert goals("put notes 1 on seat 1 and notes 2 on seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+    assert goals("notes 1 to seat 2, notes 2 to the OR")[0] == [
+        "obj_notes_1@ws_seat_2", "obj_notes_2@ws_operating_room"]  # initials name a workspace
+
+
+def test_cleaning_a_spill_wipes_it_and_unknown_actions_are_skills_nobody_has():
+    assert goals("clean up the spilled coffee please")[0] == ["wipe:obj_coffee_spill"]
+    described, found = goals("sterilize the usb drive")
+    assert described == ["sterilize:obj_usb_drive"]
+    assert assess(STATE, found.goals).signal == "LoSError"  # never a silent success
+
+
+def test_only_what_must_be_acted_on_can_be_missing():
+    described, found = goals("bring the stapler to the person at seat 2")
+    assert described == [] and found.goals.missing == ("stapler",)
+    # a place word that names nothing here is a hint, not a requirement
+    assert goals("bring notes 2 to the surgeon to optimize the smoke flow")[0] == ["obj_notes_2@user#1"]
+
+
+def test_a_near_tie_asks_with_alternatives_and_typos_are_read():
+    described, found = goals("bring me a cup")
+    assert described in (["obj_cup_1@user#1"], ["obj_cup_2@user#1"])
+    assert found.ask and len(found.choices) >= 2
+    assert {c[0].split("@")[0] for c in found.choices} == {"obj_cup_1", "obj_cup_2"}
+    assert correct(["bring", "the", "notse", "to", "the", "lecturn"], {"the", "to"},
+                   {"bring", "notes", "lectern"}) == ["bring", "the", "notes", "to", "the", "lectern"]
+
+
+def test_goals_already_holding_are_said_never_silently_succeeded():
+    loop = PlanningLoop(SymbolicBackend(embedder=LEX), InProcessExecutor(), SITE, lambda: [HUMAN])
+    record = loop.run(Mission("leave the usb drive on the lectern", max_steps=5))
+    assert record.signal in ("endPlanning", "LoOError")
+    assert record.steps and "already" in record.steps[-1].attempts[-1].raw
+
+
+def test_the_operator_answer_re_targets_the_goals():
+    backend = SymbolicBackend(embedder="lexical")
+    loop = PlanningLoop(backend, InProcessExecutor(), SITE, lambda: [HUMAN])
+    backend.start(Mission("bring me a cup"), loop._env(STATE))
+    assert backend.grounding.ask
+    wanted = backend.grounding.choices[1]
+    assert backend.answer(9).startswith("no choice")
+    assert backend.answer(2).startswith("goals set to")
+    record = loop.run(Mission("bring me a cup", max_steps=20))  # start() again: the answer is kept
+    assert record.signal == "endPlanning"
+    assert any(e.type == "question" for e in record.events)
+    assert wanted and backend.goals is not None

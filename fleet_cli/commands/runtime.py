@@ -116,6 +116,10 @@ def agent(
     zenoh_config: Path = _zenoh_file_opt(),
     schema: bool = typer.Option(False, "--schema", help="print the JSON schema of a robot "
                                 "file (every driver's options) and exit"),
+    shared_session: bool = typer.Option(False, "--shared-session", help="the robots of this "
+                                        "process share one zenoh session (a simulation host "
+                                        "with hundreds of robots; their files' zenoh sections "
+                                        "must agree)"),
 ) -> None:
     """Run robot agents: liveliness token, card, skills, cancel, state; stop on SIGTERM."""
     from fleet_bus.zenoh_config import open_session
@@ -140,9 +144,12 @@ def agent(
     if len(set(names)) != len(names):
         fail("AgentConfigError", f"the same robot name twice in {', '.join(names)}")
     zfile = _path(zenoh_config)
+    if shared_session and any(c.zenoh != configs[0].zenoh for c in configs):
+        fail("AgentConfigError", "--shared-session: the robot files name different zenoh "
+             "settings; give them one zenoh section (or run them in separate processes)")
     stop = StopSignal().install()
     run_agents(configs, lambda c: open_session(_settings(connect, c.zenoh, config_file=zfile)),
-               stop.event, on_ready=stop.arm)
+               stop.event, on_ready=stop.arm, shared_session=shared_session)
 
 
 def planner(

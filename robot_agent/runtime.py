@@ -66,6 +66,10 @@ class _Job:
     timed_out: bool = False
     cancel_reason: str = ""
     link_policy: str = ""  # "stop" or "finish" once the link was lost during the call
+    deadline: float = field(init=False, default=0.0)  # monotonic; the watchdog's
+
+    def __post_init__(self) -> None:
+        self.deadline = time.monotonic() + self.call.timeout_s
 
 
 class Agent:
@@ -266,14 +270,7 @@ class Agent:
                      result.duration_s)
 
     def _execute(self, job: _Job) -> SkillOutcome:
-        def expire() -> None:
-            job.timed_out = True
-            job.cancel.set()
-
-        # A watchdog, in case a driver overruns its own timeout handling.
-        timer = threading.Timer(job.call.timeout_s, expire)
-        timer.daemon = True
-        timer.start()
+        # the state thread is the watchdog (_overrun), in case a driver overruns its timeout
         try:
             outcome = self._driver.execute(job.call.skill, list(job.call.args), job.cancel,
                                            job.call.timeout_s)
@@ -281,8 +278,6 @@ class Agent:
             log.exception("%s: driver failed in %s", self.name, job.call.skill)
             outcome = SkillOutcome.failure(SkillErrorCode.DRIVER_ERROR,
                                            f"{type(exc).__name__}: {exc}")
-        finally:
-            timer.cancel()
         if job.timed_out and not outcome.ok:
             return SkillOutcome.failure(SkillErrorCode.TIMEOUT,
                                         f"{job.call.skill} ran past {job.call.timeout_s} s")
@@ -369,7 +364,19 @@ class Agent:
 
     def _publish_loop(self) -> None:
         while not self._closed.is_set():
-            self._changed.wait(self._period)
+            self._changed.wait(self._watch())
             self._changed.clear()
             if not self._closed.is_set():
                 self._publish_state()
+
+    def _watch(self) -> float:
+        """Watchdog of the running call (no thread per call): past its deadline it is cancelled
+        as timed out; else how long the state thread may sleep."""
+        job = self._running
+        if job is None or job.done.is_set():
+            return self._period
+        left = job.deadline - time.monotonic()
+        if left <= 0 and not job.timed_out:
+            job.timed_out = True
+            job.cancel.set()
+        return min(self._period, max(left, 0.0) + 0.005) if left > 0 else self._period

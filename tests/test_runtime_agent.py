@@ -17,7 +17,15 @@ from fleet_bus.zenoh_config import (
 )
 from protocol.codec import decode, encode
 from protocol.keys import Keys
-from protocol.messages import Ack, Cancel, ErrorReply, RobotState, SkillResult, ToolCall
+from protocol.messages import (
+    Ack,
+    Cancel,
+    ErrorReply,
+    RobotState,
+    SkillErrorCode,
+    SkillResult,
+    ToolCall,
+)
 from protocol.site import RobotCard
 from robot_agent.config import AgentConfigError, load_agent_config, parse_agent_config
 from robot_agent.driver import SkillOutcome
@@ -248,3 +256,21 @@ def test_zenoh_settings_precedence_and_errors(tmp_path):
                 {"lease_s": 0}, {"colour": 1}, {"config_file": str(tmp_path / "nope.json5")}):
         with pytest.raises(ZenohConfigError):
             settings_from(bad, env={})
+
+
+class Overrunning(KinematicDriver):
+    """A driver that ignores its timeout and stops only when cancelled, as a buggy one might."""
+
+    def execute(self, skill, args, cancel, timeout_s):
+        cancel.wait(30)
+        return SkillOutcome.failure(SkillErrorCode.CANCELLED, f"{skill} stopped")
+
+
+def test_the_watchdog_times_out_a_driver_that_overruns(bus):
+    robot_side, planner = bus
+    config = parse_agent_config(ARM)
+    # a 30 s state period: the answer comes within the query's 5 s only if the watchdog (the
+    # state thread) wakes at the call's deadline
+    with Agent(robot_side, config.card(), Overrunning(), namespace=NS, state_period_s=30.0):
+        [result] = call(planner, "wipe", "obj_a", timeout_s=0.3)
+    assert result.code == SkillErrorCode.TIMEOUT and "ran past 0.3 s" in result.message

@@ -13,10 +13,11 @@ Options beside the endpoints: `at=position#k` (where it stands, default the site
 position), `workload=GRAMS` (default 500), `sysid=N` (default 1), `autopilot=px4` (PX4's modes
 and offboard rules, mavlink_px4.py; default ArduCopter's).
 
-Threads: one reader thread per vehicle turns bytes into MAVLink messages (a parser per peer, so
-garbage from one peer never corrupts another's stream) and queues them; the flight thread owns
-the firmware: it handles the queued messages, answers every world tick while the motors run (the
-world steps in lockstep with it) and streams telemetry. Only the flight thread writes.
+Threads: the radio thread turns bytes into MAVLink messages (a parser per peer, so garbage from
+one peer never corrupts another's stream) and queues them, and streams the telemetry at its
+wall-clock rates; the flight thread handles the queued messages (and answers them) and answers
+every world tick while the motors run (the world steps in lockstep with it). The firmware is
+entered by one thread at a time (a lock), so its encoder's sequence numbers stay in order.
 """
 
 from __future__ import annotations
@@ -261,6 +262,8 @@ class SimVehicle:
         self.radio: _Radio | None = None
         self.copter: Copter | None = None
         self._threads: list[threading.Thread] = []
+        self._firmware = threading.Lock()  # one thread at a time in the copter (and its encoder)
+        self._obs = None  # the latest observation, for the telemetry
 
     def start(self) -> SimVehicle:
         self.radio = _Radio(self.spec)  # bind now: a port in use fails the command at once
@@ -282,9 +285,14 @@ class SimVehicle:
     def _read(self) -> None:
         while not self.stop.is_set():
             try:
-                self.radio.poll(0.1)
+                self.radio.poll(0.02)
             except (OSError, ValueError) as exc:  # a socket closed under us: keep the others
                 log.debug("%s radio: %s", self.spec.robot, exc)
+            # Telemetry keeps the wall clock's pace here, whatever the physics' pace: an
+            # autopilot's heartbeat does not wait for its sensors.
+            if self.copter is not None and self._obs is not None:
+                with self._firmware:
+                    self.copter.telemetry(self._obs)
 
     def _join_world(self):
         req = SpawnRequest(robot=self.spec.robot, kind=RobotKind.DRONE,
@@ -324,18 +332,18 @@ class SimVehicle:
     def _flight_loop(self, desc, obs, never: threading.Event):
         c = self.copter
         if not c.needs_physics(obs):
-            obs = self.link.latest() or obs
+            obs = self._obs = self.link.latest() or obs
             self._serve(obs, 0.05)
-            c.telemetry(obs)
             return obs
         with self.lockstep(self.link, never, math.inf, desc) as ls:
-            obs = ls.obs
+            obs = self._obs = ls.obs
             while not self.stop.is_set():
                 self._serve(obs, 0.0)
                 if not c.needs_physics(obs):
                     break
-                obs = ls.step(rotors=c.control(obs))
-                c.telemetry(obs)
+                with self._firmware:
+                    rotors = c.control(obs)
+                obs = self._obs = ls.step(rotors=rotors)
         return obs
 
     def _serve(self, obs, block_s: float) -> None:
@@ -349,7 +357,8 @@ class SimVehicle:
             first = False
             if self._for_me(msg):
                 try:
-                    self.copter.handle(msg, obs)
+                    with self._firmware:
+                        self.copter.handle(msg, obs)
                 except Exception:  # one odd message must not ground the vehicle
                     log.exception("%s: handling %s", self.spec.robot, msg.get_type())
 

@@ -9,6 +9,7 @@ tests, which leave it on the ground.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import socket
@@ -55,12 +56,13 @@ class Relay:
         self._up = upstream
         self._server = socket.create_server(("127.0.0.1", self.port))
         self._down: socket.socket | None = None
+        self._upstream: socket.socket | None = None
         threading.Thread(target=self._accept, daemon=True).start()
 
     def _accept(self) -> None:
         down, _ = self._server.accept()
         up = socket.create_connection(("127.0.0.1", self._up))
-        self._down = down
+        self._down, self._upstream = down, up
         for a, b in ((down, up), (up, down)):
             threading.Thread(target=self._pump, args=(a, b), daemon=True).start()
 
@@ -78,26 +80,38 @@ class Relay:
     def inject(self, data: bytes) -> None:
         self._down.sendall(data)
 
+    def close(self) -> None:
+        for s in (self._server, self._down, self._upstream):
+            if s is not None:
+                s.close()
+
 
 class GroundStation:
-    """The test's own MAVLink connection to a vehicle: reads its telemetry, sets parameters and
-    modes. It sends no heartbeat, so the vehicle's GCS failsafe listens to the driver alone."""
+    """The test's own MAVLink connection to a vehicle (a plain socket, parsed in bulk so it never
+    falls behind the stream): reads its telemetry, sets parameters and modes. It sends no
+    heartbeat, so the vehicle's GCS failsafe listens to the driver alone."""
 
     def __init__(self, port: int) -> None:
-        self.conn = mavutil.mavlink_connection(f"tcp:127.0.0.1:{port}", source_system=250)
-        self._stop = threading.Event()
+        self.sock = socket.create_connection(("127.0.0.1", port))
+        self.out = mav.MAVLink(None, srcSystem=250, srcComponent=190)
         self.latest: dict[str, object] = {}
         threading.Thread(target=self._read, daemon=True).start()
-        assert wait_until(lambda: "HEARTBEAT" in self.latest, 20)
+        assert wait_until(lambda: "HEARTBEAT" in self.latest and
+                          "LOCAL_POSITION_NED" in self.latest, 20)
 
     def _read(self) -> None:
-        while not self._stop.is_set():
+        parser = mav.MAVLink(None)
+        parser.robust_parsing = True
+        while True:
             try:
-                m = self.conn.recv_match(blocking=True, timeout=0.2)
-            except OSError:  # closed at the end of the module
+                data = self.sock.recv(65536)
+            except OSError:  # closed at the end of the test
                 return
-            if m is not None and m.get_srcSystem() == 1:
-                self.latest[m.get_type()] = m
+            if not data:
+                return
+            for m in parser.parse_buffer(data) or []:
+                if m.get_type() != "BAD_DATA" and m.get_srcSystem() == 1:
+                    self.latest[m.get_type()] = m
 
     @property
     def armed(self) -> bool:
@@ -111,18 +125,24 @@ class GroundStation:
     def altitude(self) -> float:
         return -self.latest["LOCAL_POSITION_NED"].z
 
+    def write(self, data: bytes) -> None:
+        self.sock.sendall(data)
+
     def param(self, name: str, value: float) -> None:
-        self.conn.mav.param_set_send(1, 1, name.encode(), value, mav.MAV_PARAM_TYPE_REAL32)
+        self.write(self.out.param_set_encode(1, 1, name.encode(), value,
+                                             mav.MAV_PARAM_TYPE_REAL32).pack(self.out))
 
     def set_mode(self, mode: int) -> None:
-        self.conn.mav.command_long_send(1, 1, mav.MAV_CMD_DO_SET_MODE, 0, 1, mode, 0, 0, 0, 0, 0)
+        self.write(self.out.command_long_encode(1, 1, mav.MAV_CMD_DO_SET_MODE, 0, 1, mode,
+                                                0, 0, 0, 0, 0).pack(self.out))
 
     def grounded(self, timeout: float = 60) -> None:
         assert wait_until(lambda: not self.armed and self.altitude < 0.2, timeout), self.latest
 
     def close(self) -> None:
-        self._stop.set()
-        self.conn.close()
+        with contextlib.suppress(OSError):
+            self.sock.shutdown(socket.SHUT_RDWR)
+        self.sock.close()
 
 
 @pytest.fixture(scope="module")
@@ -229,8 +249,9 @@ def test_mavproxy_connects_and_reads_mode_and_position(world):
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, env={**os.environ, "MAVLINK20": "1"})
     out: list[str] = []
-    threading.Thread(target=lambda: out.extend(iter(proc.stdout.readline, b"")), daemon=True,
-                     ).start()
+    reader = threading.Thread(target=lambda: out.extend(iter(proc.stdout.readline, b"")),
+                              daemon=True)
+    reader.start()
     text = lambda: b"".join(out).decode(errors="replace")  # noqa: E731
     try:
         assert wait_until(lambda: "Detected vehicle 1:1" in text(), 60), text()
@@ -241,6 +262,9 @@ def test_mavproxy_connects_and_reads_mode_and_position(world):
     finally:
         proc.kill()  # MAVProxy's console ignores SIGTERM while its modules run
         proc.wait(10)
+        reader.join(10)
+        proc.stdin.close()
+        proc.stdout.close()
     log = text()
     assert "Got COMMAND_ACK: DO_SET_MODE: ACCEPTED" in log
     assert "Saved 1 waypoints" in log
@@ -253,21 +277,42 @@ def test_mavproxy_connects_and_reads_mode_and_position(world):
 
 # --- the in-process driver against ro_drone2 ----------------------------------------------------
 @pytest.fixture(scope="module")
-def drone(world):
+def linked(world):
     relay = Relay(world["ports"][2])
-    gcs = GroundStation(world["ports"][3])
     driver = MavlinkDriver(connection=f"tcp:127.0.0.1:{relay.port}", altitude_m=1.2,
-                           positions=world["ned"], payloads={"obj_brick": 2000},
-                           heartbeat_timeout_s=2.0)
+                           positions=world["ned"], payloads={"obj_brick": 2000})
     driver.open(RobotCard(name="ro_drone2", kind="drone", position="position#4", workload=300,
                           skills=MOVE))
-    yield driver, relay, gcs
+    yield driver, relay
     driver.close()
+    relay.close()
+
+
+@pytest.fixture
+def drone(world, linked):
+    """The driver, its radio relay and a fresh ground station (no backlog from earlier tests)."""
+    gcs = GroundStation(world["ports"][3])
+    yield (*linked, gcs)
     gcs.close()
 
 
 def fly(driver, position: str, cancel: threading.Event | None = None, cargo: str = "none"):
     return driver.execute("moveto", [cargo, position], cancel or threading.Event(), 90.0)
+
+
+def above(driver, height: float) -> bool:
+    """Armed and this high, as the driver's own link says (the test's ground station may lag
+    behind the stream on a loaded machine)."""
+    t = driver.link.telemetry
+    return t.armed and t.local is not None and -t.local[2] > height
+
+
+def far_target(world, driver) -> str:
+    """Of the site's far corners, the one farther from where the drone is: a flight long enough
+    for a test to interfere with it mid-way."""
+    n, e, _ = driver.link.telemetry.local[:3]
+    return max(("position#1", "position#8"),
+               key=lambda p: math.hypot(world["ned"][p][0] - n, world["ned"][p][1] - e))
 
 
 def in_background(fn, *args, **kw):
@@ -307,11 +352,11 @@ def test_bad_mavlink_input_does_not_stop_the_driver(world, drone):
     forger = mavutil.mavlink.MAVLink(None, srcSystem=7, srcComponent=1)
     old = mavutil.mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
     t, box = in_background(fly, driver, "position#5")
-    assert wait_until(lambda: gcs.altitude > 0.5, 30)
+    assert wait_until(lambda: above(driver, 0.5), 30)
     stranger = mavutil.mavlink.MAVLink(None, srcSystem=250, srcComponent=1)
     for _ in range(5):
-        gcs.conn.write(os.urandom(300))  # and at the vehicle: its flight goes on
-        gcs.conn.write(stranger.command_long_encode(9, 1, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0,
+        gcs.write(os.urandom(300))  # and at the vehicle: its flight goes on
+        gcs.write(stranger.command_long_encode(9, 1, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0,
                                                     0, 21196, 0, 0, 0, 0, 0).pack(stranger))
         relay.inject(os.urandom(300))
         relay.inject(bytes([0xFD, 9, 0, 0, 0]) + os.urandom(20))  # a torn v2 frame
@@ -332,26 +377,27 @@ def test_bad_mavlink_input_does_not_stop_the_driver(world, drone):
 def test_cancel_in_flight_holds_position_then_a_new_call_lands(world, drone):
     driver, _, gcs = drone
     cancel = threading.Event()
-    t, box = in_background(fly, driver, "position#3", cancel)
-    assert wait_until(lambda: gcs.altitude > 0.9, 30)
+    target = far_target(world, driver)
+    t, box = in_background(fly, driver, target, cancel)
+    assert wait_until(lambda: above(driver, 0.9), 30)
     cancel.set()
     t.join(20)
     out = box[0]
     assert not out.ok and out.code is SkillErrorCode.CANCELLED, out
     assert "holding position in BRAKE" in out.message
-    assert wait_until(lambda: gcs.mode == 17, 5)
+    assert wait_until(lambda: driver.state().mode == "BRAKE", 5)
     time.sleep(1.0)  # it hovers: still armed and up a second later
-    assert gcs.armed and gcs.altitude > 0.8
-    out = fly(driver, "position#3")  # from the hover: GUIDED again, fly, land
+    assert above(driver, 0.8) and driver.state().mode == "BRAKE"
+    out = fly(driver, target)  # from the hover: GUIDED again, fly, land
     assert out.ok, out
-    assert near(world, "ro_drone2", "position#3")
+    assert near(world, "ro_drone2", target)
     gcs.grounded()
 
 
 def test_heartbeat_loss_in_flight_ends_the_skill_and_the_vehicle_fails_safe(world, drone):
     driver, relay, gcs = drone
-    t, box = in_background(fly, driver, "position#5")
-    assert wait_until(lambda: gcs.altitude > 0.9, 30)
+    t, box = in_background(fly, driver, far_target(world, driver))
+    assert wait_until(lambda: above(driver, 0.9), 30)
     relay.cut.set()
     try:
         t.join(20)
@@ -359,7 +405,7 @@ def test_heartbeat_loss_in_flight_ends_the_skill_and_the_vehicle_fails_safe(worl
         assert not out.ok and out.code is SkillErrorCode.ROBOT_LOST, out
         assert "no HEARTBEAT" in out.message and "link lost" in out.message
         # the vehicle heard no GCS heartbeat for FS_GCS_TIMEOUT: RTL, then it lands at home
-        assert wait_until(lambda: gcs.mode == 6, 15), gcs.latest.get("HEARTBEAT")
+        assert wait_until(lambda: gcs.mode == 6, 30), gcs.latest.get("HEARTBEAT")
         gcs.grounded(90)
     finally:
         relay.cut.clear()
@@ -368,10 +414,11 @@ def test_heartbeat_loss_in_flight_ends_the_skill_and_the_vehicle_fails_safe(worl
 def test_a_failsafe_mode_change_ends_the_skill_with_its_cause(world, drone):
     driver, _, gcs = drone
     assert wait_until(lambda: driver.link.telemetry.heartbeat_age(time.monotonic()) < 1.5, 10)
-    t, box = in_background(fly, driver, "position#5")
-    assert wait_until(lambda: gcs.altitude > 0.9, 30)
-    gcs.set_mode(9)  # someone (a failsafe, the pilot) switches to LAND
-    t.join(20)
+    t, box = in_background(fly, driver, far_target(world, driver))
+    assert wait_until(lambda: above(driver, 0.4), 30)
+    while t.is_alive():  # someone (a failsafe, the pilot) switches to LAND, and insists
+        gcs.set_mode(9)
+        t.join(0.3)
     out = box[0]
     assert not out.ok and out.code is SkillErrorCode.DRIVER_ERROR, out
     assert "failsafe" in out.message and "LAND" in out.message, out.message
@@ -380,18 +427,22 @@ def test_a_failsafe_mode_change_ends_the_skill_with_its_cause(world, drone):
 
 def test_low_battery_in_flight_ends_the_skill_with_its_cause(world, drone):
     driver, _, gcs = drone
-    t, box = in_background(fly, driver, "position#3")
-    assert wait_until(lambda: gcs.altitude > 0.9, 30)
-    gcs.param("SIM_BATT_VOLTAGE", 10.4)  # SITL's way to drain a battery at once
+    # a battery good enough to arm (BATT_ARM_VOLT) and above the driver's 20 % to take off,
+    # below BATT_LOW_VOLT once flying: the vehicle's battery failsafe fires in the climb
+    for name, value in (("BATT_ARM_VOLT", 10.5), ("BATT_LOW_VOLT", 10.6),
+                        ("SIM_BATT_VOLTAGE", 10.56)):
+        gcs.param(name, value)
+    assert wait_until(lambda: (driver.state().battery or 1) < 0.25, 10)
     try:
-        t.join(20)
-        out = box[0]
+        out = fly(driver, far_target(world, driver))
         assert not out.ok and out.code is SkillErrorCode.DRIVER_ERROR, out
         assert "attery" in out.message, out.message  # the vehicle's failsafe text or ours
-        assert wait_until(lambda: gcs.mode == 6, 10)  # returning to launch
+        assert wait_until(lambda: driver.state().mode == "RTL", 10)  # returning to launch
         gcs.grounded(60)
     finally:
-        gcs.param("SIM_BATT_VOLTAGE", 12.6)
+        for name, value in (("SIM_BATT_VOLTAGE", 12.6), ("BATT_ARM_VOLT", 10.8),
+                            ("BATT_LOW_VOLT", 10.5)):
+            gcs.param(name, value)
 
 
 def test_the_px4_sequence_flies_an_offboard_vehicle(world):

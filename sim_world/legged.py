@@ -27,6 +27,7 @@ STAND_DEPTH = 0.36  # foot below the hip when standing
 TRUNK_HALF = (0.30, 0.13, 0.06)
 TRUNK_KG = 11.0
 LEG_KG = (0.6, 0.9, 0.3)  # hip housing, thigh, shin
+TRAY_POST = 0.05  # the tray rides this far above the trunk: room to sink under an overload
 
 
 def _stand() -> list[float]:
@@ -81,7 +82,7 @@ def build_dog(robot: str, workload_g: int, start: tuple[float, float], yaw: floa
     shape = R.BASES[RobotKind.DOG]
     top = z0 + hz
     # the tray rides on the trunk: its top given from the trunk's centre
-    on_back = R.BaseShape(shape.half, shape.z, hz + 0.012, 0.0, shape.max_speed, shape.rgba)
+    on_back = R.BaseShape(shape.half, shape.z, hz + TRAY_POST, 0.0, shape.max_speed, shape.rgba)
     tray, tray_act = R._tray(on_back, workload_g)
     head = (f'<geom type="box" size="0.07 0.07 0.05" pos="{hx + 0.05} 0 0.04" '
             f'rgba="0.15 0.15 0.15 1" mass="0.5" {R.NO_COLLIDE}/>')
@@ -94,7 +95,7 @@ def build_dog(robot: str, workload_g: int, start: tuple[float, float], yaw: floa
                         abduct=ABDUCT, thigh=THIGH, shin=SHIN, stand=_stand(),
                         stand_height=z0, foot_radius=FOOT_R)
     base = BaseSpec(drive="legs", legs=legs_spec, max_speed=0.35, max_yaw_rate=0.6,
-                    half_length=hx + 0.1, half_width=hy + ABDUCT + 0.05, tray_z=top + 0.012,
+                    half_length=hx + 0.1, half_width=hy + ABDUCT + 0.05, tray_z=top + TRAY_POST,
                     tray_dx=0.0, tray_stroke=R.TRAY_STROKE)
     desc = RobotDescription(robot=robot, kind=RobotKind.DOG, workload=workload_g,
                             start=(start[0], start[1], 0.0), start_yaw=yaw,

@@ -20,6 +20,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from .features import ACTION, ENV, IMAGE_PREFIX, STATE
 from .lerobot_env import PolicyError, pick_device, quiet, require
 
 STATE_FILE = "training_state.pt"
@@ -47,6 +48,7 @@ class ActTrainConfig:
     device: str = "auto"
     resume: bool = True
     num_workers: int = 0
+    threads: int = 1  # CPU threads; more than one spin-waits on a shared machine (10x slower)
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.eval_fraction < 0.9:
@@ -99,8 +101,6 @@ def _split(n: int, fraction: float) -> tuple[list[int], list[int]]:
 def _policy_config(cfg: ActTrainConfig, device: str, meta):
     from lerobot.policies.act.configuration_act import ACTConfig
 
-    from .features import IMAGE_PREFIX
-
     act = ACTConfig(chunk_size=cfg.chunk_size, n_action_steps=cfg.n_action_steps,
                     dim_model=cfg.dim_model, n_heads=cfg.n_heads,
                     dim_feedforward=cfg.dim_feedforward, n_encoder_layers=cfg.n_encoder_layers,
@@ -125,13 +125,15 @@ def train_act(cfg: ActTrainConfig,
 
     t0 = time.monotonic()
     device = pick_device(cfg.device)
+    if cfg.threads > 0:
+        torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     full = load_dataset(cfg.dataset)
     fps = full.meta.fps
     train_eps, eval_eps = _split(full.meta.total_episodes, cfg.eval_fraction)
     delta = {"action": [i / fps for i in range(cfg.chunk_size)]}
-    train_ds = load_dataset(cfg.dataset, train_eps, delta)
-    eval_ds = load_dataset(cfg.dataset, eval_eps, delta) if eval_eps else None
+    train_ds = _fast(load_dataset(cfg.dataset, train_eps, delta), cfg)
+    eval_ds = _fast(load_dataset(cfg.dataset, eval_eps, delta), cfg) if eval_eps else None
     ckpt = Path(cfg.out) / "checkpoint"
     start = 0
     if cfg.resume and (ckpt / STATE_FILE).is_file():
@@ -169,6 +171,47 @@ def train_act(cfg: ActTrainConfig,
             "result": asdict(result)}
     (Path(cfg.out) / "metrics.json").write_text(json.dumps(meta, indent=1))
     return result
+
+
+class VectorChunks:
+    """A state-only LeRobotDataset's frames in memory, served as lerobot's delta-timestamp
+    items would be (the action chunk of the next `chunk` steps, padded at an episode's end and
+    flagged in `action_is_pad`) but without a per-item parquet query: what makes CPU training
+    of a small ACT fast. Datasets with images go through lerobot's own loader."""
+
+    def __init__(self, ds, chunk: int) -> None:
+        import numpy as np
+        import torch
+
+        cols = ds.hf_dataset.with_format("numpy")
+        self.keys = [k for k in (STATE, ENV) if k in ds.meta.features]
+        self.obs = {k: torch.from_numpy(np.stack(cols[k]).astype(np.float32)) for k in self.keys}
+        act = np.stack(cols[ACTION]).astype(np.float32)
+        ep = np.asarray(cols["episode_index"])
+        n = len(act)
+        idx = np.arange(n)[:, None] + np.arange(chunk)[None, :]
+        last = np.zeros(n, dtype=np.int64)  # each frame's episode's last row
+        for e in np.unique(ep):
+            rows = np.nonzero(ep == e)[0]
+            last[rows] = rows[-1]
+        pad = idx > last[:, None]
+        idx = np.minimum(idx, last[:, None])
+        self.action = torch.from_numpy(act[idx])
+        self.pad = torch.from_numpy(pad)
+        self.index = torch.arange(n)
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, i: int) -> dict:
+        item = {k: v[i] for k, v in self.obs.items()}
+        item.update({ACTION: self.action[i], "action_is_pad": self.pad[i], "index": self.index[i]})
+        return item
+
+
+def _fast(ds, cfg: ActTrainConfig):
+    has_images = any(k.startswith(IMAGE_PREFIX) for k in ds.meta.features)
+    return ds if has_images and cfg.use_images else VectorChunks(ds, cfg.chunk_size)
 
 
 def _batches(ds, cfg: ActTrainConfig, shuffle: bool, seed: int):

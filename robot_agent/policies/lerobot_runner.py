@@ -34,6 +34,10 @@ class LerobotPolicy:
         if not (self.path / "config.json").is_file():
             raise PolicyError(f"{self.path}: not a saved lerobot policy (no config.json)")
         self.device = pick_device(device)
+        import torch
+
+        if self.device == "cpu":
+            torch.set_num_threads(1)  # one control step at a time: threads only spin-wait
         with _LOAD_LOCK:
             try:
                 cfg = PreTrainedConfig.from_pretrained(self.path)

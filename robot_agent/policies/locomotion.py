@@ -13,6 +13,7 @@ speeds. `body_frame` reads what they all need from an observation. No torch at i
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -88,7 +89,9 @@ class LearnedLegs:
             import torch
 
             try:
-                self._module = torch.jit.load(str(self.path), map_location="cpu").eval()
+                with warnings.catch_warnings():  # torch deprecates jit; exporters still use it
+                    warnings.simplefilter("ignore", DeprecationWarning)
+                    self._module = torch.jit.load(str(self.path), map_location="cpu").eval()
             except (RuntimeError, ValueError) as exc:
                 raise PolicyError(f"{self.path}: not a TorchScript module: {exc}") from None
             self._run = self._run_torch

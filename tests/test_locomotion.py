@@ -1,0 +1,158 @@
+"""Legged and wheeled locomotion in real MuJoCo physics (worlds in this process): the dog walks
+under its trot gait controller, a wheeled base drives to a stand point, a dog carries what an
+arm put on its back, and a learned legged policy (TorchScript, the legged_gym observation
+layout) runs through the same interface, trained here by imitation of the gait controller."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+import warnings
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+import sim_world  # noqa: E402,F401  (the GL backend before MuJoCo loads)
+from protocol.sim import Command, SpawnRequest  # noqa: E402
+from protocol.site import Site  # noqa: E402
+from robot_agent.drivers.sim_link import Lockstep, SkillAbort  # noqa: E402
+from robot_agent.drivers.sim_skills import SimSkills  # noqa: E402
+from robot_agent.policies.gait import TrotGait  # noqa: E402
+from robot_agent.policies.locomotion import (  # noqa: E402
+    ACTION_SCALE,
+    OBS_SIZE,
+    LearnedLegs,
+    legged_observation,
+    projected_gravity,
+)
+from sim_world.local import LocalLink  # noqa: E402
+from sim_world.world import World  # noqa: E402
+
+SITE = Site.model_validate({
+    "name": "loco",
+    "workspaces": [
+        {"name": "ws_ground", "positions": [f"position#{i}" for i in range(1, 7)]},
+        {"name": "ws_table", "furniture": "table",
+         "positions": [f"position#{i}" for i in range(10, 14)]},
+    ],
+    "objects": [{"name": "obj_box", "position": "position#10", "weight": 300}],
+})
+
+
+def _robot(world: World, name: str, kind: str, position: str, workload: int = 1000):
+    link = LocalLink(world)
+    reply = link.open(SpawnRequest(robot=name, kind=kind, workload=workload, position=position))
+    skills = SimSkills(reply.description, reply.layout, None, position)
+    skills.session = lambda: Lockstep(link, threading.Event(), time.monotonic() + 120,
+                                      skills.desc)
+    skills.probe = link.probe
+    return skills
+
+
+def _walk(world: World, robot: str, policy, command, seconds: float) -> tuple[float, float]:
+    """Forward distance along the start heading and the worst tilt (degrees)."""
+    obs = world.observe(robot)
+    x0, y0 = obs.base[:2]
+    w, _, _, z = obs.base[3:7]
+    yaw = 2 * math.atan2(z, w)
+    worst = 0.0
+    for _ in range(round(seconds / world.control_dt)):
+        world.apply(Command(robot=robot, tick=world.tick, legs=policy.act(command, obs)))
+        world.step()
+        obs = world.observe(robot)
+        worst = max(worst, math.degrees(math.acos(min(1.0, -projected_gravity(obs)[2]))))
+    dx, dy = obs.base[0] - x0, obs.base[1] - y0
+    return dx * math.cos(yaw) + dy * math.sin(yaw), worst
+
+
+def test_the_legged_dog_walks_a_metre_forward_without_falling():
+    world = World(SITE, seed=1)
+    dog = _robot(world, "ro_dog1", "dog", "position#1")
+    legs = dog.desc.base.legs
+    assert dog.desc.base.drive == "legs" and len(legs.joints) == 12
+    ahead, tilt = _walk(world, "ro_dog1", TrotGait(legs, world.control_dt), (0.3, 0.0, 0.0), 5.0)
+    assert ahead > 1.0, f"walked {ahead:.2f} m"
+    assert tilt < 25, f"tilted {tilt:.0f} degrees"
+    assert world.observe("ro_dog1").base[2] > 0.8 * legs.stand_height
+
+
+@pytest.mark.parametrize("kind", ["car", "forklift"])
+def test_a_wheeled_base_drives_to_a_stand_point(kind):
+    world = World(SITE, seed=2)
+    base = _robot(world, f"ro_{kind}1", kind, "position#1", workload=5000)
+    assert base.desc.base.drive == "wheels"
+    out = base.moveto("none", "position#5")
+    assert out.ok, out.message
+    assert out.measured["error_m"] < 0.05
+    assert base.position == "position#5"
+
+
+def test_a_dog_carries_a_load_an_arm_placed_on_its_back():
+    world = World(SITE, seed=3)
+    arm = _robot(world, "ro_arm1", "arm", "position#11", workload=2000)
+    dog = _robot(world, "ro_dog1", "dog", "position#12", workload=1000)
+    assert arm.pick("obj_box").ok
+    placed = arm.place("position#12")
+    assert placed.ok and "ro_dog1's tray" in placed.message, placed.message
+    out = dog.moveto("obj_box", "position#4")
+    assert out.ok, out.message
+    box = next(o for o in world.object_states().objects if o.name == "obj_box")
+    assert box.support == "ro_dog1"
+    assert math.dist(box.xyz[:2], world.observe("ro_dog1").base[:2]) < 0.15
+
+
+def test_an_overloaded_dog_reports_why():
+    world = World(SITE, seed=4)
+    arm = _robot(world, "ro_arm1", "arm", "position#11", workload=5000)
+    dog = _robot(world, "ro_dog1", "dog", "position#12", workload=50)
+    assert arm.pick("obj_box").ok
+    arm.place("position#12")
+    with pytest.raises(SkillAbort) as err:
+        dog.moveto("obj_box", "position#4")
+    assert err.value.code.value in ("too_heavy", "fell", "grasp_failed"), str(err.value)
+
+
+@pytest.mark.slow
+def test_a_learned_legged_policy_runs_through_the_torchscript_interface(tmp_path):
+    torch = pytest.importorskip("torch")
+    world = World(SITE, seed=5)
+    dog = _robot(world, "ro_dog1", "dog", "position#1")
+    legs = dog.desc.base.legs
+    gait = TrotGait(legs, world.control_dt)
+    # imitation data: the gait controller walking, observed in the exported layout
+    xs, ys, last = [], [], [0.0] * 12
+    obs = world.observe("ro_dog1")
+    for k in range(400):
+        cmd = (0.3, 0.0, 0.2 * math.sin(k / 60))
+        targets = gait.act(cmd, obs)
+        action = [(t - d) / ACTION_SCALE for t, d in zip(targets, legs.stand, strict=True)]
+        xs.append(legged_observation(obs, cmd, legs, last))
+        ys.append(action)
+        last = action
+        world.apply(Command(robot="ro_dog1", tick=world.tick, legs=targets))
+        world.step()
+        obs = world.observe("ro_dog1")
+    assert len(xs[0]) == OBS_SIZE
+    torch.manual_seed(0)
+    net = torch.nn.Sequential(torch.nn.Linear(OBS_SIZE, 128), torch.nn.ELU(),
+                              torch.nn.Linear(128, 12))
+    opt = torch.optim.Adam(net.parameters(), 3e-3)
+    x, y = torch.tensor(xs), torch.tensor(ys)
+    for _ in range(300):
+        loss = torch.nn.functional.mse_loss(net(x), y)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    path = tmp_path / "dog.pt"
+    with warnings.catch_warnings():  # torch deprecates jit; frameworks still export it
+        warnings.simplefilter("ignore")
+        torch.jit.trace(net, x[:1]).save(str(path))
+    learned = LearnedLegs(path, legs)
+    fresh = World(SITE, seed=5)
+    _robot(fresh, "ro_dog1", "dog", "position#1")
+    ahead, tilt = _walk(fresh, "ro_dog1", learned, (0.3, 0.0, 0.0), 2.0)
+    assert math.isfinite(ahead) and len(learned.last_action) == 12
+    print(f"imitation loss {float(loss.detach()):.4f}; learned policy: {ahead:.2f} m in 2 s, "
+          f"worst tilt {tilt:.0f} degrees")

@@ -17,7 +17,9 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -144,18 +146,90 @@ def physics_rtf(robots: bool, sim_s: float) -> float:
     """Simulated over wall seconds stepping the world, robots moving (open loop)."""
     world = four_robot_world(robots)
     hover = [world.robots["ro_drone1"].desc.drone.mass * 9.81 / 4] * 4 if robots else None
+    if robots:
+        from robot_agent.policies.gait import TrotGait
+
+        gait = TrotGait(world.robots["ro_dog1"].desc.base.legs, world.control_dt)
     ticks = round(sim_s / world.control_dt)
     t0 = time.perf_counter()
     for k in range(ticks):
         if robots:
             wave = 0.3 if (k // 100) % 2 == 0 else -0.3
-            world.apply(Command(robot="ro_dog1", tick=k, base_vel=[wave, 0.0, 0.0]))
-            world.apply(Command(robot="ro_carwitharm1", tick=k, base_vel=[0.0, wave, 0.0]))
+            legs = gait.act((0.25, 0.0, wave), world.observe("ro_dog1"))
+            world.apply(Command(robot="ro_dog1", tick=k, legs=legs))
+            world.apply(Command(robot="ro_carwitharm1", tick=k, wheels=[wave * 10, wave * 8]))
             world.apply(Command(robot="ro_drone1", tick=k, rotors=hover))
             world.apply(Command(robot="ro_arm1", tick=k,
                                 arm=[wave, 1.6, -1.6, -1.57, 0.0, 0.02, 0.02]))
         world.step()
     return ticks * world.control_dt / (time.perf_counter() - t0)
+
+
+def moveto_rates(seeds: int, kinds=("dog", "car", "carwitharm", "forklift")) -> list[str]:
+    """moveto between random positions (ground and table) in a world in this process: success,
+    simulated time to goal, path tracking error (largest distance from the planned route),
+    falls."""
+    import random
+
+    from robot_agent.drivers.sim_control import route
+    from robot_agent.drivers.sim_link import Lockstep, SkillAbort
+    from robot_agent.drivers.sim_skills import SimSkills
+    from sim_world.local import LocalLink
+
+    site = Site.model_validate(SITE)
+    goals = [p for ws in site.workspaces if ws.name in ("ws_ground", "ws_table")
+             for p in ws.position_names]
+    rows = []
+    for kind in kinds:
+        ok, times, errors, causes = 0, [], [], defaultdict(int)
+        for seed in track(range(seeds), description=f"moveto {kind}"):
+            rng = random.Random(seed)
+            start, goal = rng.sample(goals, 2)
+            world = World(site, seed=seed)
+            link = LocalLink(world)
+            reply = link.open(SpawnRequest(robot="ro_x", kind=kind, workload=1000, position=start))
+            sk = SimSkills(reply.description, reply.layout, None, start)
+            sk.session = lambda sk=sk, link=link: Lockstep(link, threading.Event(),
+                                                           time.monotonic() + 300, sk.desc)
+            sk.probe = link.probe
+            from protocol.sim import stand_point
+            gx, gy, _ = stand_point(reply.description, reply.layout.position(goal))
+            b = reply.description.base
+            path = [tuple(reply.first.base[:2]), *route(
+                reply.first.base[:2], (gx, gy), reply.layout.furniture, reply.layout.aisle_y,
+                b.half_length + 0.1)]
+            track_err = [0.0]
+            real_send = link.send
+
+            def send(cmd, real_send=real_send, link=link, path=path, track_err=track_err):
+                real_send(cmd)
+                p = link.world.observe("ro_x").base[:2]
+                track_err[0] = max(track_err[0], _to_polyline(p, path))
+            link.send = send
+            try:
+                out = sk.moveto("none", goal)
+                ok += 1
+                times.append(out.measured["sim_s"])
+                errors.append(track_err[0])
+            except SkillAbort as exc:
+                causes[exc.code.value] += 1
+        rate = ok / seeds
+        rows.append(f"{kind} {100 * rate:.0f}% (time to goal {statistics.mean(times or [0]):.1f} "
+                    f"s sim, path error mean {statistics.mean(errors or [0]):.2f} m / max "
+                    f"{max(errors or [0]):.2f} m, falls {causes.get('fell', 0)}, other failures "
+                    f"{dict((k, v) for k, v in causes.items() if k != 'fell')})")
+    return rows
+
+
+def _to_polyline(p, path) -> float:
+    best = math.inf
+    for a, b in zip(path, path[1:], strict=False):
+        ax, ay = a
+        dx, dy = b[0] - ax, b[1] - ay
+        n = dx * dx + dy * dy or 1e-9
+        t = max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / n))
+        best = min(best, math.hypot(p[0] - ax - t * dx, p[1] - ay - t * dy))
+    return best
 
 
 def lockstep_rtf(seconds: float) -> float:
@@ -232,6 +306,7 @@ def main() -> None:
     ap.add_argument("--sim-s", type=float, default=30.0, help="simulated seconds per RTF run")
     ap.add_argument("--busy-s", type=float, default=12.0, help="wall seconds of lockstep load")
     ap.add_argument("--demo", action="store_true", help="also time `fleet demo`")
+    ap.add_argument("--moveto", type=int, default=0, help="moveto seeds per ground kind")
     ap.add_argument("--no-append", action="store_true", help="do not append to RESULTS.md")
     args = ap.parse_args()
     figures = []
@@ -239,6 +314,11 @@ def main() -> None:
         rates = success_rates(args.seeds)
         figures.append(f"`bench/bench_sim.py --seeds {args.seeds}`: success over {args.seeds} "
                        f"seeds: " + "; ".join(rates))
+    if args.moveto > 0:
+        rows = moveto_rates(args.moveto)
+        print("\nmoveto over", args.moveto, "seeds:", "; ".join(rows))
+        figures.append(f"`bench/bench_sim.py --moveto {args.moveto}`: moveto success per kind "
+                       f"(random start/goal, world in process): " + "; ".join(rows))
     os.sched_setaffinity(0, ONE_CPU)
     empty, four = physics_rtf(False, args.sim_s), physics_rtf(True, args.sim_s)
     os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))

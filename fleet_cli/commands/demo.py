@@ -7,6 +7,10 @@ real site: zenoh router, MuJoCo world (`fleet sim`, recording), observer, planne
 the three robot agents with sim drivers. The operator's three requests go in one after another;
 the demo prints each plan as it runs and the timelines, writes the GIF, frames and Gantt charts
 into the run folder, and stops everything.
+
+`--act` first records scripted pick demonstrations on the office desk (a world in this
+process), trains a small lerobot ACT policy on them, and gives it to the desk arm
+(`policies: {pick: DIR}`): its picks then run the learned policy closed loop.
 """
 
 from __future__ import annotations
@@ -43,6 +47,10 @@ def demo(
                               help="frames kept per simulated second for the GIF"),
     timeout_s: float = typer.Option(300.0, "--timeout-s", min=10, max=3600,
                                     help="give up on a mission after this long"),
+    act: bool = typer.Option(False, "--act", help="the desk arm picks with an ACT policy "
+                             "recorded and trained first (needs the [policy] extra)"),
+    act_episodes: int = typer.Option(20, "--act-episodes", min=2, max=1000),
+    act_steps: int = typer.Option(600, "--act-steps", min=1, max=100_000),
 ) -> None:
     """Run the office scenario in simulation: plan, act, record, report, stop."""
     from ..output import console
@@ -51,7 +59,8 @@ def demo(
     run = out or Path("runs") / f"demo-{time.strftime('%Y%m%d-%H%M%S')}"
     run.mkdir(parents=True, exist_ok=True)
     console.print(f"[bold]fleet demo[/]: the office scenario, run folder {run}", highlight=False)
-    outcomes = _run_fleet(run.resolve(), seed, fps, timeout_s)
+    policies = _train_pick(run.resolve(), act_episodes, act_steps) if act else {}
+    outcomes = _run_fleet(run.resolve(), seed, fps, timeout_s, policies)
     _report(run.resolve(), outcomes)
     ok = all(state == "succeeded" for _, state, _ in outcomes)
     console.print(f"demo {'succeeded' if ok else 'did not succeed'} in "
@@ -59,7 +68,34 @@ def demo(
     raise typer.Exit(0 if ok else 1)
 
 
-def _run_fleet(run: Path, seed: int, fps: float, timeout_s: float) -> list[tuple[str, str, list]]:
+def _train_pick(run: Path, episodes: int, steps: int) -> dict[str, dict[str, str]]:
+    """Record and train the desk arm's ACT pick policy; {robot: {skill: folder}}."""
+    from sim_world.render import ensure_gl_backend
+
+    ensure_gl_backend()
+    from robot_agent.policies.act_train import ActTrainConfig, train_act
+    from sim_world.scene import CONTROL_DT
+
+    from ..episodes import EpisodeFactory, record_dataset
+    from ..output import console
+    from ..sitefiles import load_site
+
+    t0 = time.monotonic()
+    factory = EpisodeFactory(load_site("office"), "pick", "ws_desk")
+    rec = record_dataset(factory, run / "act_demos", episodes, 1000, round(1 / CONTROL_DT))
+    cfg = ActTrainConfig(dataset=run / "act_demos", out=run / "act_pick", steps=steps,
+                         batch_size=32, dim_model=128, n_heads=4, dim_feedforward=512,
+                         n_encoder_layers=2, device="auto")
+    result = train_act(cfg)
+    console.print(f"ACT pick policy: {rec.kept} demonstrations ({rec.frames} frames) recorded in "
+                  f"{rec.seconds:.0f} s, {result.steps} steps trained on {result.device} in "
+                  f"{result.seconds:.0f} s; {time.monotonic() - t0:.0f} s in all -> {cfg.out}",
+                  highlight=False)
+    return {"ro_arm1": {"pick": str(cfg.out)}}
+
+
+def _run_fleet(run: Path, seed: int, fps: float, timeout_s: float,
+               policies: dict[str, dict[str, str]] | None = None) -> list[tuple[str, str, list]]:
     import socket
 
     import yaml
@@ -75,7 +111,7 @@ def _run_fleet(run: Path, seed: int, fps: float, timeout_s: float) -> list[tuple
     for robot in ROBOTS:
         path = run / f"{robot['name']}.yaml"
         path.write_text(yaml.safe_dump({**robot, "namespace": ns, "state_period_s": 0.5,
-                                        "driver": {"type": "sim"}}))
+                                        "driver": {"type": "sim", **_policies(robot, policies)}}))
         files.append(str(path))
     spec = FleetSpec(namespace=ns, router=RouterSpec(listen=[endpoint]), ready_timeout_s=120)
     sup = Supervisor(spec, run, run)
@@ -91,6 +127,11 @@ def _run_fleet(run: Path, seed: int, fps: float, timeout_s: float) -> list[tuple
         return _missions(endpoint, ns, timeout_s)
     finally:
         sup.stop_all()  # reverse order: agents, planner, observer, then the world writes its GIF
+
+
+def _policies(robot: dict, policies: dict | None) -> dict:
+    chosen = (policies or {}).get(robot["name"])
+    return {"policies": chosen} if chosen else {}
 
 
 def _missions(endpoint: str, ns: str, timeout_s: float) -> list[tuple[str, str, list]]:

@@ -49,6 +49,15 @@ class BackendConfig(BaseModel):
 class SymbolicOptions(BackendConfig):
     engine: str = Field(default="fast-downward-opt", description="planner engine")
     timeout_s: float = Field(default=5.0, gt=0, le=3600, description="per planner call")
+    embedder: Literal["lexical"] | None = Field(default=None, description="lexical: no MiniLM")
+
+
+@BackendConfig.register_subclass("llm+p", "fleet_planner.llm.llmp:LLMPBackend")
+class LLMPOptions(SymbolicOptions):
+    base_url: str | None = None
+    model: str | None = None
+    api_key_env: str = "OPENAI_API_KEY"
+    max_retries: int = Field(default=2, ge=0, le=100)
 
 
 @BackendConfig.register_subclass("openai", "fleet_planner.llm.openai_backend:OpenAIBackend")

@@ -1,0 +1,297 @@
+"""Task text to spans: word lists, typo correction, lexical name matching, and the cut of a
+clause into spans (runs of content words, each opened by the preposition before it) with the
+clause's markers (verb, skill, need, requester, pronoun, throw-away verb, states). Pure
+functions; goal inference (infer.py) scores the spans and chooses the goals.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from protocol import names as N
+
+from . import lexicon as L
+
+PERSON_WORDS = L._w("""
+user users person people operator owner customer customers guest guests visitor patient him her
+surgeon doctor nurse artist painter violinist soloist musician mechanic gardener chemist scientist
+librarian lecturer teacher presenter speaker student students captain firefighter firefighters crew
+worker workers supervisor boss manager waiter diner diners lady gentleman man woman flatmate colleague
+chef cook technician engineer reader client friend team staff clerk receptionist director
+""")
+NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
+                  "have forgot missing run lacks requires require read")
+REQUESTER_SUBJECTS = L._w("i we i'd i'm")
+# Actions that are skills nobody here may have: a verb of this list with no robot skill of
+# that name gives a skill goal, and feasibility answers LoSError (never a silent success).
+ACTION_VERBS = L._w("""
+water heat iron charge sterilize sterilise label scan weld tune repot refill stretch cook boil
+paint sharpen cut wash rinse dry sew glue drill measure weigh print staple vacuum sweep feed
+plug unplug fix repair assemble inspect test adjust calibrate mix stir pour fill seal lock tighten
+loosen sort count cool freeze bake slice chop peel spray
+""")
+# Category words: a kind of thing, matched by the words of the names it covers.
+CATEGORIES: dict[str, frozenset[str]] = {
+    "trash": L._w("bottle bag can wrapper packaging carton box cup"),
+    "garbage": L._w("bottle bag can wrapper packaging carton"),
+    "rubbish": L._w("bottle bag can wrapper packaging carton"),
+    "litter": L._w("bottle bag can wrapper"),
+    "dishes": L._w("plate plates mug cup bowl glass"),
+    "papers": L._w("documents document notes paper files"),
+    "paperwork": L._w("documents document notes paper files"),
+    "tools": L._w("wrench screwdriver hammer shears pliers"),
+}
+MORE_TRANSPORT = L._w("find distribute ship rush file reshelve return lay hang roll serve go goes "
+                      "belong belongs")
+SPILL_WORDS = L._w("spill spilled spilt stain drip mess puddle")
+LOCK_WORDS = L._w("lock padlock latch")
+STOP = (L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.POLITE | L.PRONOUNS | L.REQUESTER_WORDS
+        | L._w("is are was were be been being should must has have had will would can could "
+               "may might do does did not no yes if so asap please pls thanks thank sorry mean "
+               "think there here where what which who whose why how when it's its i'd i'll i'm "
+               "right away today tonight already still soon fresh new spare some any one"))
+SOURCE_PREPS = L._w("from off out behind")
+DEST_PREPS = L._w("to into onto on in at inside toward towards near beside by next for under "
+                  "over upon within")
+AT_PREPS = L._w("at in on by near beside next inside")  # "the crew at the engine"
+OBJECT_PREPS = L._w("for of with")  # "waiting for her violin", "a tube of paint"
+
+
+@dataclass(frozen=True, slots=True)
+class Scored:
+    name: str
+    score: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "score": round(self.score, 3)}
+
+
+@dataclass(slots=True)
+class Span:
+    prep: str | None
+    words: list[str]
+    index: int  # position among the clause's spans
+    objects: list[Scored] = field(default_factory=list)  # best first
+    places: list[Scored] = field(default_factory=list)
+    person: bool = False
+    category: str | None = None
+    plural: bool = False  # "each seat", "all the cups", "both"
+
+    @property
+    def text(self) -> str:
+        return " ".join(([self.prep] if self.prep else []) + self.words)
+
+    @property
+    def obj_score(self) -> float:
+        return self.objects[0].score if self.objects else 0.0
+
+    @property
+    def place_score(self) -> float:
+        return self.places[0].score if self.places else 0.0
+
+
+@dataclass(slots=True)
+class ClauseView:
+    tokens: list[str]
+    spans: list[Span]
+    verb: str | None = None  # a transport verb stem, a skill, or an action verb
+    skill: str | None = None
+    need: bool = False
+    requester: bool = False
+    pronoun: bool = False
+    dispose: bool = False
+    states: list[str] = field(default_factory=list)
+    subject_i: bool = False  # "I", "we": the requester speaks
+    subject_first: bool = False  # "I can rinse it": the requester's own action, not a task
+    action: str | None = None  # an action verb no lexicon skill names ("water", "heat")
+    statement: bool = False  # "there is...", "the crate is padlocked": says, does not ask
+    there: bool = False  # "... it there": at the place named before
+    before: bool = False  # "once it has been unwrapped": happens before the clause it qualifies
+
+
+
+# --- words -----------------------------------------------------------------------------------
+def name_words(name: str) -> list[str]:
+    stem = re.sub(r"^(obj|ws|ro)_", "", name)
+    out: list[str] = []
+    for part in re.split(r"[_\-.#\s]+", stem):
+        out += [w for w in re.split(r"(\d+)", part) if w and w not in ("to", "of", "the", "and")]
+    return out
+
+
+def _edit1(a: str, b: str) -> bool:
+    """One insertion, deletion, substitution or swap apart."""
+    if abs(len(a) - len(b)) > 1 or a == b:
+        return False
+    if len(a) == len(b):
+        diff = [i for i in range(len(a)) if a[i] != b[i]]
+        return len(diff) == 1 or (len(diff) == 2 and diff[1] == diff[0] + 1
+                                  and a[diff[0]] == b[diff[1]] and a[diff[1]] == b[diff[0]])
+    short, long_ = (a, b) if len(a) < len(b) else (b, a)
+    return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
+
+
+def correct(tokens: list[str], known: set[str], targets: set[str]) -> list[str]:
+    """Typos one edit away from a word of this site's names or a verb ("dinning", "pollish");
+    short words, known words and plurals of known words are left alone."""
+    out = []
+    for tok in tokens:
+        if (len(tok) >= 5 and tok not in known and L.singular(tok) not in known
+                and not N.is_object(tok) and "#" not in tok):
+            fix = next((v for v in sorted(targets) if len(v) >= 4 and _edit1(tok, v)), None)
+            tok = fix or tok
+        out.append(tok)
+    return out
+
+
+def _initials(name: str) -> str:
+    words = [w for w in name_words(name) if not w.isdigit()]
+    return "".join(w[0] for w in words) if len(words) >= 2 else ""
+
+
+def _word_match(a: str, b: str) -> float:
+    """1 for the same word up to plural or stem, 0.8 for a compound ending in it
+    ("paintbrush" ~ brush; "backstage" still prefers ws_backstage to ws_stage)."""
+    if L.words_match(a, b):
+        return 1.0
+    return 0.8 if len(b) >= 4 and len(a) > len(b) + 2 and a.endswith(b) else 0.0
+
+
+def lexical(words: list[str], name: str) -> float:
+    """Shared words (digits decisive when the phrase has some), initials, category members."""
+    target = name_words(name)
+    digits = {w for w in words if w.isdigit()}
+    have = {w for w in target if w.isdigit()}
+    if digits and have and not digits & have:
+        return 0.0
+    plain = [w for w in target if not w.isdigit()] if not digits else target
+    plain = plain or target
+    if not words or not plain:
+        return 0.0
+    hit_name = sum(max(_word_match(p, n) for p in words) for n in plain)
+    hit_words = sum(max(_word_match(p, n) for n in plain) for p in words)
+    score = 0.5 * hit_name / len(plain) + 0.5 * hit_words / len(words)
+    if (ini := _initials(name)) and ini in words:
+        score = max(score, 0.9)
+    for w in words:
+        if w in CATEGORIES and any(n in CATEGORIES[w] for n in plain):
+            score = max(score, 0.7)
+    return score
+
+
+# --- spans -----------------------------------------------------------------------------------
+def _verb_of(tok: str, skills: set[str]) -> tuple[str | None, str | None]:
+    """(verb stem, skill) for a token that is a verb we know, else (None, None)."""
+    stem = L.verb_stem(tok)
+    for cand in (stem, tok, tok.removesuffix("ing"), tok.removesuffix("s"), tok.removesuffix("ed")):
+        if cand in skills:
+            return cand, cand
+    if stem in L.SKILL_WORDS:
+        return stem, L.SKILL_WORDS[stem]
+    if stem in L.TRANSPORT_VERBS or stem in MORE_TRANSPORT or tok in MORE_TRANSPORT:
+        return stem, None
+    for cand in (tok, stem, tok.removesuffix("ing"), tok.removesuffix("e"), tok.removesuffix("s")):
+        if cand in ACTION_VERBS:
+            return cand, cand
+    return None, None
+
+
+def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = frozenset()) -> ClauseView:
+    view = ClauseView(tokens, [])
+    copula = False
+    last_i = -99  # where "I"/"we" was last said
+    words: list[str] = []
+    prep: str | None = None
+    prev = ""
+
+    quantified = False
+
+    def close() -> bool:
+        nonlocal quantified
+        if words:
+            view.spans.append(Span(prep, list(words), len(view.spans), plural=quantified))
+            quantified = False
+            words.clear()
+            return True
+        return False
+
+    for i, tok in enumerate(tokens):
+        nounish = tok in PERSON_WORDS or tok in L.STATE_SKILLS
+        verb, skill = (None, None) if nounish else _verb_of(tok, skills)
+        polishing = tok.endswith("ing") and skill  # "needs polishing"
+        if verb is not None and not _noun_use(tokens, i, nouns):
+            close()
+            prep = None
+            if skill in ACTION_VERBS and skill not in skills and view.verb is not None:
+                pass  # "need washing - bring them": the transport verb says what to do
+            elif skill in ACTION_VERBS and skill not in skills:
+                view.verb, view.action = verb, skill
+            elif view.verb is None or polishing or skill:
+                view.verb, view.skill = verb, skill or view.skill
+            if view.action and skill is None and verb in L.TRANSPORT_VERBS:
+                view.action = None  # "lock away the laptop... put it in the cupboard"
+            view.subject_first = view.subject_first or 0 <= i - last_i <= 3
+            if verb in L.DISPOSE_VERBS or (verb in ("take", "throw") and tokens[i + 1:i + 2] == ["out"]):
+                view.dispose = True
+        elif tok == "out" and prev in ("run", "is", "are"):
+            view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
+        elif tok in L.STATE_SKILLS or tok in ("padlocked", "screwed"):
+            view.states.append(tok)
+        elif tok in L.PREPS:
+            close()
+            prep = tok
+        elif tok in (",", "and", "or", "not", "but") and not (tok == "or" and prev in L.DETERMINERS):
+            close()
+            prep = "not" if tok == "not" else None
+        elif tok in REQUESTER_SUBJECTS or tok in L.REQUESTER_WORDS:
+            if close():
+                prep = None
+            view.requester = view.requester or tok in L.REQUESTER_WORDS
+            view.subject_i = view.subject_i or tok in REQUESTER_SUBJECTS
+            last_i = i if tok in REQUESTER_SUBJECTS else last_i
+        elif tok in NEED_WORDS or tok == "where":
+            if close():
+                prep = None
+            view.need = True
+        elif tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one"):
+            view.pronoun = True
+        elif tok == "there" and view.verb is not None:
+            view.there = True  # "unwrap it there": at the place named before
+        elif tok == "there" or (tok in ("is", "are", "was", "has") and (view.spans or words)):
+            copula = True  # "there is a ream in the cupboard", "the crate is padlocked"
+        elif tok == "ready":
+            view.need = True  # "the soup for table 2 is ready"
+        elif tok == "of":
+            pass
+        elif tok in L.PLURAL_QUANTIFIERS and tok != "any":
+            quantified = True
+        elif tok in STOP:
+            if close():
+                prep = None
+        else:
+            words.append(tok)
+        prev = tok
+    close()
+    view.requester = view.requester or (view.subject_i and (
+        view.need or (view.verb in L.TO_REQUESTER_VERBS and not view.subject_first)))
+    view.skill = view.skill or view.action
+    if copula and view.verb is None and not view.need:
+        view.statement = True
+    elif view.subject_first and not view.need and not view.requester:
+        view.statement = True  # "I'll grab it on my way out", "so I can rinse it"
+    elif view.verb is None and not view.need and view.subject_i:
+        view.statement = True  # "I knocked my coffee over on the desk"
+    return view
+
+
+def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
+    """"the watering can", "the clean shirt", "the tape measure", "the locker lock": a
+    verb-looking word inside a name of this site, or right after a determiner."""
+    if tokens[i + 1:i + 2] == ["of"]:
+        return True  # "the third set of notes"
+    prev = tokens[i - 1] if i > 0 else ""
+    if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns):
+        return True
+    return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS

@@ -67,6 +67,7 @@ class Episode:
         s = self.skills
         s.cancel, s.deadline = threading.Event(), time.monotonic() + timeout_s
         s.policies = {self.skill: policy}
+        s.camera = self.tap.camera  # an image policy sees what the recording saw
         try:
             return s.run_policy(self.skill, self.arg)
         except SkillAbort as exc:

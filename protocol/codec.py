@@ -23,7 +23,7 @@ _TYPES: dict[str, type[BaseModel]] = {
     for cls in (
         S.Site, S.RobotCard, M.RobotState, M.ToolCall, M.SkillResult, M.Cancel, M.Ack,
         M.MissionRequest, M.MissionAccepted, M.MissionEvent, M.MissionStatus, M.StatusQuery,
-        M.ErrorReply, M.PlannerInfo, M.BeliefSnapshot,
+        M.ErrorReply, M.PlannerInfo, M.BeliefSnapshot, M.Answer,
     )
 }
 

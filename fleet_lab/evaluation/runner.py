@@ -102,8 +102,10 @@ def play_free(backend: Backend, record: Record, *, retries: int = 0,
     rejected = sum(1 for s in result.steps for a in s.attempts if a.code is not None)
     grounding = next((a.meta["grounding"] for s in result.steps for a in s.attempts
                       if isinstance(a.meta.get("grounding"), dict)), None)
-    return Played(plan, None, rejected, str(result.state), time.perf_counter() - t0, result.reason,
-                  grounding)
+    said = next((e.reason for e in result.events if getattr(e, "type", "") == "signal" and e.reason),
+                "")  # a signal's own reason ("LoOError(obj_x is not in the environment ...)")
+    return Played(plan, None, rejected, str(result.state), time.perf_counter() - t0,
+                  said or result.reason, grounding)
 
 
 def prefix_context(ref: Reference, prefix: Sequence[str]) -> tuple[Mission, PlanningContext]:

@@ -86,4 +86,23 @@ def sample_view(run_folder: str | Path, record_id: str, planners: Sequence[str] 
             out.append(f"[yellow]{label}: not scored yet for {record_id}[/]")
             continue
         out.append(_side_by_side(label, record.plan, sample, record))
+        out += _goal_lines(label, sample, record)
+    return out
+
+
+def _goal_lines(label: str, s: dict[str, Any], record: Record) -> list[str]:
+    """What the planner took the task to mean: goals, confidence, other readings, the reason
+    it ended (a signal's reason), and the annotated goals when the data has them."""
+    out = []
+    if "goals" in s:
+        conf = f" (confidence {s['confidence']:.2f})" if s.get("confidence") is not None else ""
+        out.append(f"{label} goals: {', '.join(s['goals']) or '(none)'}{conf}"
+                   + ("; would have asked the operator" if s.get("asked") else ""))
+        for i, choice in enumerate(s.get("choices", [])[1:], 2):
+            out.append(f"  reading {i}: {', '.join(choice)}")
+        out += [f"  note: {n}" for n in s.get("notes", [])]
+    if s.get("reason"):
+        out.append(f"{label} ended: {s.get('end', '')} ({s['reason']})")
+    if record.goals:
+        out.append(f"annotated goals: {', '.join(record.goals)}")
     return out

@@ -52,11 +52,10 @@ def bench_skill(skill: str, seeds: int, episodes: int, steps: int, tmp: Path) ->
             except EpisodeError as exc:  # the set-up (a pick before a place) failed: both lose
                 failures.append(f"{seed} setup: {exc}")
                 break
-            t = time.perf_counter()
+            t, tick0 = time.perf_counter(), ep.world.tick
             out = ep.run_policy(policy) if who == "policy" else ep.call()
             if who == "policy":
-                n = max(1, round(out.measured.get("sim_s", 0.0) / ep.world.control_dt))
-                latencies.append((time.perf_counter() - t) / n)
+                latencies.append((time.perf_counter() - t) / max(1, ep.world.tick - tick0))
             wins[who] += out.ok
             if not out.ok and who == "policy":
                 failures.append(f"{seed} policy: {out.message[:90]}")

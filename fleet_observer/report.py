@@ -25,6 +25,9 @@ class TimelineLine:
 
 
 def describe(body: M.EventBody) -> str:
+    if isinstance(body, M.Accepted):
+        asked = body.request.task or ", ".join(str(g) for g in body.request.goals)
+        return f"accepted: {asked[:120]}"
     if isinstance(body, M.Planned):
         return f"planned {body.action}" + (f" ({body.backend})" if body.backend else "")
     if isinstance(body, M.Dispatched):

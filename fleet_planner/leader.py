@@ -23,7 +23,7 @@ from protocol.keys import Keys
 
 log = logging.getLogger(__name__)
 
-HISTORY_TIMEOUT_S = 1.0
+HISTORY_TIMEOUT_S = 5.0  # the get ends at the router's final reply; a loaded router can take seconds
 
 
 def new_planner_id() -> str:

@@ -97,6 +97,8 @@ class Replica:
 
     def _take_event(self, data: bytes) -> None:
         event = decode(data, M.MissionEvent)
+        if isinstance(event.event, M.Accepted):  # the request travels with the first event
+            self.store.add_mission(event.mission_id, event.event.request, event.stamp)
         self.events += self.store.add_event(event)
         mid = event.mission_id
         if mid not in self._asked and not self.store.known(mid):

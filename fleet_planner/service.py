@@ -197,12 +197,11 @@ class MissionService:
             self.bad_input.report("submit", f"planner: bad mission request dropped: {exc}")
             return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
         try:
-            run = self.submit(request)
+            run = self.submit(request, submitted_by=querier(query) or "unstamped")
         except BackendUnavailable as exc:
             return _refuse(query, M.ErrorCode.BAD_REQUEST, str(exc), "d.backend")
         except OverflowError as exc:
             return _refuse(query, M.ErrorCode.OVERLOADED, str(exc))
-        run.submitted_by = querier(query) or "unstamped"
         log.info("mission %s submitted by session %s", run.mission.mission_id, run.submitted_by)
         _reply(query, self.keys.mission_submit(),
                M.MissionAccepted(mission_id=run.mission.mission_id, queued_at=run.created))
@@ -270,7 +269,7 @@ class MissionService:
 
     # missions
 
-    def submit(self, request: M.MissionRequest) -> MissionRun:
+    def submit(self, request: M.MissionRequest, *, submitted_by: str | None = None) -> MissionRun:
         try:
             backend = self._backends(request.backend)
         except BackendUnavailable:
@@ -281,14 +280,17 @@ class MissionService:
                           requester=request.requester, max_steps=request.max_steps,
                           reference_plan=request.reference_plan)
         run = MissionRun(mission, backend, request=request)
-        if self.store is not None:
-            self.store.add_mission(mission.mission_id, request, run.created)
+        run.submitted_by = submitted_by
         with self._lock:
             waiting = sum(r.state == M.MissionState.QUEUED for r in self._runs.values())
             if waiting >= self._max_queued:
                 raise OverflowError(f"{waiting} missions are queued already; try later")
             self._runs[mission.mission_id] = run
             self._forget_old()
+        if self.store is not None:
+            self.store.add_mission(mission.mission_id, request, run.created)
+        # The request is the first event: a standby that follows the events can resume it.
+        self._emit_once(run, M.Accepted(request=request, submitted_by=submitted_by))
         self._pool.submit(self._run, run)
         log.info("mission %s queued: %s", mission.mission_id, (mission.task or "goals")[:80])
         return run
@@ -344,13 +346,18 @@ class MissionService:
         return run
 
     def _end_restarted(self, run: MissionRun) -> None:
+        try:
+            self._emit_once(run, M.Ended(state=M.MissionState.FAILED, reason="planner restarted"))
+        finally:
+            run.done.set()
+
+    def _emit_once(self, run: MissionRun, body: M.EventBody) -> None:
+        """One event outside a mission's run (its own publisher for the while)."""
         publisher = self._session.declare_publisher(self.keys.mission_event(run.mission.mission_id))
         try:
-            self._emit(run, publisher, M.Ended(state=M.MissionState.FAILED,
-                                               reason="planner restarted"))
+            self._emit(run, publisher, body)
         finally:
             publisher.undeclare()
-            run.done.set()
 
     def _settle_in_flight(self, run: MissionRun, emit: Callable[[M.EventBody], None]) -> None:
         """A call that was out when the planner died: ask its robot what became of it, record

@@ -251,6 +251,15 @@ class Answer(WireModel):
     choice: int = Field(ge=1, le=9)
 
 
+class Accepted(WireModel):
+    """A mission's first event: what was asked, so that whoever follows the events (a standby
+    planner above all) can resume the mission even if the planner dies a moment later."""
+
+    type: Literal["accepted"] = "accepted"
+    request: MissionRequest
+    submitted_by: Annotated[str, Field(max_length=64)] | None = None
+
+
 class Ended(WireModel):
     type: Literal["ended"] = "ended"
     state: MissionState
@@ -259,7 +268,7 @@ class Ended(WireModel):
 
 
 EventBody = Annotated[
-    Planned | Dispatched | Result | Rejected | Signalled | Waiting | Question | Ended,
+    Accepted | Planned | Dispatched | Result | Rejected | Signalled | Waiting | Question | Ended,
     Field(discriminator="type")
 ]
 

@@ -81,8 +81,12 @@ def test_bad_payloads_everywhere_and_everyone_stays_up(fleet):
     assert wait_until(lambda: "bad event" in observer.log(), 5), observer.log()
     assert "bad state from ro_dog1 dropped" in planner.log()
     assert "bad moveto call dropped" in agents.log()
+    # "wrong type" is a well-formed state for ro_dog1 from a session that is not the robot's:
+    # the planner's registry holds the dog as conflicted until the robot alone speaks for it.
+    assert wait_until(lambda: "ro_dog1 usable again" in planner.log(), 30), planner.log()
     # and the fleet still works
     status = client.status(accepted.mission_id)
     assert wait_until(lambda: client.status(accepted.mission_id).state.finished, 30), status
     after = client.submit(M.MissionRequest(goals=[M.GoalSpec.parse("obj_cup@position#2")]))
-    assert wait_until(lambda: client.status(after.mission_id).state == "succeeded", 30)
+    assert wait_until(lambda: client.status(after.mission_id).state.finished, 60)
+    assert client.status(after.mission_id).state == "succeeded", client.status(after.mission_id)

@@ -133,6 +133,8 @@ def test_agent_killed_during_a_skill_fails_the_step_and_the_mission_replans(flee
     with client.events() as feed:
         accepted = client.submit(M.MissionRequest(goals=CUP_TO_2))
         first = _next(feed, accepted.mission_id, "dispatched", 30)
+        if first.event.call.robot != "ro_dog1":  # parallel steps: the arm's pick may go first
+            first = _next(feed, accepted.mission_id, "dispatched", 30)
         assert first.event.call.robot == "ro_dog1"
         fleet.agents(dog("ro_dog2", position="position#2"))  # a spare joins meanwhile
         fleet.joined(planner, "ro_dog2")

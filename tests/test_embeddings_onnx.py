@@ -13,6 +13,7 @@ from unittest import mock
 
 import numpy as np
 import pytest
+from fleetproc import Fleet, child_env
 
 from fleet_planner.symbolic.embeddings import MiniLMEmbedder, default_embedder, minilm_installed
 from fleet_planner.symbolic.minilm_onnx import OnnxMiniLMEmbedder, cache_path, onnx_installed
@@ -108,3 +109,17 @@ def test_cold_fleet_plan_imports_neither_torch_nor_transformers(converted):
     assert done.returncode == 0, done.stderr[-2000:]
     assert "IMPORTED []" in done.stderr, done.stderr[-2000:]
     assert json.loads(done.stdout)["grounding"]["embedder"] == "all-MiniLM-L6-v2"
+
+
+@pytest.mark.slow
+def test_a_planner_service_converts_during_its_warm_up_before_it_says_ready(tmp_path):
+    cache = tmp_path / "empty-cache"
+    with Fleet(tmp_path) as fleet:
+        fleet.router()
+        proc = fleet.spawn("planner", "planner", "--site", "office", "--connect", fleet.endpoint,
+                           "--namespace", fleet.namespace, env=child_env(FLEET_CACHE_DIR=str(cache)),
+                           ready_check=lambda: bool(fleet.ready_now("planner")))
+        proc.ready(timeout=120)
+        converted = list((cache / "minilm-onnx").glob("all-MiniLM-L6-v2-*.onnx"))
+        assert converted, proc.log()  # there before the readiness token, not after
+        assert "converting the packaged MiniLM to ONNX" in proc.log()

@@ -123,3 +123,15 @@ def test_a_planner_service_converts_during_its_warm_up_before_it_says_ready(tmp_
         converted = list((cache / "minilm-onnx").glob("all-MiniLM-L6-v2-*.onnx"))
         assert converted, proc.log()  # there before the readiness token, not after
         assert "converting the packaged MiniLM to ONNX" in proc.log()
+
+
+@pytest.mark.slow
+def test_a_damaged_cache_file_is_converted_again(tmp_path, converted, caplog):
+    with mock.patch.dict(os.environ, {"FLEET_CACHE_DIR": str(tmp_path)}):
+        path = cache_path()
+        path.parent.mkdir(parents=True)
+        path.write_bytes(b"not an onnx graph")  # e.g. a disk that filled up under another tool
+        with caplog.at_level(logging.WARNING, logger="fleet_planner.symbolic.minilm_onnx"):
+            vectors = OnnxMiniLMEmbedder().encode(SENTENCES[:2])
+    assert any("does not load" in r.getMessage() for r in caplog.records)
+    assert np.allclose(vectors, converted[3][:2], atol=1e-6) and path.stat().st_size > 1_000_000

@@ -22,7 +22,7 @@ from collections import Counter
 from collections.abc import Sequence
 from typing import Protocol
 
-from .minilm_onnx import OnnxMiniLMEmbedder, cache_path, onnx_installed
+from .minilm_onnx import OnnxMiniLMEmbedder, cache_path, can_convert, onnx_installed
 
 log = logging.getLogger(__name__)
 
@@ -126,7 +126,7 @@ def default_embedder() -> Embedder:
     global _default
     with _default_lock:
         if _default is None:
-            if onnx_installed() and (cache_path().exists() or minilm_installed()):
+            if onnx_installed() and (cache_path().exists() or (minilm_installed() and can_convert())):
                 _default = OnnxMiniLMEmbedder()  # converts once on first use when not cached
             elif minilm_installed():
                 _default = MiniLMEmbedder()

@@ -135,3 +135,13 @@ def test_a_damaged_cache_file_is_converted_again(tmp_path, converted, caplog):
             vectors = OnnxMiniLMEmbedder().encode(SENTENCES[:2])
     assert any("does not load" in r.getMessage() for r in caplog.records)
     assert np.allclose(vectors, converted[3][:2], atol=1e-6) and path.stat().st_size > 1_000_000
+
+
+def test_without_onnxruntime_the_torch_embedder_is_the_fallback(monkeypatch):
+    import fleet_planner.symbolic.embeddings as embeddings
+
+    monkeypatch.setattr(embeddings, "_default", None)
+    with mock.patch.dict(sys.modules, {"onnxruntime": None}):  # as if it were not installed
+        assert not onnx_installed()
+        assert isinstance(default_embedder(), MiniLMEmbedder)
+    monkeypatch.setattr(embeddings, "_default", None)

@@ -31,5 +31,5 @@ def test_options_are_typed_and_every_registered_backend_has_a_schema():
     spec = parse_spec("openai,model=7,temperature=0.5,strict=false,label=small")
     assert checked_options(spec, BACKENDS, "backend") == {"model": "7", "strict": False,
                                                           "temperature": 0.5}
-    assert set(BackendConfig.registry) == set(BACKENDS) == {"symbolic", "openai", "hf"}
+    assert set(BackendConfig.registry) == set(BACKENDS) == {"symbolic", "openai", "hf", "llm+p"}
     assert backend_schema("hf")["properties"]["max_new_tokens"]["minimum"] == 1

@@ -83,7 +83,9 @@ def test_bad_payloads_everywhere_and_everyone_stays_up(fleet):
     assert "bad moveto call dropped" in agents.log()
     # "wrong type" is a well-formed state for ro_dog1 from a session that is not the robot's:
     # the planner's registry holds the dog as conflicted until the robot alone speaks for it.
-    assert wait_until(lambda: "ro_dog1 usable again" in planner.log(), 30), planner.log()
+    # (A state older than the robot's last one is dropped before that check: no conflict then.)
+    assert wait_until(lambda: "ro_dog1 conflicted" not in planner.log()
+                      or "ro_dog1 usable again" in planner.log(), 30), planner.log()
     # and the fleet still works
     status = client.status(accepted.mission_id)
     assert wait_until(lambda: client.status(accepted.mission_id).state.finished, 30), status

@@ -89,6 +89,7 @@ class ArmSkills:
         start_roll = q_now[4]
         up = (here[0], here[1], safe)
         if abs(sum(q_now[1:4]) + math.pi / 2) > 0.05:  # not pointing down yet: unfold first
+            up = self._unfold_point(up, target, ls.obs)
             self._joint_move(ls, [*self._ik(up, 0.0, ls.obs)[:4], start_roll], grip)
         else:
             self._line(ls, here, up, 0.0, grip, q5=start_roll)
@@ -107,6 +108,20 @@ class ArmSkills:
             q[4] = start_roll + (goal_roll - start_roll) * s
             self._send_arm(ls, q, grip)
         self._line(ls, (target[0], target[1], safe), target, 0.0, grip, q5=goal_roll)
+
+    def _unfold_point(self, up, target, obs: Observation):
+        """The point above the hand to unfold to; when a folded start puts the hand where
+        pointing down is out of joint range, the first reachable point on the way to above
+        the target (the rest of the transit starts from there)."""
+        for k in range(9):
+            s = k / 8
+            p = (up[0] + (target[0] - up[0]) * s, up[1] + (target[1] - up[1]) * s, up[2])
+            try:
+                self.arm.ik(tuple(p), 0.0, self.arm.frame(obs.base))
+                return p
+            except Unreachable:
+                continue
+        return up  # nothing on the way: _ik below says why
 
     def _hold(self, ls: Lockstep, seconds: float, grip: float | None = None) -> None:
         if grip is not None and self.arm_cmd is not None:

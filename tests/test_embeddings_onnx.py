@@ -1,5 +1,6 @@
 """The packaged MiniLM through ONNX Runtime: converted once on first use, the same vectors as the
-torch embedder, and a cold `fleet plan` that never imports torch or transformers."""
+torch embedder, and a cold `fleet plan` that never imports torch, transformers, scipy or
+unified-planning's engines."""
 
 from __future__ import annotations
 
@@ -96,10 +97,11 @@ def test_the_planner_picks_the_onnx_embedder():
 
 
 @pytest.mark.slow
-def test_cold_fleet_plan_imports_neither_torch_nor_transformers(converted):
+def test_cold_fleet_plan_imports_neither_torch_nor_transformers_nor_up_engines(converted):
     cache = converted[0]
     probe = ("import atexit, runpy, sys\n"
-             "atexit.register(lambda: print('IMPORTED', sorted(m for m in ('torch', 'transformers')"
+             "atexit.register(lambda: print('IMPORTED', sorted(m for m in ('torch', 'transformers',"
+             " 'scipy', 'unified_planning.engines')"
              " if m in sys.modules), file=sys.stderr))\n"
              "sys.argv = ['fleet', 'plan', '--record', 'fleet_lab/data/human/dev.jsonl:2', '--json']\n"
              "runpy.run_module('fleet_cli', run_name='__main__')\n")

@@ -59,7 +59,7 @@ def supported_skill(kinds: tuple[str, ...]) -> bool:
 
 class _Builder:
     def __init__(self, state: WorldState, goals: GoalSet, team: Iterable[str] | None = None) -> None:
-        from unified_planning import shortcuts as up
+        from . import upmodel as up
 
         self.up = up
         self.state = state

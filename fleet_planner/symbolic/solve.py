@@ -1,12 +1,14 @@
-"""Solve a compiled problem with Fast Downward (up-fast-downward) through unified-planning.
+"""Solve a compiled problem with Fast Downward (the build packaged in up-fast-downward).
 
 Engines: `fast-downward-opt` (the default: A* with LM-cut, optimal for the action costs, which
 ask for the fewest robots and moves) and `fast-downward` (LAMA-first, satisficing, no cost
-guarantee; the fallback when the optimal search runs out of time). Both run up-fast-downward's
-engine class with one change: the translator's intermediate file goes to the call's temporary
-directory instead of the working directory (see Engine). Most of a call's time is Fast
-Downward's two Python processes (driver, translator) starting; the search itself takes
-milliseconds on MultiPlan+-sized tasks.
+guarantee; the fallback when the optimal search runs out of time). The problem is written with
+unified-planning's PDDL writer and Fast Downward's driver is run directly, with the options
+up-fast-downward's engine class would pass, in the call's own temporary directory (plan and
+translator output included, so parallel calls never share a file). The engine class itself is
+not used: importing it pulls unified_planning.engines, ConfigSpace and scipy.stats (~1 s of
+every cold `fleet plan`). Most of a call's time is Fast Downward's two Python processes
+(driver, translator) starting; the search itself takes milliseconds on MultiPlan+-sized tasks.
 
 There is no pure-Python fallback: without up-fast-downward, solving raises PlannerUnavailable
 with the install hint.
@@ -14,12 +16,17 @@ with the install hint.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import resource
+import signal
+import subprocess
+import sys
+import tempfile
 import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 from protocol.errors import FleetError
 
@@ -55,104 +62,107 @@ class Solution:
     cpu_ms: float = 0.0  # see _cpu_s
 
 
-def _engine_classes() -> dict[str, type]:
-    try:
-        from up_fast_downward import FastDownwardPDDLPlanner
-    except ImportError as exc:
-        raise PlannerUnavailable(
-            "the symbolic planner needs unified-planning and up-fast-downward: "
-            "pip install 'fleet-controller[planning]'") from exc
-
-    class Engine(FastDownwardPDDLPlanner):
-        """Fast Downward with its translator output in the call's own temporary directory.
-        By default it writes `output.sas` in the working directory, so two planners running at
-        once (missions in parallel, or two processes in one directory) overwrite each other's
-        task and fail with "Unexpected end of task"."""
-
-        def _base_cmd(self, plan_filename: str) -> list[str]:
-            sas = os.path.join(os.path.dirname(plan_filename), "output.sas")
-            return [*super()._base_cmd(plan_filename), "--sas-file", sas]
-
-        def _plan_from_str(self, problem, plan_str, get_item_named):
-            # UP builds a whole PDDL grammar per call just to read the plan's lines (~30 ms)
-            return _plan_reader(problem.environment).parse_plan_string(problem, plan_str, get_item_named)
-
-    # The optimal configuration runs on the same class: our problems already have an atomic
-    # goal (`finished`, set by the `finish` action), so the artificial goal action that UP's
-    # optimal engine adds (a copy of the whole problem per call) is not needed.
-    return {OPTIMAL: lambda: Engine(fast_downward_search_config="astar(lmcut())"),
-            SATISFICING: Engine}
-
-
-_readers: dict[int, object] = {}
-
-
-def _plan_reader(environment):
-    with _lock:
-        if id(environment) not in _readers:
-            from unified_planning.io import PDDLReader
-
-            _readers[id(environment)] = PDDLReader(environment)
-        return _readers[id(environment)]
-
-
-_classes: dict[str, Callable[[], object]] = {}
+ENGINE_ARGS = {  # Fast Downward's options, placed before and after the PDDL files
+    OPTIMAL: ((), ("--search-options", "--search", "astar(lmcut())")),
+    SATISFICING: (("--alias", "lama-first"), ()),
+}
+_EXIT = {10: "UNSOLVABLE_PROVEN", 11: "UNSOLVABLE_PROVEN", 12: "UNSOLVABLE_INCOMPLETELY",
+         13: "UNSOLVABLE_INCOMPLETELY", 21: "TIMEOUT", 23: "TIMEOUT"}  # fast-downward.org/ExitCodes
+_script: list[str] = []
 _lock = threading.Lock()
 
 
-def _planner(name: str):
-    """A fresh engine per call: UP's PDDL engines keep per-call state (writer, process), so one
-    instance must not serve two threads."""
+def _downward() -> str:
+    """The driver script packaged in up-fast-downward, found without importing the package (its
+    __init__ imports unified_planning.engines, hence ConfigSpace and scipy: ~1 s per process)."""
     with _lock:
-        if not _classes:
-            _classes.update(_engine_classes())
-    if name not in _classes:
-        raise PlannerUnavailable(f"unknown engine {name!r}; known: {', '.join(_classes)}")
-    engine = _classes[name]()
-    engine.skip_checks = True  # the compiler only builds what Fast Downward supports
-    return engine
+        if _script:
+            return _script[0]
+        spec = importlib.util.find_spec("up_fast_downward")
+        script = None
+        if spec is not None and spec.submodule_search_locations and importlib.util.find_spec(
+                "unified_planning") is not None:
+            script = Path(next(iter(spec.submodule_search_locations))) / "downward" / "fast-downward.py"
+        if script is None or not script.is_file():
+            raise PlannerUnavailable(
+                "the symbolic planner needs unified-planning and up-fast-downward: "
+                "pip install 'fleet-controller[planning]'")
+        _script.append(str(script))
+        return _script[0]
 
 
 def load() -> None:
-    """Import unified-planning and the engines now (seconds, once per process), so that the
-    first plan's timing is the plan's; raises PlannerUnavailable when they are missing."""
-    with _lock:
-        if not _classes:
-            _classes.update(_engine_classes())
-    import unified_planning.shortcuts  # noqa: F401
+    """Import the model and PDDL writer now and find Fast Downward, so that the first plan's
+    timing is the plan's; raises PlannerUnavailable when they are missing."""
+    _downward()
+    import unified_planning.io.pddl_writer  # noqa: F401
+    import unified_planning.model  # noqa: F401
 
 
 def available() -> bool:
     try:
-        _planner(OPTIMAL)
+        _downward()
     except PlannerUnavailable:
         return False
     return True
 
 
-def _decode(compiled: Compiled, plan) -> list[Step]:
+def _call(cmd: list[str], cwd: str, timeout_s: float) -> tuple[int | None, str]:
+    """Run Fast Downward in its own process group, so that a timeout also ends the translator
+    and search processes its driver started; returns (exit code or None on timeout, output)."""
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, start_new_session=True)
+    try:
+        out, _ = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, _ = proc.communicate()
+        return None, out
+    return proc.returncode, out
+
+
+def _decode(compiled: Compiled, writer, plan_text: str) -> list[Step]:
+    """Fast Downward's plan lines, `(action arg ...)`, back to schema and world names."""
     steps = []
-    for ai in plan.actions:
-        params = [p.name for p in ai.action.parameters]
-        values = [compiled.names.get(v.object().name, v.object().name) for v in ai.actual_parameters]
-        steps.append(Step(ai.action.name, dict(zip(params, values, strict=True))))
+    for line in plan_text.splitlines():
+        line = line.strip()
+        if not line or line.startswith(";"):
+            continue
+        name, *args = line.strip("()").split()
+        action = writer.get_item_named(name)
+        params = [p.name for p in action.parameters]
+        values = [compiled.names.get(o.name, o.name) for o in map(writer.get_item_named, args)]
+        steps.append(Step(action.name, dict(zip(params, values, strict=True))))
     return steps
 
 
 def _run(compiled: Compiled, engine: str, timeout_s: float):
-    from unified_planning.engines import PlanGenerationResultStatus as S
+    from unified_planning.io.pddl_writer import PDDLWriter
 
-    result = _planner(engine).solve(compiled.problem, timeout=timeout_s)
-    status = result.status
-    if status in (S.SOLVED_OPTIMALLY, S.SOLVED_SATISFICING):
-        # A* with LM-cut is optimal for the action costs even though the class reports satisficing
-        return _decode(compiled, result.plan), "SOLVED_OPTIMALLY" if engine == OPTIMAL else status.name
-    if status in (S.UNSOLVABLE_PROVEN, S.UNSOLVABLE_INCOMPLETELY):
-        return None, status.name
-    if status == S.TIMEOUT:
-        return "timeout", status.name
-    log = " ".join(m.message for m in result.log_messages or [])[-300:]
-    raise PlannerError(f"{engine} ended with {status.name}: {log}")
+    if engine not in ENGINE_ARGS:
+        raise PlannerUnavailable(f"unknown engine {engine!r}; known: {', '.join(ENGINE_ARGS)}")
+    before, after = ENGINE_ARGS[engine]
+    writer = PDDLWriter(compiled.problem, True, False)  # as up-fast-downward writes it
+    with tempfile.TemporaryDirectory(prefix=f"fleet-fd-{os.getpid()}-") as tmp:
+        domain, problem, plan, sas = (os.path.join(tmp, n) for n in
+                                      ("domain.pddl", "problem.pddl", "plan.txt", "output.sas"))
+        writer.write_domain(domain)
+        writer.write_problem(problem)
+        cmd = [sys.executable, _downward(), "--plan-file", plan, "--log-level", "info",
+               "--sas-file", sas, *before, domain, problem, *after]
+        code, out = _call(cmd, tmp, timeout_s)
+        text = Path(plan).read_text(encoding="utf-8") if os.path.isfile(plan) else None
+    if code is None or _EXIT.get(code) == "TIMEOUT":
+        return "timeout", "TIMEOUT"
+    if code in (0, 1, 2, 3):
+        if text is None:
+            return None, "UNSOLVABLE_INCOMPLETELY"
+        # A* with LM-cut is optimal for the action costs
+        status = "SOLVED_OPTIMALLY" if engine == OPTIMAL else "SOLVED_SATISFICING"
+        return _decode(compiled, writer, text), status
+    if code in _EXIT:
+        return None, _EXIT[code]
+    raise PlannerError(f"{engine} ended with exit code {code}: {out[-300:]}")
 
 
 def _cpu_s() -> float:

@@ -37,7 +37,7 @@ def trained(tmp_path_factory):
     factory = EpisodeFactory(SITE, "pick")
     rec = record_dataset(factory, tmp / "demos", 3, seed=0, fps=50)
     cfg = ActTrainConfig(dataset=tmp / "demos", out=tmp / "policy", steps=4, batch_size=8,
-                         chunk_size=10, n_action_steps=5, dim_model=32, n_heads=2,
+                         chunk_size=10, dim_model=32, n_heads=2,
                          dim_feedforward=64, n_encoder_layers=1, eval_fraction=0.3,
                          save_every=2)
     result = train_act(cfg)
@@ -110,7 +110,10 @@ def test_bad_input_on_the_policy_path(tmp_path):
     with pytest.raises(PolicyError, match="not a LeRobotDataset"):
         train_act(ActTrainConfig(dataset=tmp_path / "full", out=tmp_path / "o", steps=1))
     with pytest.raises(PolicyError, match="n_action_steps"):
-        ActTrainConfig(dataset=tmp_path, out=tmp_path, chunk_size=5, n_action_steps=10)
+        ActTrainConfig(dataset=tmp_path, out=tmp_path, chunk_size=5, n_action_steps=10,
+                       temporal_ensemble_coeff=None)
+    with pytest.raises(PolicyError, match="ensembling"):
+        ActTrainConfig(dataset=tmp_path, out=tmp_path, n_action_steps=5)
     with pytest.raises(PolicyError, match="no config.json"):
         LerobotPolicy(tmp_path / "full")
     with pytest.raises(ValueError, match="moveto"):

@@ -34,7 +34,11 @@ class ActTrainConfig:
     batch_size: int = 32
     lr: float = 1e-4
     chunk_size: int = 20
-    n_action_steps: int = 10
+    n_action_steps: int = 1
+    # each tick's action averages every chunk predicted for it (ACT's temporal ensembling; needs
+    # n_action_steps 1): smooth closed-loop motion that reacts every tick. None: plain chunking
+    temporal_ensemble_coeff: float | None = 0.01
+    kl_weight: float = 10.0
     dim_model: int = 128
     n_heads: int = 4
     dim_feedforward: int = 512
@@ -53,6 +57,9 @@ class ActTrainConfig:
     def __post_init__(self) -> None:
         if not 0.0 <= self.eval_fraction < 0.9:
             raise PolicyError(f"eval_fraction {self.eval_fraction}: give 0 to 0.9")
+        if self.temporal_ensemble_coeff is not None and self.n_action_steps != 1:
+            raise PolicyError(f"temporal ensembling executes one action per prediction: give "
+                              f"n_action_steps 1, not {self.n_action_steps}, or no ensembling")
         if self.n_action_steps > self.chunk_size:
             raise PolicyError(f"n_action_steps {self.n_action_steps} exceeds chunk_size "
                               f"{self.chunk_size}")
@@ -99,13 +106,18 @@ def _split(n: int, fraction: float) -> tuple[list[int], list[int]]:
 
 
 def _policy_config(cfg: ActTrainConfig, device: str, meta):
+    from lerobot.configs import NormalizationMode
     from lerobot.policies.act.configuration_act import ACTConfig
 
     act = ACTConfig(chunk_size=cfg.chunk_size, n_action_steps=cfg.n_action_steps,
                     dim_model=cfg.dim_model, n_heads=cfg.n_heads,
                     dim_feedforward=cfg.dim_feedforward, n_encoder_layers=cfg.n_encoder_layers,
                     n_decoder_layers=cfg.n_decoder_layers, use_vae=cfg.use_vae,
+                    temporal_ensemble_coeff=cfg.temporal_ensemble_coeff, kl_weight=cfg.kl_weight,
                     pretrained_backbone_weights=None, device=device, push_to_hub=False)
+    # ACT leaves the environment state (the object's pose) unnormalized by default: raw
+    # centimetre differences are too faint a signal for a precise grasp
+    act.normalization_mapping = {**act.normalization_mapping, "ENV": NormalizationMode.MEAN_STD}
     if not cfg.use_images:
         from lerobot.datasets.feature_utils import dataset_to_policy_features
 
@@ -148,7 +160,7 @@ def train_act(cfg: ActTrainConfig,
     else:
         pcfg = _policy_config(cfg, device, full.meta)
         policy = make_policy(pcfg, ds_meta=full.meta)
-        pre, post = make_pre_post_processors(pcfg, dataset_stats=full.meta.stats)
+        pre, post = make_pre_post_processors(pcfg, dataset_stats=floored(full.meta.stats))
         state = None
     opt = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=1e-4)
     if state is not None:
@@ -173,6 +185,24 @@ def train_act(cfg: ActTrainConfig,
     return result
 
 
+STD_FLOOR = 0.01  # metres or radians: below it a feature's spread is noise, not signal
+
+
+def floored(stats: dict) -> dict:
+    """The dataset's normalization stats with every std at least STD_FLOOR: a feature that
+    is constant over the demonstrations (the table's height, one object's size) would otherwise
+    be divided by ~1e-8 and its float noise blown up to huge inputs at run time."""
+    import numpy as np
+
+    out = {}
+    for key, st in stats.items():
+        st = dict(st)
+        if "std" in st and not key.startswith(IMAGE_PREFIX):
+            st["std"] = np.maximum(np.asarray(st["std"], dtype=np.float64), STD_FLOOR)
+        out[key] = st
+    return out
+
+
 class VectorChunks:
     """A state-only LeRobotDataset's frames in memory, served as lerobot's delta-timestamp
     items would be (the action chunk of the next `chunk` steps, padded at an episode's end and
@@ -183,7 +213,7 @@ class VectorChunks:
         import numpy as np
         import torch
 
-        cols = ds.hf_dataset.with_format("numpy")
+        cols = ds.hf_dataset.with_format("numpy")[:]  # whole columns, not row by row
         self.keys = [k for k in (STATE, ENV) if k in ds.meta.features]
         self.obs = {k: torch.from_numpy(np.stack(cols[k]).astype(np.float32)) for k in self.keys}
         act = np.stack(cols[ACTION]).astype(np.float32)

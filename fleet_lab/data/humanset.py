@@ -1,14 +1,16 @@
 """The hand-written development set: tasks worded as people write them, with their goals.
 
 Sources (ours, hand-written, not from fleet_lab/datagen): `human/sites.yaml` (sites and teams in
-a compact form) and `human/tasks.txt` (`site | goals | task` per line). `build()` expands them
-into MultiPlan+ records: the reference plan is the symbolic planner's plan for the annotated
-goals (structured, no grounding), or the annotated impractical signal, checked against the
-feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
+a compact form) and the task files (`site | goals | task` per line): `human/tasks.txt`, and
+`human/tasks_b.txt`, a second batch written by another hand in other styles before the inference
+was changed against it (built into `dev_b.jsonl` / `heldout_b.jsonl`, ids `humanb-...`).
+`build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
+plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
+checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
 uses for goal-condition success. Every fourth task is held out (`heldout.jsonl`); the rest is
-`dev.jsonl`.
+`dev.jsonl` (per batch).
 
-    python -m fleet_lab.data.humanset   # rewrites fleet_lab/data/human/{dev,heldout}.jsonl
+    python -m fleet_lab.data.humanset   # rewrites fleet_lab/data/human/{dev,heldout}{,_b}.jsonl
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from ..multiplan import record_to_dict
 HERE = Path(__file__).parent / "human"
 SIGNALS = {"LoO": "LoOError", "LoS": "LoSError", "LoL": "LoLError", "LoA": "LoAError"}
 HELD_OUT_EVERY = 4  # task k (0-based) with k % 4 == 3 is held out
+BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb")}  # suffix: file, id prefix
 
 
 class HumanSetError(FleetError):
@@ -46,6 +49,7 @@ class Task:
     site: str
     goals: list[str]  # GoalSpec texts, or one impractical signal name (LoOError...)
     text: str
+    source: str = "tasks.txt"
 
 
 def _signature(skill: str) -> str:
@@ -77,10 +81,10 @@ def read_tasks(path: Path = HERE / "tasks.txt") -> list[Task]:
             continue
         parts = [p.strip() for p in line.split("|", 2)]
         if len(parts) != 3:
-            raise HumanSetError(f"tasks.txt line {number}: write 'site | goals | task'")
+            raise HumanSetError(f"{path.name} line {number}: write 'site | goals | task'")
         site, goals, text = parts
         names = [SIGNALS[goals]] if goals in SIGNALS else [g.strip() for g in goals.split(";")]
-        out.append(Task(number, site, names, text))
+        out.append(Task(number, site, names, text, path.name))
     return out
 
 
@@ -92,23 +96,25 @@ def reference_plan(site: Site, robots: list[RobotCard], task: Task) -> list[str]
     specs = [GoalSpec.parse(g) for g in task.goals]
     verdict = assess(state, from_specs(specs, state, "user#1"))
     if not verdict.ok:
-        raise HumanSetError(f"tasks.txt line {task.line}: goals {task.goals} are impractical "
+        raise HumanSetError(f"{task.source} line {task.line}: goals {task.goals} are impractical "
                             f"({verdict.signal}: {verdict.reason})")
     loop = PlanningLoop(SymbolicBackend(), InProcessExecutor(), site, lambda: robots)
     record = loop.run(Mission(task.text, goals=specs, requester="user#1", max_steps=60))
     if record.state.value != "succeeded":
-        raise HumanSetError(f"tasks.txt line {task.line}: no plan for {task.goals} "
+        raise HumanSetError(f"{task.source} line {task.line}: no plan for {task.goals} "
                             f"({record.state.value}: {record.reason})")
     return [s for s in record.plan_text() if s != "endPlanning()"]
 
 
-def build(out_dir: Path = HERE) -> tuple[int, int]:
+def build(out_dir: Path = HERE, suffix: str = "") -> tuple[int, int]:
+    """One batch (see BATCHES) into out_dir/dev{suffix}.jsonl and heldout{suffix}.jsonl."""
+    tasks_file, prefix = BATCHES[suffix]
     sites = yaml.safe_load((HERE / "sites.yaml").read_text(encoding="utf-8"))
     built = {name: site_from(name, raw) for name, raw in sites.items()}
     dev, held, errors = [], [], []
-    for k, task in enumerate(read_tasks()):
+    for k, task in enumerate(read_tasks(HERE / tasks_file)):
         if task.site not in built:
-            raise HumanSetError(f"tasks.txt line {task.line}: no site {task.site!r}")
+            raise HumanSetError(f"{task.source} line {task.line}: no site {task.site!r}")
         site, robots = built[task.site]
         try:
             plan = reference_plan(site, robots, task)
@@ -116,16 +122,17 @@ def build(out_dir: Path = HERE) -> tuple[int, int]:
             errors.append(str(exc))
             continue
         row = record_to_dict(site, robots, plan, task=task.text, scenario=task.site,
-                             record_id=f"human-{k + 1:03d}-{task.site}")
+                             record_id=f"{prefix}-{k + 1:03d}-{task.site}")
         row["Goals"] = [] if task.goals[0].endswith("Error") else task.goals
         (held if k % HELD_OUT_EVERY == HELD_OUT_EVERY - 1 else dev).append(json.dumps(row))
     if errors:
         raise HumanSetError("\n".join(errors))
-    (out_dir / "dev.jsonl").write_text("\n".join(dev) + "\n", encoding="utf-8")
-    (out_dir / "heldout.jsonl").write_text("\n".join(held) + "\n", encoding="utf-8")
+    (out_dir / f"dev{suffix}.jsonl").write_text("\n".join(dev) + "\n", encoding="utf-8")
+    (out_dir / f"heldout{suffix}.jsonl").write_text("\n".join(held) + "\n", encoding="utf-8")
     return len(dev), len(held)
 
 
 if __name__ == "__main__":
-    n_dev, n_held = build()
-    print(f"wrote {n_dev} dev and {n_held} held-out records to {HERE}")
+    for batch in BATCHES:
+        n_dev, n_held = build(suffix=batch)
+        print(f"wrote {n_dev} dev and {n_held} held-out records to {HERE} ({BATCHES[batch][0]})")

@@ -1,4 +1,5 @@
-"""`fleet demo` end to end: every role as its own process, three missions in simulation."""
+"""`fleet demo` end to end: every role as its own process, four missions in simulation (the
+legged dog and a wheeled car carry, two arms pick, place and wipe)."""
 
 from __future__ import annotations
 
@@ -20,9 +21,10 @@ def test_demo_runs_the_office_scenario_and_writes_its_media(tmp_path):
     assert result.returncode == 0, out[-3000:] + result.stderr[-2000:]
     assert "demo succeeded" in out
     for step in ("ro_dog1.moveto(obj_tissue", "ro_arm2.pick(obj_tissue)", "ro_arm1.pick(obj_cup)",
+                 "ro_car1.moveto(obj_stapler", "ro_arm2.pick(obj_stapler)",
                  "ro_arm1.wipe(obj_coffee)"):
         assert step in out, step
     for name in ("mission.gif", "final.png", "frame_00.png", "mission1-gantt.png",
-                 "mission3-gantt.png", "fleet.db"):
+                 "mission4-gantt.png", "fleet.db"):
         assert (run / name).is_file(), name
     assert "exit 0" in out and out.count("down ") == 5  # every process stopped cleanly

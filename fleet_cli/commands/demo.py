@@ -1,16 +1,20 @@
 """`fleet demo`: the paper's office service scenario, in simulation, end to end.
 
-Coffee was spilled on the desk. A quadruped fetches the tissues from the cabinet (the cabinet arm
-loads them onto its back) and brings them to the desk; the desk arm lifts the cup and hands it to
-the user, then wipes the coffee up with a tissue. Every role runs as its own process, as on a
-real site: zenoh router, MuJoCo world (`fleet sim`, recording), observer, planner (symbolic) and
-the three robot agents with sim drivers. The operator's three requests go in one after another;
-the demo prints each plan as it runs and the timelines, writes the GIF, frames and Gantt charts
+Coffee was spilled on the desk. The legged dog (a trot gait controller on twelve joints) waits at
+the cabinet: the cabinet arm loads the tissues onto its back and it walks them to the desk. Then,
+at once, the desk arm lifts the cup and hands it to the user while a wheeled car (differential
+drive on its wheel joints) drives from the door to the cabinet, takes the stapler there, too
+heavy for the dog's back, and brings it to the desk; last the desk arm wipes the coffee up with
+a tissue. Every role runs as its own process, as on a real site: zenoh router, MuJoCo world
+(`fleet sim`, recording), observer, planner (symbolic) and the four robot agents with sim
+drivers. The operator's requests go in wave by wave (a wave's missions run concurrently); the
+demo prints each plan as it runs and the timelines, writes the GIF, frames and Gantt charts
 into the run folder, and stops everything.
 
 `--act` first records scripted pick demonstrations on the office desk (a world in this
 process), trains a small lerobot ACT policy on them, and gives it to the desk arm
-(`policies: {pick: DIR}`): its picks then run the learned policy closed loop.
+(`policies: {pick: DIR}`): its picks then run the learned policy closed loop, and a pick the
+policy misses fails its mission (the demo then says it did not succeed).
 """
 
 from __future__ import annotations
@@ -21,13 +25,19 @@ from pathlib import Path
 
 import typer
 
+# Waves of (task, goals): a wave's missions are submitted together and run at once.
 MISSIONS = (
-    ("Bring the tissues from the cabinet to the desk.", ["obj_tissue@ws_desk"]),
-    ("Lift the cup and hand it to me.", ["obj_cup@user#1"]),
-    ("Wipe up the spilled coffee with the tissue.", ["wipe:obj_coffee"]),
+    (("Bring the tissues from the cabinet to the desk.", ["obj_tissue@ws_desk"]),),
+    (("Lift the cup and hand it to me.", ["obj_cup@user#1"]),
+     ("Bring the stapler from the cabinet to the desk.", ["obj_stapler@ws_desk"])),
+    (("Wipe up the spilled coffee with the tissue.", ["wipe:obj_coffee"]),),
 )
+# The dog's workload (250 g) takes the tissues (60 g), not the stapler (300 g): the car carries
+# that. The dog waits at the cabinet, so the tissues go by the dog (one move fewer than the car).
 ROBOTS = (
-    {"name": "ro_dog1", "kind": "dog", "workload": 3000, "position": "position#1",
+    {"name": "ro_dog1", "kind": "dog", "workload": 250, "position": "position#8",
+     "skills": ["moveto(name, position#x)"]},
+    {"name": "ro_car1", "kind": "car", "workload": 3000, "position": "position#2",
      "skills": ["moveto(name, position#x)"]},
     {"name": "ro_arm1", "kind": "arm", "workload": 1000, "position": "position#5",
      "skills": ["pick(name)", "place(position#x)", "wipe(name)"]},
@@ -152,45 +162,55 @@ def _missions(endpoint: str, ns: str, timeout_s: float) -> list[tuple[str, str, 
             if not registry.wait_for(lambda r: names <= set(r), 30):
                 raise RuntimeError(f"the robots did not join: {sorted(registry.robots())}")
             client = FleetClient(session, keys, timeout_s=10.0)
-            for task, goals in MISSIONS:
-                console.rule(task)
-                outcomes.append(_one_mission(client, task, goals, timeout_s))
+            for wave in MISSIONS:
+                console.rule(" | ".join(task for task, _ in wave))
+                outcomes += _wave(client, wave, timeout_s)
         finally:
             registry.close()
     return outcomes
 
 
-def _one_mission(client, task: str, goals: list[str], timeout_s: float):
+def _wave(client, wave, timeout_s: float) -> list[tuple[str, str, list]]:
+    """Submit a wave's missions together and follow their events until all have ended."""
     from protocol import messages as M
 
     from ..output import console
 
-    request = M.MissionRequest(task=task, goals=[M.GoalSpec.parse(g) for g in goals],
-                               requester="user#1")
     with client.events() as feed:
-        mission_id = client.submit(request).mission_id
-        console.print(f"mission {mission_id}: {task}  goals {', '.join(goals)}", highlight=False)
+        ids = []
+        for task, goals in wave:
+            request = M.MissionRequest(task=task, goals=[M.GoalSpec.parse(g) for g in goals],
+                                       requester="user#1")
+            ids.append(client.submit(request).mission_id)
+            console.print(f"mission {ids[-1]}: {task}  goals {', '.join(goals)}",
+                          highlight=False)
+        running = set(ids)
         deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
+        while running and time.monotonic() < deadline:
             event = feed.get(0.5)
-            if event is None or event.mission_id != mission_id:
+            if event is None or event.mission_id not in running:
                 continue
-            _show(event.event)
+            _show(event.event, event.mission_id if len(ids) > 1 else None)
             if isinstance(event.event, M.Ended):
-                break
-    status = client.status(mission_id)
-    console.print(f"plan executed: {', '.join(status.executed) or '(none)'}", highlight=False)
-    return mission_id, status.state.value, list(status.executed)
+                running.discard(event.mission_id)
+    outcomes = []
+    for mission_id in ids:
+        status = client.status(mission_id)
+        console.print(f"{mission_id} {status.state.value}; plan executed: "
+                      f"{', '.join(status.executed) or '(none)'}", highlight=False)
+        outcomes.append((mission_id, status.state.value, list(status.executed)))
+    return outcomes
 
 
-def _show(body) -> None:
+def _show(body, mission_id: str | None = None) -> None:
     from rich.markup import escape
 
     from fleet_observer.report import describe
 
     from ..output import console
 
-    console.print(f"  {escape(describe(body))}", highlight=False)
+    who = f"[{mission_id[:8]}] " if mission_id else ""
+    console.print(f"  {escape(who + describe(body))}", highlight=False)
 
 
 def _report(run: Path, outcomes: list[tuple[str, str, list]]) -> None:

@@ -29,6 +29,9 @@ FALL_TILT_COS = 0.6  # projected gravity's down component below this: tilted pas
 SLIP_MPS = 0.25
 STALL_S = 1.5
 SLIP_S = 1.0
+# a wheeled base backs out when its next point is behind and this near (leaving furniture: a
+# turn on the spot would sweep its corners into it); a dog turns within its footprint
+BACK_M = {"wheels": 0.8}
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,7 +84,7 @@ class Drive:
             lat = 0.0  # there: turn to the goal's heading on the spot
         elif speed > 0.01:  # face the way it goes (backing up the last bit), slow while turning
             err = math.atan2(lat, fwd)
-            back = dist < 0.3 and abs(err) > math.pi / 2
+            back = dist < BACK_M.get(self.kind, 0.3) and abs(err) > math.pi / 2
             if back:
                 err = wrap(err - math.pi)
             wz = max(-top, min(top, TURN_GAIN * err))

@@ -63,10 +63,11 @@ class MobileSkills:
                 break
             drive.watch(ls.obs)
             if ls.obs.bumped:
+                hit = ", ".join(ls.obs.bumped)  # read before the stop step renews obs
                 law.vx = law.vy = 0.0
                 ls.step(**drive.stop())
                 raise fail(E.UNREACHABLE, f"{self.desc.robot} is blocked by "
-                                          f"{', '.join(ls.obs.bumped)} at ({pos[0]:.2f}, "
+                                          f"{hit} at ({pos[0]:.2f}, "
                                           f"{pos[1]:.2f}), {dist:.2f} m short of {position}")
             if dist < best - 0.02:
                 best, since = dist, ls.obs.t

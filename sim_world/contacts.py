@@ -57,6 +57,8 @@ class ContactBook:
             elif b == 0:
                 self.scenery_of[g] = "floor"
         self.is_robot = np.array([r is not None for r in self.robot_of], dtype=bool)
+        # a robot on the floor means nothing here (feet, wheels): skipped before the Python loop
+        self.is_floor = np.array([s == "floor" for s in self.scenery_of], dtype=bool)
         self.is_obj = np.array([o is not None for o in self.obj_of], dtype=bool)
 
     def read(self, model: mujoco.MjModel, data: mujoco.MjData,
@@ -66,7 +68,8 @@ class ContactBook:
             return c
         geoms = data.contact.geom[:data.ncon]
         g1, g2 = geoms[:, 0], geoms[:, 1]
-        robotish = np.nonzero(self.is_robot[g1] | self.is_robot[g2])[0]
+        robotish = np.nonzero((self.is_robot[g1] | self.is_robot[g2])
+                              & ~(self.is_floor[g1] | self.is_floor[g2]))[0]
         force = np.zeros(6)
         for i in robotish:
             a, b = int(g1[i]), int(g2[i])

@@ -32,7 +32,7 @@ from protocol.site import RobotKind, Site
 
 from . import legged
 from . import robots as R
-from .contacts import ContactBook, Contacts, Measures, yaw_of
+from .contacts import ContactBook, Contacts, Measures
 from .layout import build_layout
 from .scene import CONTROL_DT, TIMESTEP, is_liquid, object_shape, scene_xml
 
@@ -59,6 +59,7 @@ class RobotSim:
     tray_body: int = -1
     hand_body: int = -1
     tcp_site: int = -1
+    reads: dict[str, tuple[list[int], list[int]]] = field(default_factory=dict)  # qpos, qvel
 
     @property
     def name(self) -> str:
@@ -99,6 +100,9 @@ class World:
         self.obj_body = {o: m.body(o).id for o in self.objects}
         self.obj_qadr = {o: int(m.jnt_qposadr[m.body_jntadr[b]]) for o, b in self.obj_body.items()}
         self.obj_geom = {o: int(m.body_geomadr[b]) for o, b in self.obj_body.items()}
+        # per-tick read-outs index numpy arrays once instead of looking names up per object
+        self._obj_ids = np.array(list(self.obj_body.values()), dtype=np.int64)
+        self._obj_sizes = [(s.half_height, s.half_width) for s in map(object_shape, self.obj_body)]
         bases = {n for n, r in self.robots.items() if r.desc.base is not None}
         self.book = ContactBook(m, set(self.robots), self.obj_body, bases)
         for r in self.robots.values():
@@ -117,6 +121,8 @@ class World:
         r.tray_body = _find_body(m, p + "tray")
         r.hand_body = _find_body(m, p + "hand")
         r.tcp_site = m.site(p + "tcp").id if r.desc.arm is not None else -1
+        r.reads = {group: ([r.qadr[j] for j in joints], [r.dadr[j] for j in joints])
+                   for group, joints in _joint_groups(r.desc).items()}
 
     # --- robots --------------------------------------------------------------------------------
     def add_robot(self, req: SpawnRequest) -> RobotDescription:
@@ -300,8 +306,7 @@ class World:
             self.data.ctrl[r.acts[:3]] = 0.0
 
     def step(self) -> None:
-        for _ in range(self.substeps):
-            mujoco.mj_step(self.model, self.data)
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         self.tick += 1
         self._read_contacts()
 
@@ -338,17 +343,16 @@ class World:
         obs = Observation(robot=robot, tick=self.tick, t=self.time, base=base,
                           base_vel=self._base_vel(r), effort=d.actuator_force[r.acts].tolist(),
                           objects=self._objects_vec())
-        if r.desc.arm is not None:
-            obs.q = [float(d.qpos[r.qadr[j]]) for j in R.ARM_JOINTS]
-            obs.qd = [float(d.qvel[r.dadr[j]]) for j in R.ARM_JOINTS]
+        if "arm" in r.reads:
+            qa, da = r.reads["arm"]
+            obs.q, obs.qd = d.qpos[qa].tolist(), d.qvel[da].tolist()
         if "tray" in r.qadr:
             obs.tray = float(d.qpos[r.qadr["tray"]])
-        if r.desc.base is not None and r.desc.base.legs is not None:
-            joints = r.desc.base.legs.joints
-            obs.legs_q = [float(d.qpos[r.qadr[j]]) for j in joints]
-            obs.legs_qd = [float(d.qvel[r.dadr[j]]) for j in joints]
-        if r.desc.base is not None and r.desc.base.wheels is not None:
-            obs.wheels_qd = [float(d.qvel[r.dadr[j]]) for j in r.desc.base.wheels.joints]
+        if "legs" in r.reads:
+            qa, da = r.reads["legs"]
+            obs.legs_q, obs.legs_qd = d.qpos[qa].tolist(), d.qvel[da].tolist()
+        if "wheels" in r.reads:
+            obs.wheels_qd = d.qvel[r.reads["wheels"][1]].tolist()
         touching = self.contacts.touching.get(robot, {})
         obs.touching = {part: sorted(objs) for part, objs in touching.items() if objs}
         obs.bumped = sorted(self.contacts.bumps.get(robot, ()))
@@ -371,12 +375,13 @@ class World:
         return [0.0] * 6
 
     def _objects_vec(self) -> dict[str, list[float]]:
-        d = self.data
-        out = {}
-        for o, b in self.obj_body.items():
-            s = object_shape(o)
-            out[o] = [*map(float, d.xpos[b]), yaw_of(d.xquat[b]), s.half_height, s.half_width]
-        return out
+        """x, y, z, yaw, half height, half width of every object (one numpy pass)."""
+        ids = self._obj_ids
+        xyz = self.data.xpos[ids].tolist()
+        w, x, y, z = self.data.xquat[ids].T
+        yaws = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)).tolist()
+        return {o: [*p, yaw, *size] for o, p, yaw, size in
+                zip(self.obj_body, xyz, yaws, self._obj_sizes, strict=True)}
 
     def object_states(self) -> ObjectStates:
         d = self.data
@@ -420,6 +425,18 @@ class World:
         d = self.data
         return [o for o, b in self.obj_body.items()
                 if math.dist(d.xpos[b][:2], xy) < 0.1 and -0.05 < d.xpos[b][2] - z < 0.3]
+
+
+def _joint_groups(desc: RobotDescription) -> dict[str, list[str]]:
+    """The joints an observation reads, by group, in their published order."""
+    groups = {}
+    if desc.arm is not None:
+        groups["arm"] = list(R.ARM_JOINTS)
+    if desc.base is not None and desc.base.legs is not None:
+        groups["legs"] = list(desc.base.legs.joints)
+    if desc.base is not None and desc.base.wheels is not None:
+        groups["wheels"] = list(desc.base.wheels.joints)
+    return groups
 
 
 def _find_body(m: mujoco.MjModel, name: str) -> int:

@@ -88,7 +88,10 @@ class ArmSkills:
         goal_roll = q_now[4] if keep_roll else self._ik(target, grasp_yaw, ls.obs)[4]
         start_roll = q_now[4]
         up = (here[0], here[1], safe)
-        if abs(sum(q_now[1:4]) + math.pi / 2) > 0.05:  # not pointing down yet: unfold first
+        down = abs(sum(q_now[1:4]) + math.pi / 2) <= 0.05
+        # not pointing down yet, or no way straight up from here: unfold by a joint move
+        if not (down and all(self._reachable(lerp(here, up, k / 10), ls.obs)
+                             for k in range(11))):
             up = self._unfold_point(up, target, ls.obs)
             self._joint_move(ls, [*self._ik(up, 0.0, ls.obs)[:4], start_roll], grip)
         else:
@@ -116,12 +119,16 @@ class ArmSkills:
         for k in range(9):
             s = k / 8
             p = (up[0] + (target[0] - up[0]) * s, up[1] + (target[1] - up[1]) * s, up[2])
-            try:
-                self.arm.ik(tuple(p), 0.0, self.arm.frame(obs.base))
+            if self._reachable(p, obs):
                 return p
-            except Unreachable:
-                continue
         return up  # nothing on the way: _ik below says why
+
+    def _reachable(self, p, obs: Observation) -> bool:
+        try:
+            self.arm.ik(tuple(p), 0.0, self.arm.frame(obs.base))
+            return True
+        except Unreachable:
+            return False
 
     def _hold(self, ls: Lockstep, seconds: float, grip: float | None = None) -> None:
         if grip is not None and self.arm_cmd is not None:

@@ -1,11 +1,13 @@
 """Legged and wheeled locomotion in real MuJoCo physics (worlds in this process): the dog walks
 under its trot gait controller, a wheeled base drives to a stand point, a dog carries what an
 arm put on its back, and a learned legged policy (TorchScript, the legged_gym observation
-layout) runs through the same interface, trained here by imitation of the gait controller."""
+layout with a gait clock) walks through the same interface, trained here by imitation of the
+gait controller."""
 
 from __future__ import annotations
 
 import math
+import random
 import threading
 import time
 import warnings
@@ -19,12 +21,12 @@ from protocol.sim import Command, SpawnRequest  # noqa: E402
 from protocol.site import Site  # noqa: E402
 from robot_agent.drivers.sim_link import Lockstep, SkillAbort  # noqa: E402
 from robot_agent.drivers.sim_skills import SimSkills  # noqa: E402
-from robot_agent.policies.gait import TrotGait  # noqa: E402
+from robot_agent.policies.gait import PERIOD_S, TrotGait  # noqa: E402
 from robot_agent.policies.locomotion import (  # noqa: E402
-    ACTION_SCALE,
+    CLOCK_OBS_SIZE,
+    CLOCK_PERIOD_S,
     OBS_SIZE,
     LearnedLegs,
-    legged_observation,
     projected_gravity,
 )
 from sim_world.local import LocalLink  # noqa: E402
@@ -115,44 +117,43 @@ def test_an_overloaded_dog_reports_why():
 
 
 @pytest.mark.slow
-def test_a_learned_legged_policy_runs_through_the_torchscript_interface(tmp_path):
-    torch = pytest.importorskip("torch")
+def test_a_learned_legged_policy_with_a_gait_clock_walks_through_the_torchscript_interface(
+        tmp_path):
+    pytest.importorskip("torch")
+    from robot_agent.policies.gait_imitation import export, imitation_pairs, train_mlp
+
     world = World(SITE, seed=5)
-    dog = _robot(world, "ro_dog1", "dog", "position#1")
-    legs = dog.desc.base.legs
-    gait = TrotGait(legs, world.control_dt)
-    # imitation data: the gait controller walking, observed in the exported layout
-    xs, ys, last = [], [], [0.0] * 12
-    obs = world.observe("ro_dog1")
-    for k in range(400):
-        cmd = (0.3, 0.0, 0.2 * math.sin(k / 60))
-        targets = gait.act(cmd, obs)
-        action = [(t - d) / ACTION_SCALE for t, d in zip(targets, legs.stand, strict=True)]
-        xs.append(legged_observation(obs, cmd, legs, last))
-        ys.append(action)
-        last = action
+    legs = _robot(world, "ro_dog1", "dog", "position#1").desc.base.legs
+
+    def step(targets):
         world.apply(Command(robot="ro_dog1", tick=world.tick, legs=targets))
         world.step()
-        obs = world.observe("ro_dog1")
-    assert len(xs[0]) == OBS_SIZE
-    torch.manual_seed(0)
-    net = torch.nn.Sequential(torch.nn.Linear(OBS_SIZE, 128), torch.nn.ELU(),
-                              torch.nn.Linear(128, 12))
-    opt = torch.optim.Adam(net.parameters(), 3e-3)
-    x, y = torch.tensor(xs), torch.tensor(ys)
-    for _ in range(300):
-        loss = torch.nn.functional.mse_loss(net(x), y)
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-    path = tmp_path / "dog.pt"
-    with warnings.catch_warnings():  # torch deprecates jit; frameworks still export it
-        warnings.simplefilter("ignore")
-        torch.jit.trace(net, x[:1]).save(str(path))
-    learned = LearnedLegs(path, legs)
-    fresh = World(SITE, seed=5)
+        return world.observe("ro_dog1")
+
+    # imitation data: the gait controller walking, observed in the clocked layout
+    xs, ys = imitation_pairs(step, world.observe("ro_dog1"), legs, world.control_dt, 400,
+                             random.Random(0))
+    assert len(xs[0]) == CLOCK_OBS_SIZE == OBS_SIZE + 2 and len(ys[0]) == 12
+    net, loss = train_mlp(xs, ys, steps=600)
+    learned = LearnedLegs(export(net, tmp_path / "dog.pt"), legs, world.control_dt)
+    assert learned.clocked
+    fresh = World(SITE, seed=6)
     _robot(fresh, "ro_dog1", "dog", "position#1")
-    ahead, tilt = _walk(fresh, "ro_dog1", learned, (0.3, 0.0, 0.0), 2.0)
-    assert math.isfinite(ahead) and len(learned.last_action) == 12
-    print(f"imitation loss {float(loss.detach()):.4f}; learned policy: {ahead:.2f} m in 2 s, "
-          f"worst tilt {tilt:.0f} degrees")
+    ahead, tilt = _walk(fresh, "ro_dog1", learned, (0.3, 0.0, 0.0), 2.5)
+    print(f"imitation loss {loss:.5f}; learned policy: {ahead:.2f} m in 2.5 s, worst tilt "
+          f"{tilt:.0f} degrees")
+    assert ahead > 0.4 and tilt < 25, (ahead, tilt)  # it walks (the gait: ~0.7 m)
+
+
+def test_a_policy_file_with_the_wrong_input_size_is_refused(tmp_path):
+    torch = pytest.importorskip("torch")
+    from robot_agent.policies.lerobot_env import PolicyError
+
+    path = tmp_path / "odd.pt"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        torch.jit.trace(torch.nn.Linear(30, 12), torch.zeros(1, 30)).save(str(path))
+    legs = _robot(World(SITE), "ro_dog1", "dog", "position#1").desc.base.legs
+    with pytest.raises(PolicyError, match="takes 30 inputs"):
+        LearnedLegs(path, legs)
+    assert PERIOD_S == CLOCK_PERIOD_S  # the clock a learned policy keeps is the gait's

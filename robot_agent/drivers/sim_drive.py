@@ -56,7 +56,7 @@ class Drive:
         self.policy = None
         if self.kind == "legs":
             if locomotion:
-                self.policy = LearnedLegs(locomotion, self.base.legs)
+                self.policy = LearnedLegs(locomotion, self.base.legs, desc.control_dt)
             else:
                 from ..policies.gait import TrotGait
 

@@ -16,9 +16,9 @@ from collections.abc import Sequence
 
 from protocol.sim import LegSpec, Observation, leg_ik
 
-from .locomotion import body_frame
+from .locomotion import CLOCK_PERIOD_S, body_frame
 
-PERIOD_S = 0.36
+PERIOD_S = CLOCK_PERIOD_S  # one value: learned policies imitating this gait keep its clock
 SWING_HEIGHT = 0.04
 RAIBERT = 0.0  # s: swing target shift per m/s of velocity error
 VEL_P, VEL_I, VEL_I_MAX = 0.0, 0.8, 0.6  # stance velocity correction (the trot's own drift)

@@ -6,8 +6,12 @@ the observation layout legged-robot training frameworks (legged_gym, Isaac Lab) 
     base angular velocity (3, body frame) * 0.25, projected gravity (3), command (3) * (2, 2, 0.25),
     joint positions - default (12), joint velocities (12) * 0.05, last action (12)   = 45 floats
 
-and joint targets = default + ACTION_SCALE * action. `DiffDrive` turns the command into wheel
-speeds. `body_frame` reads what they all need from an observation. No torch at import.
+and joint targets = default + ACTION_SCALE * action. Optional extension (`CLOCK_OBS_SIZE` = 47):
+a gait clock appended, sin and cos of 2 pi phase, the phase advancing by dt / period each tick
+from the policy's reset (as policies trained for a periodic gait take it: without a clock, a
+network imitating the trot sees no reason to lift a foot and stands). `LearnedLegs` reads which
+layout a file takes from its input size. `DiffDrive` turns the command into wheel speeds.
+`body_frame` reads what they all need from an observation. No torch at import.
 """
 
 from __future__ import annotations
@@ -20,6 +24,8 @@ from pathlib import Path
 from protocol.sim import LegSpec, Observation, WheelSpec
 
 OBS_SIZE = 45
+CLOCK_OBS_SIZE = OBS_SIZE + 2
+CLOCK_PERIOD_S = 0.36  # the trot gait's period (gait.PERIOD_S): the clock its imitators learned
 ACTION_SCALE = 0.25
 ANG_VEL_SCALE = 0.25
 DOF_VEL_SCALE = 0.05
@@ -56,13 +62,17 @@ def world_to_body(obs: Observation, vx: float, vy: float) -> tuple[float, float]
 
 
 def legged_observation(obs: Observation, command: Sequence[float], spec: LegSpec,
-                       last_action: Sequence[float]) -> list[float]:
-    """The 45-float observation of a learned legged policy (layout in the module docstring)."""
+                       last_action: Sequence[float], phase: float | None = None) -> list[float]:
+    """The 45-float observation of a learned legged policy (layout in the module docstring),
+    47 with the gait clock when `phase` (0..1) is given."""
     _, ang, _, _ = body_frame(obs)
-    return [*(a * ANG_VEL_SCALE for a in ang), *projected_gravity(obs),
-            *(c * k for c, k in zip(command, COMMAND_SCALE, strict=True)),
-            *(q - d for q, d in zip(obs.legs_q, spec.stand, strict=True)),
-            *(v * DOF_VEL_SCALE for v in obs.legs_qd), *last_action]
+    out = [*(a * ANG_VEL_SCALE for a in ang), *projected_gravity(obs),
+           *(c * k for c, k in zip(command, COMMAND_SCALE, strict=True)),
+           *(q - d for q, d in zip(obs.legs_q, spec.stand, strict=True)),
+           *(v * DOF_VEL_SCALE for v in obs.legs_qd), *last_action]
+    if phase is not None:
+        out += [math.sin(2 * math.pi * phase), math.cos(2 * math.pi * phase)]
+    return out
 
 
 class LearnedLegs:
@@ -70,10 +80,12 @@ class LearnedLegs:
 
     kind = "learned"
 
-    def __init__(self, path: str | Path, spec: LegSpec) -> None:
+    def __init__(self, path: str | Path, spec: LegSpec, dt: float = 0.02,
+                 clock_period_s: float = CLOCK_PERIOD_S) -> None:
         from .lerobot_env import PolicyError
 
         self.path, self.spec = Path(path), spec
+        self.dt, self.period = dt, clock_period_s
         if not self.path.is_file():
             raise PolicyError(f"{self.path}: no such locomotion policy file")
         if self.path.suffix == ".onnx":
@@ -84,6 +96,7 @@ class LearnedLegs:
                                   "onnxruntime") from None
             self._session = onnxruntime.InferenceSession(str(self.path))
             self._input = self._session.get_inputs()[0].name
+            size = self._session.get_inputs()[0].shape[-1]
             self._run = self._run_onnx
         else:
             import torch
@@ -94,11 +107,18 @@ class LearnedLegs:
                     self._module = torch.jit.load(str(self.path), map_location="cpu").eval()
             except (RuntimeError, ValueError) as exc:
                 raise PolicyError(f"{self.path}: not a TorchScript module: {exc}") from None
+            size = _torch_input_size(self._module)
             self._run = self._run_torch
-        self.last_action = [0.0] * 12
+        if size not in (OBS_SIZE, CLOCK_OBS_SIZE):
+            raise PolicyError(f"{self.path}: takes {size} inputs; a legged policy takes "
+                              f"{OBS_SIZE} (legged_gym layout) or {CLOCK_OBS_SIZE} (with the gait "
+                              f"clock)")
+        self.clocked = size == CLOCK_OBS_SIZE
+        self.reset()
 
     def reset(self) -> None:
         self.last_action = [0.0] * 12
+        self.phase = 0.0
 
     def _run_torch(self, x: list[float]) -> list[float]:
         import torch
@@ -112,7 +132,10 @@ class LearnedLegs:
         return self._session.run(None, {self._input: np.asarray([x], np.float32)})[0][0].tolist()
 
     def act(self, command: Sequence[float], obs: Observation) -> list[float]:
-        action = self._run(legged_observation(obs, command, self.spec, self.last_action))
+        phase = None
+        if self.clocked:  # advanced before use, as the gait controller's own phase
+            self.phase = phase = (self.phase + self.dt / self.period) % 1.0
+        action = self._run(legged_observation(obs, command, self.spec, self.last_action, phase))
         if len(action) != 12 or not all(math.isfinite(a) for a in action):
             from .lerobot_env import PolicyError
 
@@ -120,6 +143,14 @@ class LearnedLegs:
                               "finite ones")
         self.last_action = action
         return [d + ACTION_SCALE * a for d, a in zip(self.spec.stand, action, strict=True)]
+
+
+def _torch_input_size(module) -> int | None:
+    """The input width of a TorchScript MLP: its first matrix's second dimension."""
+    for p in module.parameters():
+        if p.dim() == 2:
+            return int(p.shape[1])
+    return None
 
 
 class DiffDrive:

@@ -19,6 +19,7 @@ import uuid
 
 import zenoh
 
+from fleet_bus.serve import Entities
 from protocol.keys import Keys
 
 log = logging.getLogger(__name__)
@@ -40,28 +41,23 @@ class Leadership:
         self._prefix = keys.any_planner_leader()[:-1]
         self._candidates: set[str] = set()
         self._changed = threading.Condition()
-        self._entities: list = []
+        self._entities = Entities()
         self._stood_by = False  # an older planner was seen: confirm before taking over
 
     def start(self) -> Leadership:
         s = self._session
-        self._entities.append(s.liveliness().declare_subscriber(
+        self._entities.add(s.liveliness().declare_subscriber(
             self.keys.any_planner_leader(), self._on_token, history=True))
         for rep in s.liveliness().get(self.keys.any_planner_leader(), timeout=HISTORY_TIMEOUT_S):
             if rep.ok is not None:
                 self._add(str(rep.ok.key_expr))
-        self._entities.append(s.liveliness().declare_token(self.keys.planner_leader(self.planner_id)))
+        self._entities.add(s.liveliness().declare_token(self.keys.planner_leader(self.planner_id)))
         with self._changed:
             self._candidates.add(self.planner_id)
         return self
 
     def close(self) -> None:
-        for entity in reversed(self._entities):
-            try:
-                entity.undeclare()
-            except zenoh.ZError:
-                log.debug("undeclare after close")
-        self._entities.clear()
+        self._entities.close()
 
     def __enter__(self) -> Leadership:
         return self.start()

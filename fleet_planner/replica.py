@@ -19,6 +19,7 @@ import threading
 import zenoh
 
 from fleet_bus.badinput import BadInput
+from fleet_bus.serve import Entities
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
@@ -41,16 +42,16 @@ class Replica:
         self._inbox: queue.SimpleQueue[tuple | None] = queue.SimpleQueue()
         self._asked: set[str] = set()
         self._bad = BadInput(log)
-        self._entities: list = []
+        self._entities = Entities()
         self._thread: threading.Thread | None = None
 
     def start(self) -> Replica:
         self._thread = threading.Thread(target=self._run, name="replica", daemon=True)
         self._thread.start()
         s, k = self._session, self.keys
-        self._entities.append(s.declare_subscriber(
+        self._entities.add(s.declare_subscriber(
             k.any_mission_event(), lambda x: self._inbox.put(("event", x.payload.to_bytes()))))
-        self._entities.append(s.declare_subscriber(
+        self._entities.add(s.declare_subscriber(
             k.planner_belief(), lambda x: self._inbox.put(("belief", x.payload.to_bytes()))))
         self._ask(k.any_mission_status(), with_events=True)
         self._ask(k.planner_belief())
@@ -58,12 +59,7 @@ class Replica:
 
     def close(self) -> None:
         """Stop following; everything received so far is stored when this returns."""
-        for entity in reversed(self._entities):
-            try:
-                entity.undeclare()
-            except zenoh.ZError:
-                log.debug("undeclare after close")
-        self._entities.clear()
+        self._entities.close()
         self._inbox.put(None)
         if self._thread is not None:
             self._thread.join(5.0)

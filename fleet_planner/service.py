@@ -234,9 +234,7 @@ class MissionService:
             order = decode(_payload(query), M.Cancel) if query.payload else M.Cancel()
         except DecodeError as exc:
             return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
-        parsed = self.keys.parse_mission_key(str(query.key_expr))
-        with self._lock:
-            run = self._runs.get(parsed[0]) if parsed else None
+        run = self._run_for(query)
         if run is None:
             return _refuse(query, M.ErrorCode.NOT_FOUND, f"no mission {query.key_expr}")
         key = self.keys.mission_cancel(run.mission.mission_id)
@@ -248,15 +246,19 @@ class MissionService:
         run.cancel.set()
         _reply(query, key, M.Ack(ok=True, message=f"cancelling {run.mission.mission_id}"))
 
+    def _run_for(self, query: zenoh.Query) -> MissionRun | None:
+        """The mission a concrete NS/mission/{id}/... key names, if this planner knows it."""
+        parsed = self.keys.parse_mission_key(str(query.key_expr))
+        with self._lock:
+            return self._runs.get(parsed[0]) if parsed else None
+
     def _on_answer(self, query: zenoh.Query) -> None:
         """The operator's choice for a mission's question: the backend re-targets its goals."""
         try:
             answer = decode(_payload(query), M.Answer)
         except DecodeError as exc:
             return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
-        parsed = self.keys.parse_mission_key(str(query.key_expr))
-        with self._lock:
-            run = self._runs.get(parsed[0]) if parsed else None
+        run = self._run_for(query)
         if run is None:
             return _refuse(query, M.ErrorCode.NOT_FOUND, f"no mission {query.key_expr}")
         key = self.keys.mission_answer(run.mission.mission_id)

@@ -40,21 +40,38 @@ class Leadership:
         self._session = session
         self._prefix = keys.any_planner_leader()[:-1]
         self._candidates: set[str] = set()
+        self._gone: dict[str, float] = {}  # candidate -> when its token was seen going
         self._changed = threading.Condition()
         self._entities = Entities()
         self._stood_by = False  # an older planner was seen: confirm before taking over
 
     def start(self) -> Leadership:
-        s = self._session
-        self._entities.add(s.liveliness().declare_subscriber(
-            self.keys.any_planner_leader(), self._on_token, history=True))
-        for rep in s.liveliness().get(self.keys.any_planner_leader(), timeout=HISTORY_TIMEOUT_S):
-            if rep.ok is not None:
-                self._add(str(rep.ok.key_expr))
-        self._entities.add(s.liveliness().declare_token(self.keys.planner_leader(self.planner_id)))
+        # Changes first, then the snapshot, so nothing falls between them. Not `history=True`:
+        # with such a subscriber in the session, a client's liveliness get on the same keys
+        # comes back empty most of the time (zenoh 1.x; measured: 2 of 10 answered), and a
+        # planner that misses the active one's token becomes a second active planner.
+        self._entities.add(self._session.liveliness().declare_subscriber(
+            self.keys.any_planner_leader(), self._on_token, history=False))
+        self._snapshot()
+        self._entities.add(self._session.liveliness().declare_token(
+            self.keys.planner_leader(self.planner_id)))
         with self._changed:
             self._candidates.add(self.planner_id)
         return self
+
+    def _snapshot(self) -> set[str]:
+        """Ask the router which candidates are alive and add them; returns their ids. One that
+        the subscriber saw go while the answer was on its way is not taken back."""
+        asked = time.monotonic()
+        ids = {str(rep.ok.key_expr)[len(self._prefix):] for rep in
+               self._session.liveliness().get(self.keys.any_planner_leader(),
+                                              timeout=HISTORY_TIMEOUT_S)
+               if rep.ok is not None and str(rep.ok.key_expr).startswith(self._prefix)}
+        with self._changed:
+            ids = {c for c in ids if self._gone.get(c, -1.0) < asked}
+            self._candidates |= ids
+            self._changed.notify_all()
+        return ids
 
     def close(self) -> None:
         self._entities.close()
@@ -93,30 +110,19 @@ class Leadership:
             if not self._session.info.routers_zid() and not self._session.info.peers_zid():
                 time.sleep(HISTORY_TIMEOUT_S / 2)
                 return False
-            older = [str(rep.ok.key_expr)[len(self._prefix):] for rep in
-                     self._session.liveliness().get(self.keys.any_planner_leader(),
-                                                    timeout=HISTORY_TIMEOUT_S)
-                     if rep.ok is not None]
+            return not any(c < self.planner_id for c in self._snapshot())
         except zenoh.ZError:
             return False
-        older = [c for c in older if c < self.planner_id]
-        with self._changed:
-            self._candidates.update(older)
-        return not older
 
     def _on_token(self, sample: zenoh.Sample) -> None:
-        key = str(sample.key_expr)
-        if sample.kind == zenoh.SampleKind.DELETE:
-            with self._changed:
-                self._candidates.discard(key[len(self._prefix):])
-                self._changed.notify_all()
-            log.info("planner candidate %s gone", key[len(self._prefix):])
-        else:
-            self._add(key)
-
-    def _add(self, key: str) -> None:
-        if not key.startswith(self._prefix):
-            return
+        cid = str(sample.key_expr)[len(self._prefix):]
         with self._changed:
-            self._candidates.add(key[len(self._prefix):])
+            if sample.kind == zenoh.SampleKind.DELETE:
+                self._gone[cid] = time.monotonic()
+                self._candidates.discard(cid)
+            else:  # declared (again: a link of ours that came back brings tokens back)
+                self._gone.pop(cid, None)
+                self._candidates.add(cid)
             self._changed.notify_all()
+        if sample.kind == zenoh.SampleKind.DELETE:
+            log.info("planner candidate %s gone", cid)

@@ -95,3 +95,21 @@ def test_the_operator_answer_re_targets_the_goals():
     assert record.signal == "endPlanning"
     assert any(e.type == "question" for e in record.events)
     assert wanted and backend.goals is not None
+
+
+def test_how_people_write_modal_questions_speakers_addressees_and_shorthand():
+    assert goals("could I get notes 2")[0] == ["obj_notes_2@user#1"]  # a request, not "I get"
+    assert goals("Notes 1, please. I am at the shelf.")[0] == ["obj_notes_1@user#1"]
+    assert goals("the kid on seat 2 gets notes 1")[0] == ["obj_notes_1@user#2"]
+    assert goals("Seat 2 student: notes 1, quick!")[0] == ["obj_notes_1@user#2"]
+    assert goals("notes 1 -> seat 1 & notes 2 -> seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+    assert goals("seat 1 is short on paper, we need notes 2 there")[0] == ["obj_notes_2@ws_seat_1"]
+    assert goals("I was told that notes 1 should be on the lectern")[0] == ["obj_notes_1@ws_lectern"]
+
+
+def test_verbs_no_list_knows_and_vague_verbs_on_a_spill():
+    described, found = goals("shred the notes 1, nobody needs them")
+    assert described == ["shred:obj_notes_1"] and assess(STATE, found.goals).signal == "LoSError"
+    assert goals("coffee all over seat 1, ugh. sort it out")[0] == ["wipe:obj_coffee_spill"]
+    assert goals("notes 2 has ugly water stains, put it on seat 1")[0] == ["obj_notes_2@ws_seat_1"]

@@ -60,6 +60,10 @@ PLACE_MATCH = 0.55  # a place span names a workspace at or above this score
 PLURAL_MARGIN = 0.12  # plurals and category words take every object this close to the best
 ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
 MAX_CHOICES = 4
+REPORTING = frozenset({"told", "said", "says", "say", "think", "thought", "know", "heard", "hear"})
+# The part a gating skill removes, when a task names the part: "take the wrapping off".
+PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil"),
+              "unscrew": ("cap", "lid", "top"), "unlock": ("lock", "padlock", "latch")}
 
 
 @dataclass(slots=True)
@@ -161,6 +165,9 @@ class Chooser:
         self.locked = False  # the task says something is locked: "open it" means unlock
         self.placed: set[str] = set()  # objects given a destination so far
         self.held: list[PlaceGoal] = []  # goals read from the text that hold already
+        self.last_place: str | None = None  # the workspace named last: what "there" means
+        self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
+        self.skills_here = {s for r in state.robots.values() for s in r.skills}
 
     # destinations
     def user_targets(self, user: str) -> frozenset[str]:
@@ -182,6 +189,13 @@ class Chooser:
         the only user, else the requester (low confidence: several users could be meant)."""
         if not self.users:
             return None, 0.0
+        own = [w for w in span.words if w not in PERSON_WORDS] if span is not None else []
+        if own:  # "engine bay crew": the words before the person word say where they are
+            ranked = self.scorer.rank(own, self.scorer.spaces)
+            here = [u for u in self.users if ranked and ranked[0].score >= PLACE_MATCH
+                    and self.state.workspace_of(self.state.user_position(u)) == ranked[0].name]
+            if here:
+                return here[0], 0.9
         if span is not None:
             for s in view.spans[span.index + 1:span.index + 3]:
                 if s.prep in AT_PREPS and s.place_score >= PLACE_MATCH:
@@ -198,7 +212,7 @@ class Chooser:
         here = {self.state.workspace_of(self.state.where(o)) for o in objs}
         ranked: dict[str, float] = {}
         for s in spans:
-            if s.prep in SOURCE_PREPS or s.prep == "not" or s.person:
+            if s.prep in SOURCE_PREPS or s.prep == "not" or s.person or s.speaker:
                 continue
             weight = 1.0 if s.prep in DEST_PREPS else 0.85
             for c in s.places:
@@ -214,8 +228,12 @@ class Chooser:
         best = self._ranked_places(objs, own)
         if not best or best[0].score < PLACE_MATCH:
             best = self._ranked_places(objs, others) or best
+        if (not best or best[0].score < PLACE_MATCH) and view.there and self.last_place:
+            return self.last_place, 0.8, best, "named place (there)"
         person = next((s for s in view.spans if s.person), None)
-        if best and best[0].score >= PLACE_MATCH and person is not None:
+        beneficiary = person is not None and person.prep == "for" and not any(
+            s.index == person.index + 1 and s.prep in AT_PREPS for s in view.spans)
+        if best and best[0].score >= PLACE_MATCH and person is not None and not beneficiary:
             user, conf = self.person_user(view, person)
             if user is not None and self.state.workspace_of(self.state.user_position(user)) == best[0].name:
                 return user, conf, best, f"person {' '.join(person.words)!r} at {best[0].name}"
@@ -237,6 +255,8 @@ class Chooser:
             if bins and bins[0].score >= PLACE_MATCH:
                 return bins[0].name, 0.8, bins[1:], "thrown away"
         fetch = view.need or view.verb in L.TO_REQUESTER_VERBS or view.verb in ("find", None, "rush")
+        if view.verb is None and not view.need and all(self._spill(o) for o in objs):
+            fetch = False  # "sticky juice all over the table": nobody fetches a spill
         if fetch and self.requester:
             return self.requester, 0.7, best, "fetched for the requester"
         return None, 0.0, best, ""
@@ -391,10 +411,21 @@ class Chooser:
             skill = "unlock"
         if view.dispose and any(w in SPILL_WORDS for o in objs for w in name_words(o)):
             return "wipe"  # "clean up the spilled coffee"
+        if skill is not None and skill not in self.skills_here and objs and all(map(self._spill, objs)):
+            return "wipe"  # "sort it out", "deal with it": what is done to a spill is wiping
+        if (skill is None and "off" in view.tokens) or (skill is not None and skill not in self.skills_here):
+            # "take the wrapping off", "twist the cap off": the part named says which skill
+            for sk, parts in PART_WORDS.items():
+                if self.task_parts & set(parts) and not any(set(parts) & set(name_words(o)) for o in objs):
+                    return sk
         if skill is None and view.verb in ("clean", "clear") and any(
                 w in SPILL_WORDS for o in objs for w in name_words(o)):
             return "wipe"
         return skill
+
+    @staticmethod
+    def _spill(obj: str) -> bool:
+        return any(w in SPILL_WORDS for w in name_words(obj))
 
     def _already_there(self, objs: list[str], spans: list[Span]) -> bool:
         """"leave the drive on the lectern" when it is on the lectern: nothing to do, said so."""
@@ -422,6 +453,9 @@ def _views(task: str, state: WorldState) -> list[ClauseView]:
     # "... so I can rinse it", "... if not, put it there": a new clause
     toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
             else t for i, t in enumerate(toks)]
+    # "I was told that the paper should be...": what was said is a clause of its own
+    toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in REPORTING else t
+            for i, t in enumerate(toks)]
     toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
                                                  or (t == "mean" and toks[i - 1:i] == ["i"]))]
     nouns = frozenset(w for n in (*state.objects, *(w.name for w in state.site.workspaces))
@@ -454,6 +488,12 @@ def _merge(views: list[ClauseView]) -> list[ClauseView]:
     destination, and the objects of "lay the table: a plate and a mug" as its objects."""
     merged: list[ClauseView] = []
     for v in views:
+        if merged and merged[-1].spans and all(s.person for s in merged[-1].spans) and \
+                merged[-1].verb is None and not merged[-1].need:
+            # "Engine bay crew: extinguisher, quick!": whom the request is addressed to
+            v.spans = merged.pop().spans + v.spans
+            for i, s in enumerate(v.spans):
+                s.index = i
         verbless = v.verb is None and not v.need and not v.requester and not v.pronoun
         has_objects = any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score for s in v.spans)
         prev_objects = merged and any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score
@@ -481,8 +521,13 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                 scorer.score_span(s)
     views = _merge(views)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
+    chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)
+                          if i and v.tokens[i - 1] in L.DETERMINERS}
     for v in views:
         chooser.clause(v)
+        named = [s.places[0].name for s in v.spans if s.place_score >= PLACE_MATCH
+                 and not s.person and not s.speaker and not N.is_user(s.places[0].name)]
+        chooser.last_place = named[-1] if named else chooser.last_place
     out = chooser.out
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
         out.notes.append("every goal the task names holds already")

@@ -17,6 +17,8 @@ pick lay position ferry haul drag lift remove clear tidy dispose discard bin emp
 """)
 # Transport verbs whose default destination is the requester ("bring it", "fetch me the cup").
 TO_REQUESTER_VERBS = _w("bring fetch get grab hand give pass deliver retrieve return")
+# The words that mean a derived form of a name word: "dripped" ~ drip, "chem" ~ chemistry.
+DERIVED_SUFFIXES = ("ed", "ped", "ted", "ing", "ping", "er", "s", "es", "y")
 # Verbs whose default destination is a bin-like place ("throw away the can").
 DISPOSE_VERBS = _w("dump throw toss dispose discard bin trash")
 BIN_WORDS = ("bin", "trash", "garbage", "waste", "recycling", "dustbin", "rubbish")
@@ -57,6 +59,14 @@ ORDINALS = {"first": "1", "second": "2", "third": "3", "fourth": "4", "fifth": "
             "one": "1", "two": "2", "three": "3", "four": "4", "five": "5", "six": "6"}
 OTHER_WORDS = frozenset({"other", "another"})
 
+# Past forms a suffix rule cannot undo ("could the atlas be brought to me").
+IRREGULAR = {"brought": "bring", "took": "take", "taken": "take", "gave": "give", "given": "give",
+             "sent": "send", "threw": "throw", "thrown": "throw", "laid": "lay", "got": "get",
+             "gotten": "get", "put": "put", "carried": "carry", "stored": "store", "moved": "move",
+             "placed": "place", "returned": "return", "delivered": "deliver"}
+# Written shorthand for words ("->" is "to", "&" is "and") and titles whose dot ends no sentence.
+_SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+]\s*"), " and "),
+              (re.compile(r"\b(dr|mr|mrs|ms|st|prof)\.", re.IGNORECASE), r"\1"))
 _POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
 _USER = re.compile(r"\buser\s*#?\s*(\d+)\b")
 _TOKEN = re.compile(r"[a-z0-9_#]+|[,;.:()!?]")
@@ -65,6 +75,8 @@ _TOKEN = re.compile(r"[a-z0-9_#]+|[,;.:()!?]")
 def tokens(text: str) -> list[str]:
     """Lower-case words, with `position 3` and `user 2` joined into their names."""
     text = text.lower().replace("'s ", " ").replace("’s ", " ")
+    for pattern, repl in _SHORTHAND:
+        text = pattern.sub(repl, text)
     text = _POSITION.sub(lambda m: f" position#{m.group(1)} ", text)
     text = _USER.sub(lambda m: f" user#{m.group(1)} ", text)
     return _TOKEN.findall(text)
@@ -86,6 +98,8 @@ def is_plural_word(word: str) -> bool:
 
 def verb_stem(word: str) -> str:
     """`wiping`, `wiped`, `wipes` -> `wipe` (good enough for the verb lists above)."""
+    if word in IRREGULAR:
+        return IRREGULAR[word]
     for suffix in ("ing", "ed", "es", "s"):
         if word.endswith(suffix) and len(word) - len(suffix) >= 3:
             stem = word[: -len(suffix)]

@@ -20,9 +20,16 @@ surgeon doctor nurse artist painter violinist soloist musician mechanic gardener
 librarian lecturer teacher presenter speaker student students captain firefighter firefighters crew
 worker workers supervisor boss manager waiter diner diners lady gentleman man woman flatmate colleague
 chef cook technician engineer reader client friend team staff clerk receptionist director
+kid kids child children guy guys couple pupil pupils family intern boy girl dad mum mom grandpa
+grandma officer runner porter attendant physician bartender host hostess ladies men women resident
 """)
 NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
-                  "have forgot missing run lacks requires require read")
+                  "have forgot missing run lacks requires require read asking wanting needing "
+                  "requesting requested requests looking short")
+# Words after which an action verb is a verb, not a noun ("please water the plants", "to heat";
+# not "ugly water spots"): the start of a clause, politeness, a modal, a subject.
+VERB_LEAD = L._w("please pls plz kindly can could would will you to and then just also now first "
+                 "must should let lets let's i we robot someone somebody , . :")
 REQUESTER_SUBJECTS = L._w("i we i'd i'm")
 # Actions that are skills nobody here may have: a verb of this list with no robot skill of
 # that name gives a skill goal, and feasibility answers LoSError (never a silent success).
@@ -42,21 +49,28 @@ CATEGORIES: dict[str, frozenset[str]] = {
     "papers": L._w("documents document notes paper files"),
     "paperwork": L._w("documents document notes paper files"),
     "tools": L._w("wrench screwdriver hammer shears pliers"),
+    "handout": L._w("notes note sheet sheets paper"),
+    "handouts": L._w("notes note sheet sheets paper"),
+    "supplies": L._w("bandage syringe gloves tape paper"),
 }
 MORE_TRANSPORT = L._w("find distribute ship rush file reshelve return lay hang roll serve go goes "
-                      "belong belongs")
+                      "belong belongs swap switch exchange stick pop chuck shove stash pull push "
+                      "wheel slide hoist fly walk pack unpack stow deposit park post keep "
+                      "swing bring")
 SPILL_WORDS = L._w("spill spilled spilt stain drip mess puddle")
 LOCK_WORDS = L._w("lock padlock latch")
 STOP = (L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.POLITE | L.PRONOUNS | L.REQUESTER_WORDS
         | L._w("is are was were be been being should must has have had will would can could "
                "may might do does did not no yes if so asap please pls thanks thank sorry mean "
                "think there here where what which who whose why how when it's its i'd i'll i'm "
-               "right away today tonight already still soon fresh new spare some any one"))
+               "right away today tonight already still soon fresh new spare some any one"
+               " m ve ll re d t"))  # the split contractions of "i'm", "we've", "i'll", "don't"
 SOURCE_PREPS = L._w("from off out behind")
 DEST_PREPS = L._w("to into onto on in at inside toward towards near beside by next for under "
                   "over upon within")
 AT_PREPS = L._w("at in on by near beside next inside")  # "the crew at the engine"
 OBJECT_PREPS = L._w("for of with")  # "waiting for her violin", "a tube of paint"
+PARTICLES = L._w("out up down away back off over")
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,6 +92,7 @@ class Span:
     person: bool = False
     category: str | None = None
     plural: bool = False  # "each seat", "all the cups", "both"
+    speaker: bool = False  # "I'm at the bench", "I'm outside on the patio": where the requester is
 
     @property
     def text(self) -> str:
@@ -156,6 +171,10 @@ def _word_match(a: str, b: str) -> float:
     ("paintbrush" ~ brush; "backstage" still prefers ws_backstage to ws_stage)."""
     if L.words_match(a, b):
         return 1.0
+    if len(b) >= 4 and a.startswith(b) and a[len(b):] in L.DERIVED_SUFFIXES:
+        return 0.9  # "dripped" ~ drip
+    if len(a) >= 4 and len(b) > len(a) + 2 and b.startswith(a):
+        return 0.9  # "chem book" ~ chemistry book
     return 0.8 if len(b) >= 4 and len(a) > len(b) + 2 and a.endswith(b) else 0.0
 
 
@@ -208,23 +227,44 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
 
     quantified = False
 
+    speaking = False  # after "I'm" / "I am" / "we are": the spans say where the speaker is
+
     def close() -> bool:
         nonlocal quantified
         if words:
-            view.spans.append(Span(prep, list(words), len(view.spans), plural=quantified))
+            view.spans.append(Span(prep, list(words), len(view.spans), plural=quantified,
+                                   speaker=speaking))
             quantified = False
             words.clear()
             return True
         return False
 
     for i, tok in enumerate(tokens):
+        if speaking and tok in (",", "and", "could", "can", "would", "please", "but", "so"):
+            if close():
+                prep = None
+            speaking = False
+        elif prev in REQUESTER_SUBJECTS and tok in ("m", "am", "re", "are"):
+            if close():
+                prep = None
+            speaking = True
+        prev_verb = bool(view.verb) and prev != "" and L.verb_stem(prev) == view.verb
         nounish = tok in PERSON_WORDS or tok in L.STATE_SKILLS
         verb, skill = (None, None) if nounish else _verb_of(tok, skills)
+        if skill in ACTION_VERBS and skill not in skills and i and prev not in VERB_LEAD | NEED_WORDS:
+            verb = skill = None  # "ugly water spots": a noun here, not the action "water"
+        if verb is None and view.verb is None and not view.spans and not words and \
+                not view.subject_i and _unknown_verb(tokens, i, nouns):
+            verb = skill = tok  # "shred the documents": an action no word list knows
         polishing = tok.endswith("ing") and skill  # "needs polishing"
+        if skill is not None and prev == "to" and view.need and (words or view.spans):
+            break  # "needs tape to seal the boxes": what it is for, not another goal
         if verb is not None and not _noun_use(tokens, i, nouns):
             close()
             prep = None
-            if skill in ACTION_VERBS and skill not in skills and view.verb is not None:
+            if skill == tok and skill not in ACTION_VERBS and skill not in skills:
+                view.verb, view.action = verb, skill
+            elif skill in ACTION_VERBS and skill not in skills and view.verb is not None:
                 pass  # "need washing - bring them": the transport verb says what to do
             elif skill in ACTION_VERBS and skill not in skills:
                 view.verb, view.action = verb, skill
@@ -239,6 +279,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
         elif tok in L.STATE_SKILLS or tok in ("padlocked", "screwed"):
             view.states.append(tok)
+        elif tok in PARTICLES and prev_verb and tokens[i + 1:i + 2] and tokens[i + 1] in L.DETERMINERS:
+            pass  # "take out the trash", "pick up the cup": a particle of the verb, no preposition
         elif tok in L.PREPS:
             close()
             prep = tok
@@ -250,17 +292,27 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 prep = None
             view.requester = view.requester or tok in L.REQUESTER_WORDS
             view.subject_i = view.subject_i or tok in REQUESTER_SUBJECTS
-            last_i = i if tok in REQUESTER_SUBJECTS else last_i
+            asked = prev in ("could", "can", "may", "might", "shall")  # "could I get the pillow"
+            last_i = i if tok in REQUESTER_SUBJECTS and not asked else last_i
         elif tok in NEED_WORDS or tok == "where":
             if close():
                 prep = None
             view.need = True
         elif tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one"):
             view.pronoun = True
-        elif tok == "there" and view.verb is not None:
+        elif tok in ("should", "must") and tokens[i + 1:i + 2] == ["be"] and (words or view.spans):
+            view.need = True  # "the paper should be on my desk": a wish, not a narration
+            if close():
+                prep = None
+        elif tok == "there" and i == 1 and prev in ("is", "are"):
+            view.need = True  # "is there any water in the minibar?": a request
+        elif tok == "there" and (view.verb is not None or view.need) and \
+                tokens[i + 1:i + 2] not in (["is"], ["are"], ["was"]):
             view.there = True  # "unwrap it there": at the place named before
         elif tok == "there" or (tok in ("is", "are", "was", "has") and (view.spans or words)):
             copula = True  # "there is a ream in the cupboard", "the crate is padlocked"
+            if close():
+                prep = None  # "table 2 | is out of napkins": the subject ends here
         elif tok == "ready":
             view.need = True  # "the soup for table 2 is ready"
         elif tok == "of":
@@ -286,12 +338,34 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     return view
 
 
+_OBJECT_LEADS = L.DETERMINERS | L.PRONOUNS | L.REQUESTER_WORDS | {"any", "every", "all", "both"}
+_NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | set(L.ORDINALS)
+              | L._w("hi hey hello ok okay oops ugh yo dear sir madam excuse pardon sorry thanks"))
+
+
+def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
+    """A clause's first word that no list knows, followed (at most one more unknown word
+    between: "shrink wrap the crate") by what opens an object phrase: an imperative verb."""
+    tok = tokens[i]
+    if not tok.isalpha() or len(tok) < 3 or tok in nouns or tok in _NOT_VERBS:
+        return False
+    for j in (i + 1, i + 2):
+        nxt = tokens[j] if j < len(tokens) else ""
+        if nxt in _OBJECT_LEADS:
+            return True
+        if j == i + 2 or not nxt.isalpha() or nxt in nouns or nxt in _NOT_VERBS or \
+                _verb_of(nxt, set())[0] is not None:
+            return False
+    return False
+
+
 def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
     """"the watering can", "the clean shirt", "the tape measure", "the locker lock": a
     verb-looking word inside a name of this site, or right after a determiner."""
     if tokens[i + 1:i + 2] == ["of"]:
         return True  # "the third set of notes"
     prev = tokens[i - 1] if i > 0 else ""
-    if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns):
+    if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns
+                               or prev in ("any", "no", "more")):
         return True
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS

@@ -29,7 +29,7 @@ import zenoh
 
 from fleet_bus.badinput import BadInput
 from fleet_bus.provenance import replier, sender
-from fleet_bus.serve import Entities
+from fleet_bus.serve import InboxWorker
 from protocol.codec import DecodeError, decode
 from protocol.keys import Keys
 from protocol.messages import RobotState
@@ -85,15 +85,18 @@ class RobotEntry:
 Listener = Callable[[RegistryEvent], None]
 
 
-class FleetRegistry:
+class FleetRegistry(InboxWorker):
     """A live view of one namespace's robots. Use as a context manager on an open session."""
+
+    # subscriptions feed one inbox for one worker thread (the registry's state has one writer)
+    thread_name = "registry"
 
     def __init__(self, session: zenoh.Session, keys: Keys, *,
                  card_timeout_s: float = CARD_TIMEOUT_S) -> None:
+        super().__init__()
         self.keys = keys
         self._session = session
         self._card_timeout = card_timeout_s
-        self._inbox: queue.SimpleQueue[tuple | None] = queue.SimpleQueue()
         self._lock = threading.Condition()
         self._robots: dict[str, RobotEntry] = {}
         self._listeners: list[Listener] = []
@@ -102,16 +105,8 @@ class FleetRegistry:
         self._epoch = 0
         self._newly_conflicted: list[str] = []  # worker thread only
         self._checking: set[str] = set()  # conflicted robots with a check round in flight
-        # subscriptions feed one inbox for one worker thread (the registry's state has one
-        # writer), so a channel per subscriber would not do: only their lifetimes are shared
-        self._entities = Entities()
-        self._thread: threading.Thread | None = None
 
-    # lifecycle
-
-    def start(self) -> FleetRegistry:
-        self._thread = threading.Thread(target=self._run, name="registry", daemon=True)
-        self._thread.start()
+    def _declare(self) -> None:
         s, k = self._session, self.keys
         self._entities.add(s.declare_subscriber(
             k.any_robot_state(), lambda x: self._inbox.put(("state", x))))
@@ -119,19 +114,6 @@ class FleetRegistry:
             k.any_robot_card(), lambda x: self._inbox.put(("card_put", x))))
         self._entities.add(s.liveliness().declare_subscriber(
             k.any_robot_alive(), lambda x: self._inbox.put(("alive", x)), history=True))
-        return self
-
-    def close(self) -> None:
-        self._entities.close()
-        self._inbox.put(None)
-        if self._thread is not None:
-            self._thread.join(5.0)
-
-    def __enter__(self) -> FleetRegistry:
-        return self.start()
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
     # reading
 

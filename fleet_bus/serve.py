@@ -15,12 +15,17 @@ A handler that raises answers its query with an `internal` ErrorReply; the serve
 Closing undeclares the queryables (their channels close, so each thread's loop ends) and joins
 the threads.
 
+`InboxWorker`: zenoh callbacks only enqueue, one worker thread owns the state (the registry,
+a standby's replica): the thread, the inbox and the entities' lifetimes, started and closed in
+one order.
+
 Reply helpers answer and finalise a query; a querier that went away is not our failure.
 """
 
 from __future__ import annotations
 
 import logging
+import queue
 import threading
 from collections.abc import Callable
 
@@ -108,6 +113,43 @@ class Entities:
 
     def __enter__(self) -> Entities:
         return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class InboxWorker:
+    """Subclasses set `thread_name`, declare their entities in `_declare` (callbacks put tuples
+    in `self._inbox`) and drain the inbox in `_run` until it yields None."""
+
+    thread_name = "worker"
+
+    def __init__(self) -> None:
+        self._inbox: queue.SimpleQueue[tuple | None] = queue.SimpleQueue()
+        self._entities = Entities()
+        self._thread: threading.Thread | None = None
+
+    def _declare(self) -> None:
+        raise NotImplementedError
+
+    def _run(self) -> None:
+        raise NotImplementedError
+
+    def start(self):
+        self._thread = threading.Thread(target=self._run, name=self.thread_name, daemon=True)
+        self._thread.start()
+        self._declare()
+        return self
+
+    def close(self) -> None:
+        """Undeclare, then let the worker finish what is already in its inbox."""
+        self._entities.close()
+        self._inbox.put(None)
+        if self._thread is not None:
+            self._thread.join(5.0)
+
+    def __enter__(self):
+        return self.start()
 
     def __exit__(self, *exc: object) -> None:
         self.close()

@@ -13,13 +13,11 @@ Threads: zenoh callbacks only enqueue; one worker decodes, stores and asks.
 from __future__ import annotations
 
 import logging
-import queue
-import threading
 
 import zenoh
 
 from fleet_bus.badinput import BadInput
-from fleet_bus.serve import Entities
+from fleet_bus.serve import InboxWorker
 from protocol import messages as M
 from protocol.codec import DecodeError, decode, encode
 from protocol.keys import Keys
@@ -31,23 +29,22 @@ log = logging.getLogger(__name__)
 STATUS_TIMEOUT_S = 3.0
 
 
-class Replica:
-    """Use as a context manager on an open session, until this planner takes over."""
+class Replica(InboxWorker):
+    """Use as a context manager on an open session, until this planner takes over. Closing
+    returns once everything received so far is stored."""
+
+    thread_name = "replica"
 
     def __init__(self, session: zenoh.Session, keys: Keys, store: PlannerStore) -> None:
+        super().__init__()
         self.keys = keys
         self.store = store
         self.events = 0
         self._session = session
-        self._inbox: queue.SimpleQueue[tuple | None] = queue.SimpleQueue()
         self._asked: set[str] = set()
         self._bad = BadInput(log)
-        self._entities = Entities()
-        self._thread: threading.Thread | None = None
 
-    def start(self) -> Replica:
-        self._thread = threading.Thread(target=self._run, name="replica", daemon=True)
-        self._thread.start()
+    def _declare(self) -> None:
         s, k = self._session, self.keys
         self._entities.add(s.declare_subscriber(
             k.any_mission_event(), lambda x: self._inbox.put(("event", x.payload.to_bytes()))))
@@ -55,20 +52,6 @@ class Replica:
             k.planner_belief(), lambda x: self._inbox.put(("belief", x.payload.to_bytes()))))
         self._ask(k.any_mission_status(), with_events=True)
         self._ask(k.planner_belief())
-        return self
-
-    def close(self) -> None:
-        """Stop following; everything received so far is stored when this returns."""
-        self._entities.close()
-        self._inbox.put(None)
-        if self._thread is not None:
-            self._thread.join(5.0)
-
-    def __enter__(self) -> Replica:
-        return self.start()
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
     def _ask(self, key: str, *, with_events: bool | None = None) -> None:
         payload = encode(M.StatusQuery(with_events=with_events)) if with_events else None

@@ -113,3 +113,11 @@ def test_verbs_no_list_knows_and_vague_verbs_on_a_spill():
     assert described == ["shred:obj_notes_1"] and assess(STATE, found.goals).signal == "LoSError"
     assert goals("coffee all over seat 1, ugh. sort it out")[0] == ["wipe:obj_coffee_spill"]
     assert goals("notes 2 has ugly water stains, put it on seat 1")[0] == ["obj_notes_2@ws_seat_1"]
+
+
+def test_an_action_nobody_has_on_no_object_is_lacking_a_skill_not_an_object():
+    described, found = goals("vacuum under the lectern")
+    assert described == [] and not found.goals.missing and found.goals.actions == ("vacuum",)
+    assert assess(STATE, found.goals).signal == "LoSError"
+    loop = PlanningLoop(SymbolicBackend(embedder=LEX), InProcessExecutor(), SITE, lambda: [HUMAN])
+    assert loop.run(Mission("vacuum under the lectern", max_steps=5)).signal == "LoSError"

@@ -233,7 +233,7 @@ class SymbolicBackend:
             self._announced = True
         state = ctx.env.state
         self._apply_answer(state, ctx.mission.requester)
-        if self.goals.satisfied(state) and not self.goals.missing:
+        if self.goals.satisfied(state) and not self.goals.missing and not self.goals.actions:
             if not ctx.memory:  # never a silent success: say why nothing was done
                 meta["reason"] = already(self.grounding)
                 return Proposal(f"{END}({meta['reason']})", signal(END), meta)

@@ -253,6 +253,10 @@ def assess(state: WorldState, goals: GoalSet) -> Feasibility:
     if not state.robots:
         return Feasibility(LOA, "no robot is alive")
     skills_alive = {s for r in state.robots.values() for s in r.skills}
+    for action in goals.actions:
+        if action not in skills_alive:
+            return Feasibility(LOS, f"the task asks to {action} and no robot alive can "
+                                    f"({', '.join(state.robots)})")
     for g in goals.skills:
         if g.skill not in skills_alive:
             return Feasibility(LOS, f"{g.object} needs the skill {g.skill!r} and no robot alive has "

@@ -56,6 +56,7 @@ class GoalSet:
     places: tuple[PlaceGoal, ...] = ()
     skills: tuple[SkillGoal, ...] = ()
     missing: tuple[str, ...] = ()  # objects the mission names that are not present
+    actions: tuple[str, ...] = ()  # actions asked for on nothing here ("vacuum under the bed")
 
     def __bool__(self) -> bool:
         return bool(self.places or self.skills)

@@ -24,7 +24,7 @@ operator when the confidence is low (`ASK_BELOW`) or two readings nearly tie.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from protocol import names as N
@@ -161,6 +161,7 @@ class Chooser:
             self.out.notes.append("'me' is taken to be on ws_ground (no requester or user given)")
         self.places: list[PlaceGoal] = []
         self.skills: list[SkillGoal] = []
+        self.actions: list[str] = []
         self.previous: list[str] = []
         self.locked = False  # the task says something is locked: "open it" means unlock
         self.placed: set[str] = set()  # objects given a destination so far
@@ -319,6 +320,8 @@ class Chooser:
                    and s.place_score < PLACE_MATCH]
         if acting and phrases:
             self.out.missing.append(" ".join(phrases[0].words))
+        elif view.action and view.action not in self.skills_here and not view.statement:
+            self.actions.append(view.action)  # "vacuum under the bed": LoS, not a missing object
 
     def _goals(self, view: ClauseView, span: Span | None, objs: list[str], own: list[Span],
                others: list[Span]) -> None:
@@ -531,11 +534,15 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     out = chooser.out
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
         out.notes.append("every goal the task names holds already")
+    elif chooser.actions and not chooser.places and not chooser.skills and not out.missing:
+        out.notes.append(f"the task asks to {chooser.actions[0]} and names no object to do it on")
     elif not chooser.places and not chooser.skills and not out.missing:
         out.missing.append(task.strip()[:80])
         out.notes.append("the task names no object present here")
     out.goals = build(chooser.places, chooser.skills, state,
                       out.missing if not (chooser.places or chooser.skills) else [])
+    if chooser.actions and not out.goals and not out.goals.missing:
+        out.goals = replace(out.goals, actions=tuple(dict.fromkeys(chooser.actions)))
     out.choices = _choices(out)
     return out
 

@@ -32,7 +32,7 @@ from collections.abc import Callable
 import zenoh
 from pydantic import BaseModel
 
-from protocol.codec import DEFAULT_MAX_BYTES, decode, encode
+from protocol.codec import DEFAULT_MAX_BYTES, DecodeError, decode, encode
 from protocol.messages import ErrorCode, ErrorReply
 
 log = logging.getLogger(__name__)
@@ -49,6 +49,19 @@ def decode_query[T: BaseModel](query: zenoh.Query, model: type[T],
                                max_bytes: int = DEFAULT_MAX_BYTES) -> T:
     """The query's payload as `model`; raises protocol.codec.DecodeError."""
     return decode(payload(query), model, max_bytes=max_bytes)
+
+
+def read_query[T: BaseModel](query: zenoh.Query, model: type[T], *, empty: T | None = None,
+                             final: bool = True) -> T | None:
+    """The query's payload as `model` (`empty` for a query without one, where that is allowed),
+    or None once the decode error was answered with an ErrorReply naming the field."""
+    if empty is not None and not query.payload:
+        return empty
+    try:
+        return decode_query(query, model)
+    except DecodeError as exc:
+        refuse(query, ErrorCode.DECODE_ERROR, str(exc), exc.field, final=final)
+        return None
 
 
 def reply(query: zenoh.Query, key: str, model: BaseModel, *, final: bool = True) -> None:

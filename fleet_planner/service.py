@@ -33,7 +33,7 @@ from fleet_bus.badinput import BadInput
 from fleet_bus.provenance import Stamp, querier
 from fleet_bus.readiness import declare_ready
 from fleet_bus.registry import FleetRegistry
-from fleet_bus.serve import QueryServer, refuse, reply
+from fleet_bus.serve import QueryServer, read_query, refuse, reply
 from fleet_bus.serve import payload as _payload
 from protocol import messages as M
 from protocol.actions import parse_action
@@ -64,6 +64,7 @@ class BackendUnavailable(LookupError):
 # The server finalises each query when its handler returns (a status query may get several).
 _reply = partial(reply, final=False)
 _refuse = partial(refuse, final=False)
+_read = partial(read_query, final=False)
 
 
 @dataclass
@@ -207,10 +208,8 @@ class MissionService:
                M.MissionAccepted(mission_id=run.mission.mission_id, queued_at=run.created))
 
     def _on_status(self, query: zenoh.Query) -> None:
-        try:
-            ask = decode(_payload(query), M.StatusQuery) if query.payload else M.StatusQuery()
-        except DecodeError as exc:
-            return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        if (ask := _read(query, M.StatusQuery, empty=M.StatusQuery())) is None:
+            return
         runs = self._matching(query)
         if runs is None:
             return _refuse(query, M.ErrorCode.NOT_FOUND, f"no mission {query.key_expr}")
@@ -230,10 +229,8 @@ class MissionService:
         return hits if hits or parsed is None else None
 
     def _on_cancel(self, query: zenoh.Query) -> None:
-        try:
-            order = decode(_payload(query), M.Cancel) if query.payload else M.Cancel()
-        except DecodeError as exc:
-            return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        if (order := _read(query, M.Cancel, empty=M.Cancel())) is None:
+            return
         run = self._run_for(query)
         if run is None:
             return _refuse(query, M.ErrorCode.NOT_FOUND, f"no mission {query.key_expr}")
@@ -254,10 +251,8 @@ class MissionService:
 
     def _on_answer(self, query: zenoh.Query) -> None:
         """The operator's choice for a mission's question: the backend re-targets its goals."""
-        try:
-            answer = decode(_payload(query), M.Answer)
-        except DecodeError as exc:
-            return _refuse(query, M.ErrorCode.DECODE_ERROR, str(exc), exc.field)
+        if (answer := _read(query, M.Answer)) is None:
+            return
         run = self._run_for(query)
         if run is None:
             return _refuse(query, M.ErrorCode.NOT_FOUND, f"no mission {query.key_expr}")

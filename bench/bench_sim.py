@@ -232,6 +232,75 @@ def _to_polyline(p, path) -> float:
     return best
 
 
+def legged_policies(trials: int, ticks: int, steps: int, work: Path) -> str:
+    """The learned legged policy (MLP imitating the trot gait, clocked layout, ONNX) against the
+    gait controller on the same trials: distance walked in 5 s, falls."""
+    import random
+
+    from robot_agent.policies.gait import TrotGait
+    from robot_agent.policies.gait_imitation import export, imitation_pairs, train_mlp
+    from robot_agent.policies.locomotion import LearnedLegs
+
+    site = Site.model_validate(SITE)
+    t0 = time.monotonic()
+    xs, ys = [], []
+    for seed in range(3):  # three walks, commands changing every 2 s
+        world, legs = _dog_world(site, seed, "position#1")
+        x, y = imitation_pairs(lambda t, w=world: _dog_step(w, t), world.observe("ro_dog1"),
+                               legs, world.control_dt, ticks, random.Random(seed))
+        xs += x
+        ys += y
+    net, loss = train_mlp(xs, ys, steps=steps)
+    path = export(net, work / "dog.onnx")
+    trained = time.monotonic() - t0
+    commands = [(0.3, 0.0, 0.0), (0.2, 0.0, 0.3), (0.35, 0.0, -0.3), (0.15, 0.0, 0.0)]
+    starts = ["position#1", "position#2", "position#4"]
+    results = {"gait": [], "learned": []}
+    for k in track(range(trials), description="legged policies"):
+        cmd, start = commands[k % len(commands)], starts[k % len(starts)]
+        for name in results:
+            world, legs = _dog_world(site, 100 + k, start)
+            policy = TrotGait(legs, world.control_dt) if name == "gait" else \
+                LearnedLegs(path, legs, world.control_dt)
+            results[name].append(_walk_5s(world, policy, cmd))
+    row = []
+    for name, runs in results.items():
+        dist = [d for d, _ in runs]
+        row.append(f"{name} {statistics.mean(dist):.2f} m mean (min {min(dist):.2f}), falls "
+                   f"{sum(f for _, f in runs)}/{len(runs)}")
+    learned, gait = (statistics.mean(d for d, _ in results[n]) for n in ("learned", "gait"))
+    return (f"over {trials} walks of 5 s (4 commands, 3 starts): {'; '.join(row)}; distance "
+            f"ratio learned/gait **{learned / gait:.2f}**; imitation {len(xs)} pairs, {steps} "
+            f"steps, loss {loss:.5f}, {trained:.0f} s to record and train (ONNX policy)")
+
+
+def _dog_world(site: Site, seed: int, start: str):
+    world = World(site, seed=seed)
+    desc = world.add_robot(SpawnRequest(robot="ro_dog1", kind="dog", workload=1000,
+                                        position=start))
+    return world, desc.base.legs
+
+
+def _dog_step(world: World, targets):
+    world.apply(Command(robot="ro_dog1", tick=world.tick, legs=targets))
+    world.step()
+    return world.observe("ro_dog1")
+
+
+def _walk_5s(world: World, policy, command) -> tuple[float, bool]:
+    """Distance walked in 5 s (the base's displacement) and whether it fell (tilt past ~53
+    degrees or the trunk low: the sim driver's fall test)."""
+    from robot_agent.policies.locomotion import projected_gravity
+
+    obs = world.observe("ro_dog1")
+    x0, stand = obs.base[:2], world.robots["ro_dog1"].desc.base.legs.stand_height
+    for _ in range(round(5.0 / world.control_dt)):
+        obs = _dog_step(world, policy.act(command, obs))
+        if -projected_gravity(obs)[2] < 0.6 or obs.base[2] < 0.55 * stand:
+            return math.dist(obs.base[:2], x0), True
+    return math.dist(obs.base[:2], x0), False
+
+
 def lockstep_rtf(seconds: float) -> float:
     """The world process on one CPU, four controllers busy at once over zenoh."""
     with tempfile.TemporaryDirectory() as tmp, Fleet(Path(tmp)) as fleet:
@@ -300,25 +369,8 @@ def demo_wall() -> float:
     return time.monotonic() - t0
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", type=int, default=8)
-    ap.add_argument("--sim-s", type=float, default=30.0, help="simulated seconds per RTF run")
-    ap.add_argument("--busy-s", type=float, default=12.0, help="wall seconds of lockstep load")
-    ap.add_argument("--demo", action="store_true", help="also time `fleet demo`")
-    ap.add_argument("--moveto", type=int, default=0, help="moveto seeds per ground kind")
-    ap.add_argument("--no-append", action="store_true", help="do not append to RESULTS.md")
-    args = ap.parse_args()
+def rtf_figures(args) -> list[str]:
     figures = []
-    if args.seeds > 0:
-        rates = success_rates(args.seeds)
-        figures.append(f"`bench/bench_sim.py --seeds {args.seeds}`: success over {args.seeds} "
-                       f"seeds: " + "; ".join(rates))
-    if args.moveto > 0:
-        rows = moveto_rates(args.moveto)
-        print("\nmoveto over", args.moveto, "seeds:", "; ".join(rows))
-        figures.append(f"`bench/bench_sim.py --moveto {args.moveto}`: moveto success per kind "
-                       f"(random start/goal, world in process): " + "; ".join(rows))
     os.sched_setaffinity(0, ONE_CPU)
     empty, four = physics_rtf(False, args.sim_s), physics_rtf(True, args.sim_s)
     os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
@@ -333,6 +385,41 @@ def main() -> None:
     figures.append(f"`bench/bench_sim.py`: lockstep loop (world process on one core, 4 sim "
                    f"drivers busy at once over zenoh): real-time factor **{lock:.1f}** "
                    f"(ratio to the physics alone {lock / four:.3f})")
+    return figures
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--sim-s", type=float, default=30.0, help="simulated seconds per RTF run")
+    ap.add_argument("--busy-s", type=float, default=12.0, help="wall seconds of lockstep load")
+    ap.add_argument("--demo", action="store_true", help="also time `fleet demo`")
+    ap.add_argument("--moveto", type=int, default=0, help="moveto seeds per ground kind")
+    ap.add_argument("--legged", type=int, default=0,
+                    help="walks comparing the learned legged policy with the gait controller")
+    ap.add_argument("--legged-ticks", type=int, default=1000, help="imitation ticks per walk")
+    ap.add_argument("--legged-steps", type=int, default=1500, help="imitation training steps")
+    ap.add_argument("--no-rtf", action="store_true", help="skip the real-time factors")
+    ap.add_argument("--no-append", action="store_true", help="do not append to RESULTS.md")
+    args = ap.parse_args()
+    figures = []
+    if args.seeds > 0:
+        rates = success_rates(args.seeds)
+        figures.append(f"`bench/bench_sim.py --seeds {args.seeds}`: success over {args.seeds} "
+                       f"seeds: " + "; ".join(rates))
+    if args.moveto > 0:
+        rows = moveto_rates(args.moveto)
+        print("\nmoveto over", args.moveto, "seeds:", "; ".join(rows))
+        figures.append(f"`bench/bench_sim.py --moveto {args.moveto}`: moveto success per kind "
+                       f"(random start/goal, world in process): " + "; ".join(rows))
+    if args.legged > 0:
+        with tempfile.TemporaryDirectory() as tmp:
+            row = legged_policies(args.legged, args.legged_ticks, args.legged_steps, Path(tmp))
+        print("\nlearned legged policy vs gait controller:", row)
+        figures.append(f"`bench/bench_sim.py --legged {args.legged}`: learned legged policy vs "
+                       f"the trot gait controller {row}")
+    if not args.no_rtf:
+        figures += rtf_figures(args)
     if args.demo:
         wall = demo_wall()
         print(f"fleet demo: {wall:.1f} s wall (budget 120 s: ratio {wall / 120:.2f})")

@@ -83,6 +83,8 @@ def _train_pick(run: Path, episodes: int, steps: int) -> dict[str, dict[str, str
     from sim_world.render import ensure_gl_backend
 
     ensure_gl_backend()
+    from rich.progress import Progress
+
     from robot_agent.policies.act_train import ActTrainConfig, train_act
     from sim_world.scene import CONTROL_DT
 
@@ -92,15 +94,22 @@ def _train_pick(run: Path, episodes: int, steps: int) -> dict[str, dict[str, str
 
     t0 = time.monotonic()
     factory = EpisodeFactory(load_site("office"), "pick", "ws_desk")
-    rec = record_dataset(factory, run / "act_demos", episodes, 1000, round(1 / CONTROL_DT))
+    with Progress(console=console, transient=True) as bar:
+        task = bar.add_task("recording pick demonstrations", total=episodes)
+        rec = record_dataset(factory, run / "act_demos", episodes, 1000, round(1 / CONTROL_DT),
+                             advance=lambda: bar.advance(task))
     cfg = ActTrainConfig(dataset=run / "act_demos", out=run / "act_pick", steps=steps,
                          batch_size=32, dim_model=128, n_heads=4, dim_feedforward=512,
                          n_encoder_layers=2, device="auto")
-    result = train_act(cfg)
+    with Progress(console=console, transient=True) as bar:
+        task = bar.add_task("training ACT", total=steps)
+        result = train_act(cfg, lambda step, _total, _loss: bar.update(task, completed=step))
+    held_out = (f"; held-out L1 {result.eval_loss_before:.3f} -> {result.eval_loss_after:.3f}"
+                if result.eval_loss_after is not None else "")
     console.print(f"ACT pick policy: {rec.kept} demonstrations ({rec.frames} frames) recorded in "
                   f"{rec.seconds:.0f} s, {result.steps} steps trained on {result.device} in "
-                  f"{result.seconds:.0f} s; {time.monotonic() - t0:.0f} s in all -> {cfg.out}",
-                  highlight=False)
+                  f"{result.seconds:.0f} s{held_out}; {time.monotonic() - t0:.0f} s in all -> "
+                  f"{cfg.out}", highlight=False)
     return {"ro_arm1": {"pick": str(cfg.out)}}
 
 

@@ -50,6 +50,13 @@ def _bad(code: Code, message: str) -> Verdict:
     return Verdict(False, code, message)
 
 
+def _workload(robot: RobotInfo, name: str, weight: int) -> Verdict:
+    if weight > robot.workload:
+        return _bad(Code.PLE, f"{name} weighs {weight} g, over {robot.name}'s workload of "
+                              f"{robot.workload} g")
+    return OK
+
+
 class InvalidAction(FleetError):
     """apply() was asked to perform an action that check() rejects."""
 
@@ -228,10 +235,7 @@ class WorldState:
         if not self.carries(robot, obj):
             return _bad(Code.PLE, f"{robot.name} does not carry {cargo}: it is at "
                                   f"{self.where(cargo)}, {robot.name} at {robot.position}")
-        if obj.weight > robot.workload:
-            return _bad(Code.PLE, f"{cargo} weighs {obj.weight} g, over {robot.name}'s "
-                                  f"workload of {robot.workload} g")
-        return OK
+        return _workload(robot, cargo, obj.weight)
 
     def _check_pick(self, robot: RobotInfo, action: Action) -> Verdict:
         (name,) = action.args
@@ -242,10 +246,7 @@ class WorldState:
             return _bad(Code.PLE, f"{name} is held by {obj.held_by}")
         if not self.reaches(robot, obj.position):
             return _bad(Code.POE, self._reach_message(robot, name, obj.position))
-        if obj.weight > robot.workload:
-            return _bad(Code.PLE, f"{name} weighs {obj.weight} g, over {robot.name}'s "
-                                  f"workload of {robot.workload} g")
-        return OK
+        return _workload(robot, name, obj.weight)
 
     def _check_place(self, robot: RobotInfo, action: Action) -> Verdict:
         (dest,) = action.args

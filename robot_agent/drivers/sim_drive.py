@@ -132,8 +132,10 @@ class Drive:
         saturated = any(abs(f) > 0.95 * spec.max_torque for f in obs.effort[:n])
         self._stall_since = _since(self._stall_since, obs.t, saturated and moving < 0.02)
         if self._stall_since is not None and obs.t - self._stall_since > STALL_S:
+            against = obs.touching.get("body", [])  # an object on the floor in its way
+            why = f"stuck against {', '.join(against)}" if against else "too heavy or stuck"
             raise fail(E.STALLED, f"{self.desc.robot}'s wheels are at their torque limit and it "
-                                  f"does not move: too heavy or stuck")
+                                  f"does not move: {why}")
 
     def arrived(self, obs: Observation, goal, goal_yaw: float, final: bool) -> bool:
         dist = math.hypot(goal[0] - obs.base[0], goal[1] - obs.base[1])

@@ -2,18 +2,22 @@
 from, on the same randomized seeds (object pose and mass, arm start).
 
 Per skill (pick, place): record demonstrations from the scripted controller (training seeds
-1000+, never evaluated on), train ACT (state-only) on CPU, then run the policy and the scripted
-controller on evaluation seeds 0..N-1, each in a fresh world in this process; report both
-success rates and their ratio (target: >= 0.9), the policy's step latency on CPU (median and
-p95 of select_action with its pre/post-processing), and the recording and training times.
+1000+, never evaluated on), train ACT (state-only, the `fleet train act` defaults) on CPU, then
+run the policy and the scripted controller on evaluation seeds 0..N-1, each in a fresh world in
+this process; report both success rates and their ratio (target: >= 0.9), the policy's step
+latency on CPU (median and p95 of select_action with its pre/post-processing), and the recording
+and training times. `--steps 1000,2000` trains on (resuming) and evaluates at each budget: the
+training time to a success rate. `--work DIR` keeps the dataset and policies (a rerun reuses the
+recorded dataset and resumes the training).
 
     nice -n 10 .venv/bin/python bench/bench_act.py [--skills pick,place] [--seeds 50]
-        [--episodes 40] [--steps 1500]
+        [--episodes 150] [--steps 1000,2000] [--work DIR]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import sys
 import tempfile
@@ -31,49 +35,72 @@ from fleet_cli.episodes import EpisodeError, EpisodeFactory, record_dataset  # n
 from protocol.site import Site  # noqa: E402
 
 
-def bench_skill(skill: str, seeds: int, episodes: int, steps: int, tmp: Path) -> dict:
+def record(factory: EpisodeFactory, folder: Path, episodes: int) -> dict:
+    """Record the demonstrations once; a rerun with the same work folder reuses them."""
+    info = folder.parent / f"{folder.name}.json"
+    if info.is_file():
+        return json.loads(info.read_text())
+    rec = record_dataset(factory, folder, episodes, seed=1000, fps=50)
+    out = {"episodes": rec.kept, "frames": rec.frames, "seconds": rec.seconds,
+           "failed": len(rec.failed)}
+    info.write_text(json.dumps(out))
+    return out
+
+
+def evaluate(factory: EpisodeFactory, seeds: int, who: str, policy=None) -> dict:
+    """Success over seeds 0..N-1 for the policy or the scripted controller."""
+    wins, ticks, failures = 0, [], []
+    for seed in track(range(seeds), description=f"{factory.skill}: {who}"):
+        try:
+            ep = factory.build(seed)
+        except EpisodeError as exc:  # the set-up (a pick before a place) failed: a loss
+            failures.append(f"{seed} setup: {exc}")
+            continue
+        t, tick0 = time.perf_counter(), ep.world.tick
+        out = ep.run_policy(policy) if policy is not None else ep.call()
+        ticks.append((time.perf_counter() - t) / max(1, ep.world.tick - tick0))
+        wins += out.ok
+        if not out.ok:
+            failures.append(f"{seed}: {out.message[:100]}")
+    return {"rate": wins / seeds, "tick_ms": 1000 * statistics.median(ticks) if ticks else 0.0,
+            "failures": failures}
+
+
+def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work: Path) -> None:
     from robot_agent.policies.act_train import ActTrainConfig, train_act
     from robot_agent.policies.lerobot_runner import LerobotPolicy
 
     factory = EpisodeFactory(Site.model_validate(SITE), skill)
-    rec = record_dataset(factory, tmp / f"{skill}_demos", episodes, seed=1000, fps=50)
-    cfg = ActTrainConfig(dataset=tmp / f"{skill}_demos", out=tmp / f"{skill}_act", steps=steps,
-                         batch_size=32, dim_model=128, n_heads=4, dim_feedforward=512,
-                         n_encoder_layers=2, eval_fraction=0.1, device="cpu")
-    trained = train_act(cfg)
-    policy = LerobotPolicy(cfg.out)
-    wins = {"policy": 0, "scripted": 0}
-    latencies: list[float] = []
-    failures: list[str] = []
-    for seed in track(range(seeds), description=f"{skill}: policy and scripted"):
-        for who in ("policy", "scripted"):
-            try:
-                ep = factory.build(seed)
-            except EpisodeError as exc:  # the set-up (a pick before a place) failed: both lose
-                failures.append(f"{seed} setup: {exc}")
-                break
-            t, tick0 = time.perf_counter(), ep.world.tick
-            out = ep.run_policy(policy) if who == "policy" else ep.call()
-            if who == "policy":
-                latencies.append((time.perf_counter() - t) / max(1, ep.world.tick - tick0))
-            wins[who] += out.ok
-            if not out.ok and who == "policy":
-                failures.append(f"{seed} policy: {out.message[:90]}")
-    step_ms = sorted(_latency_samples(policy, factory) * 1000)
-    return {"skill": skill, "policy": wins["policy"] / seeds, "scripted": wins["scripted"] / seeds,
-            "record_s": rec.seconds, "episodes": rec.kept, "frames": rec.frames,
-            "train_s": trained.seconds, "steps": trained.steps,
-            "held_out": (trained.eval_loss_before, trained.eval_loss_after),
-            "step_ms_median": statistics.median(step_ms),
-            "step_ms_p95": step_ms[int(0.95 * (len(step_ms) - 1))],
-            "loop_ms": 1000 * statistics.median(latencies) if latencies else 0.0,
-            "failures": failures[:5]}
+    demos = work / f"{skill}_demos"
+    rec = record(factory, demos, episodes)
+    print(f"{skill}: {rec['episodes']} demos ({rec['frames']} frames, {rec['failed']} failed "
+          f"seeds skipped) recorded in {rec['seconds']:.0f} s", flush=True)
+    scripted = evaluate(factory, seeds, "scripted")
+    train_s = 0.0
+    for steps in budgets:
+        cfg = ActTrainConfig(dataset=demos, out=work / f"{skill}_act", steps=steps, device="cpu")
+        trained = train_act(cfg)
+        train_s += trained.seconds
+        policy = LerobotPolicy(cfg.out)
+        got = evaluate(factory, seeds, "ACT", policy)
+        step_ms = sorted(_latency_samples(policy, factory))
+        ratio = got["rate"] / scripted["rate"] if scripted["rate"] else 0.0
+        print(f"{skill}: ACT {100 * got['rate']:.0f}% vs scripted {100 * scripted['rate']:.0f}% "
+              f"over {seeds} seeds (ratio {ratio:.2f}, target >= 0.90) after {trained.steps} "
+              f"steps (batch {cfg.batch_size}, chunk {cfg.chunk_size}, ensembling "
+              f"{cfg.temporal_ensemble_coeff}), {train_s:.0f} s of CPU training in all; held-out "
+              f"L1 {trained.eval_loss_before:.3f} -> {trained.eval_loss_after:.3f}; policy step "
+              f"{statistics.median(step_ms):.2f} ms median, "
+              f"{step_ms[int(0.95 * (len(step_ms) - 1))]:.2f} ms p95 (closed-loop tick incl. "
+              f"physics {got['tick_ms']:.2f} ms)", flush=True)
+        for f in got["failures"][:5]:
+            print("   ", f)
+    for f in scripted["failures"][:3]:
+        print("    scripted", f)
 
 
 def _latency_samples(policy, factory) -> list[float]:
-    """select_action with pre/post-processing, timed alone, over one episode's observations."""
-    import numpy as np
-
+    """select_action with pre/post-processing in ms, timed alone, on one episode's start."""
     from robot_agent.policies.features import env_vector, state_vector
 
     ep = factory.build(0)
@@ -84,30 +111,24 @@ def _latency_samples(policy, factory) -> list[float]:
     out = []
     for _ in range(200):
         policy.act(state, env)
-        out.append(policy.last_latency_s)
-    return np.asarray(out)
+        out.append(policy.last_latency_s * 1000)
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--skills", default="pick,place")
     ap.add_argument("--seeds", type=int, default=50)
-    ap.add_argument("--episodes", type=int, default=40)
-    ap.add_argument("--steps", type=int, default=1500)
+    ap.add_argument("--episodes", type=int, default=150)
+    ap.add_argument("--steps", default="3000", help="training budgets, comma-separated")
+    ap.add_argument("--work", type=Path, default=None, help="keep datasets and policies here")
     args = ap.parse_args()
+    budgets = sorted(int(s) for s in args.steps.split(","))
     with tempfile.TemporaryDirectory() as tmp:
+        work = args.work or Path(tmp)
+        work.mkdir(parents=True, exist_ok=True)
         for skill in args.skills.split(","):
-            r = bench_skill(skill, args.seeds, args.episodes, args.steps, Path(tmp))
-            ratio = r["policy"] / r["scripted"] if r["scripted"] else 0.0
-            print(f"{skill}: ACT {100 * r['policy']:.0f}% vs scripted {100 * r['scripted']:.0f}% "
-                  f"over {args.seeds} seeds (ratio {ratio:.2f}, target >= 0.90); "
-                  f"{r['episodes']} demos ({r['frames']} frames) recorded in {r['record_s']:.0f} s, "
-                  f"{r['steps']} steps trained in {r['train_s']:.0f} s on CPU; held-out L1 "
-                  f"{r['held_out'][0]:.3f} -> {r['held_out'][1]:.3f}; policy step "
-                  f"{r['step_ms_median']:.2f} ms median, {r['step_ms_p95']:.2f} ms p95 "
-                  f"(closed-loop tick incl. physics {r['loop_ms']:.2f} ms)", flush=True)
-            for f in r["failures"]:
-                print("   ", f)
+            bench_skill(skill, args.seeds, args.episodes, budgets, work)
 
 
 if __name__ == "__main__":

@@ -5,7 +5,11 @@ is fed at run time, one definition for both (lerobot feature names, float32 vect
 - `observation.environment_state`: the skill's target in the arm's own frame (rotated by the
   mount's yaw, relative to the shoulder foot): the object's centre (3), cos and sin of twice its
   yaw (a two-finger grasp is symmetric under a half turn), its half height and half width, then
-  where it goes (3): the object's own spot for pick and wipe, the probed spot for place (10).
+  where it goes (3): the object's own spot for pick and wipe, the probed spot for place; then
+  the same two points relative to the tool centre (3 + 3, arm frame) and cos and sin of twice
+  the yaw between the gripper's closing direction and the object (18). The relative terms are
+  servo errors that a policy reads almost linearly (zero when the hand is on the object and
+  aligned with it): the grasp is precise without the network learning the forward kinematics.
 - `action`: the seven joint targets the arm is commanded at the control rate.
 
 No torch here: the sim driver imports this without the [policy] extra.
@@ -19,13 +23,16 @@ from dataclasses import dataclass
 
 from protocol.sim import ArmSpec, Observation
 
+from ..drivers.sim_control import ArmModel
+
 STATE = "observation.state"
 ENV = "observation.environment_state"
 ACTION = "action"
 IMAGE_PREFIX = "observation.images."
 STATE_NAMES = ("j1", "j2", "j3", "j4", "j5", "finger_l", "finger_r")
 ENV_NAMES = ("obj_x", "obj_y", "obj_z", "obj_cos2yaw", "obj_sin2yaw", "obj_half_height",
-             "obj_half_width", "goal_x", "goal_y", "goal_z")
+             "obj_half_width", "goal_x", "goal_y", "goal_z", "obj_dx", "obj_dy", "obj_dz",
+             "goal_dx", "goal_dy", "goal_dz", "grip_cos2yaw", "grip_sin2yaw")
 ACTION_NAMES = tuple(f"{j}.target" for j in STATE_NAMES)
 MANIPULATION_SKILLS = ("pick", "place", "wipe")
 
@@ -84,4 +91,11 @@ def env_vector(obs: Observation, spec: ArmSpec, target: Target, on_base: bool = 
 
     x, y, z, oyaw, hh, hw = o[:6]
     rel = 2 * (oyaw - yaw)
-    return [*local((x, y, z)), math.cos(rel), math.sin(rel), hh, hw, *local(target.goal)]
+    obj, goal = local((x, y, z)), local(target.goal)
+    arm = ArmModel(spec, on_base)
+    tcp = local(arm.fk(obs.q, arm.frame(obs.base)))
+    # the gripper closes across yaw + q1 - q5 (sim_control.ArmModel.ik's roll)
+    grip = 2 * (oyaw - (yaw + obs.q[0] - obs.q[4]))
+    return [*obj, math.cos(rel), math.sin(rel), hh, hw, *goal,
+            *(a - b for a, b in zip(obj, tcp, strict=True)),
+            *(a - b for a, b in zip(goal, tcp, strict=True)), math.cos(grip), math.sin(grip)]

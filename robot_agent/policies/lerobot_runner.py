@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .features import ACTION, ENV, IMAGE_PREFIX, STATE
+from .features import ACTION, ACTION_NAMES, ENV, ENV_NAMES, IMAGE_PREFIX, STATE, STATE_NAMES
 from .lerobot_env import PolicyError, pick_device, require
 
 SIDECAR = "fleet_policy.json"
@@ -54,6 +54,7 @@ class LerobotPolicy:
         self.cameras = sorted(k.removeprefix(IMAGE_PREFIX) for k in self.inputs
                               if k.startswith(IMAGE_PREFIX))
         self.action_dim = cfg.output_features[ACTION].shape[0]
+        _check_layout(self.path, cfg)
         side = self.path / SIDECAR
         self.info = json.loads(side.read_text()) if side.is_file() else {}
         self.max_steps = int(self.info.get("max_steps", 0)) or None
@@ -82,3 +83,18 @@ class LerobotPolicy:
             action = self.post(self.policy.select_action(self.pre(obs)))
         self.last_latency_s = time.perf_counter() - t
         return action.reshape(-1).cpu().tolist()
+
+
+def _check_layout(path: Path, cfg) -> None:
+    """A policy trained on another feature layout (an older recording) is refused at load, not
+    fed wrong vectors mid-skill."""
+    want = {STATE: len(STATE_NAMES), ENV: len(ENV_NAMES)}
+    for key, n in want.items():
+        feat = cfg.input_features.get(key)
+        if feat is not None and tuple(feat.shape) != (n,):
+            raise PolicyError(f"{path}: the policy takes {key} of shape {tuple(feat.shape)}, "
+                              f"this driver gives ({n},): record and train it again")
+    if tuple(cfg.output_features[ACTION].shape) != (len(ACTION_NAMES),):
+        raise PolicyError(f"{path}: the policy gives actions of shape "
+                          f"{tuple(cfg.output_features[ACTION].shape)}, the arm takes "
+                          f"({len(ACTION_NAMES)},)")

@@ -142,8 +142,9 @@ def four_robot_world(robots: bool) -> World:
     return world
 
 
-def physics_rtf(robots: bool, sim_s: float) -> float:
-    """Simulated over wall seconds stepping the world, robots moving (open loop)."""
+def physics_rtf(robots: bool, sim_s: float) -> tuple[float, float]:
+    """Simulated over wall seconds stepping the world, robots moving (open loop), and simulated
+    over CPU seconds of this process (what one core gives when others share it)."""
     world = four_robot_world(robots)
     hover = [world.robots["ro_drone1"].desc.drone.mass * 9.81 / 4] * 4 if robots else None
     if robots:
@@ -151,7 +152,7 @@ def physics_rtf(robots: bool, sim_s: float) -> float:
 
         gait = TrotGait(world.robots["ro_dog1"].desc.base.legs, world.control_dt)
     ticks = round(sim_s / world.control_dt)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for k in range(ticks):
         if robots:
             wave = 0.3 if (k // 100) % 2 == 0 else -0.3
@@ -162,7 +163,8 @@ def physics_rtf(robots: bool, sim_s: float) -> float:
             world.apply(Command(robot="ro_arm1", tick=k,
                                 arm=[wave, 1.6, -1.6, -1.57, 0.0, 0.02, 0.02]))
         world.step()
-    return ticks * world.control_dt / (time.perf_counter() - t0)
+    sim = ticks * world.control_dt
+    return sim / (time.perf_counter() - t0), sim / (time.process_time() - c0)
 
 
 def moveto_rates(seeds: int, kinds=("dog", "car", "carwitharm", "forklift")) -> list[str]:
@@ -372,13 +374,16 @@ def demo_wall() -> float:
 def rtf_figures(args) -> list[str]:
     figures = []
     os.sched_setaffinity(0, ONE_CPU)
-    empty, four = physics_rtf(False, args.sim_s), physics_rtf(True, args.sim_s)
+    (empty, empty_cpu), (four, four_cpu) = (physics_rtf(False, args.sim_s),
+                                            physics_rtf(True, args.sim_s))
     os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
-    print(f"\nphysics on one core: 4-robot site RTF {four:.1f} vs the same site without robots "
-          f"{empty:.1f} (ratio {four / empty:.2f})")
-    figures.append(f"`bench/bench_sim.py`: physics of a 4-robot site on one core: real-time "
-                   f"factor **{four:.1f}** (site without robots {empty:.1f}; ratio "
-                   f"{four / empty:.2f})")
+    load = os.getloadavg()[0]
+    text = (f"real-time factor **{four:.1f}** wall, **{four_cpu:.1f}** per CPU second (site "
+            f"without robots {empty:.1f} / {empty_cpu:.1f}; ratio {four / empty:.2f} / "
+            f"{four_cpu / empty_cpu:.2f}; load avg {load:.1f})")
+    print(f"\nphysics on one core: 4-robot site {text}")
+    figures.append(f"`bench/bench_sim.py`: physics of a 4-robot site (legged dog walking, "
+                   f"carwitharm on wheels, drone, arm) on one core: {text}")
     lock = lockstep_rtf(args.busy_s)
     print(f"lockstep over zenoh, world on one core, 4 controllers busy: RTF {lock:.1f} "
           f"(ratio to physics alone {lock / four:.3f})")

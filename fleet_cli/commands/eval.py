@@ -204,3 +204,32 @@ def show(
     wide = console if console.is_terminal else Console(width=max(console.width, 150))
     for renderable in sample_view(run_folder, record_id, planner):
         wide.print(renderable)
+
+
+@eval_app.command("calibrate")
+def calibrate(
+    data: list[Path] = typer.Argument(
+        None, help="hand-written dev files with goals (never a held-out file)"),
+    generated: int = typer.Option(300, "--generated", min=0, help="generated tasks to add"),
+    seed: int = typer.Option(0, "--seed", help="generator seed"),
+    embedder: str = typer.Option("default", "--embedder",
+                                 help="default (MiniLM) or lexical (no model)"),
+    out: Path | None = typer.Option(None, "--out", help="default: the user cache the planner reads"),
+) -> None:
+    """Train the goal-confidence calibrator the planner uses where it is cached (seconds on CPU)."""
+    from fleet_lab.evaluation.calibrate import examples, records, train
+    from fleet_planner.symbolic.embeddings import LexicalEmbedder, default_embedder
+
+    from ..output import console
+
+    recs = records(list(data or []), generated, seed)
+    emb = LexicalEmbedder() if embedder == "lexical" else default_embedder()
+    with _progress() as progress:
+        bar = progress.add_task("grounding", total=len(recs))
+        rows = examples(recs, emb, lambda: progress.advance(bar))
+    names = ", ".join(p.name for p in data or []) or "no hand-written file"
+    cal, report = train(rows, f"{names} + {generated} generated (seed {seed}), {emb.name}")
+    path = cal.save(out)
+    console.print(f"{report.examples} examples ({report.right:.1%} inferred right); Brier on the "
+                  f"quarter left out of a check fit: heuristic confidence {report.brier_heuristic:.3f}, "
+                  f"calibrated {report.brier_calibrated:.3f}; written to {path}", highlight=False)

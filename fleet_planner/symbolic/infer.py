@@ -30,6 +30,7 @@ from typing import Any
 from protocol import names as N
 
 from ..world import WorldState
+from . import calibration
 from . import lexicon as L
 from .embeddings import Embedder
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
@@ -92,14 +93,22 @@ class Inference:
     choices: list[list[str]] = field(default_factory=list)  # alternative goal sets, best first
     notes: list[str] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)
+    calibrated: float | None = None  # the trained calibrator's probability (calibration.py)
 
     @property
-    def confidence(self) -> float:
+    def heuristic_confidence(self) -> float:
         return min((c.confidence for c in self.chosen), default=1.0 if self.missing else 0.0)
 
     @property
+    def confidence(self) -> float:
+        return self.heuristic_confidence if self.calibrated is None else self.calibrated
+
+    @property
     def ask(self) -> bool:
-        return len(self.choices) > 1 and self.confidence < ASK_BELOW
+        """Unsure by the margins, or by the calibrator (it may add a question, never drop one)."""
+        unsure = self.heuristic_confidence < ASK_BELOW or (
+            self.calibrated is not None and self.calibrated < ASK_BELOW)
+        return len(self.choices) > 1 and unsure
 
 
 # --- scoring ---------------------------------------------------------------------------------
@@ -544,6 +553,9 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     if chooser.actions and not out.goals and not out.goals.missing:
         out.goals = replace(out.goals, actions=tuple(dict.fromkeys(chooser.actions)))
     out.choices = _choices(out)
+    calibrator = calibration.load()
+    if calibrator is not None and out.chosen:
+        out.calibrated = calibrator.probability(out)
     return out
 
 

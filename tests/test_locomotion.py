@@ -6,6 +6,7 @@ gait controller."""
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import random
 import threading
@@ -80,7 +81,7 @@ def test_the_legged_dog_walks_a_metre_forward_without_falling():
     assert world.observe("ro_dog1").base[2] > 0.8 * legs.stand_height
 
 
-@pytest.mark.parametrize("kind", ["car", "forklift"])
+@pytest.mark.parametrize("kind", ["car", "carwitharm", "forklift"])
 def test_a_wheeled_base_drives_to_a_stand_point(kind):
     world = World(SITE, seed=2)
     base = _robot(world, f"ro_{kind}1", kind, "position#1", workload=5000)
@@ -143,6 +144,13 @@ def test_a_learned_legged_policy_with_a_gait_clock_walks_through_the_torchscript
     print(f"imitation loss {loss:.5f}; learned policy: {ahead:.2f} m in 2.5 s, worst tilt "
           f"{tilt:.0f} degrees")
     assert ahead > 0.4 and tilt < 25, (ahead, tilt)  # it walks (the gait: ~0.7 m)
+    if importlib.util.find_spec("onnxruntime") and importlib.util.find_spec("onnx"):
+        onnx = LearnedLegs(export(net, tmp_path / "dog.onnx"), legs, world.control_dt)
+        learned.reset()
+        obs = fresh.observe("ro_dog1")
+        for a, b in zip(learned.act((0.3, 0.0, 0.0), obs), onnx.act((0.3, 0.0, 0.0), obs),
+                        strict=True):
+            assert a == pytest.approx(b, abs=1e-4)  # the same policy from either file
 
 
 def test_a_policy_file_with_the_wrong_input_size_is_refused(tmp_path):

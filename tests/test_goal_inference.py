@@ -5,7 +5,8 @@ from fleet_planner.loop import InProcessExecutor, Mission, PlanningLoop
 from fleet_planner.symbolic.backend import SymbolicBackend
 from fleet_planner.symbolic.embeddings import LexicalEmbedder
 from fleet_planner.symbolic.feasibility import assess
-from fleet_planner.symbolic.infer import correct, infer
+from fleet_planner.symbolic.infer import infer
+from fleet_planner.symbolic.spans import correct
 from fleet_planner.world import WorldState
 from protocol.site import RobotCard, Site
 

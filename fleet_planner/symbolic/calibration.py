@@ -9,6 +9,11 @@ seconds). The weights are a JSON file in the user cache (`~/.cache/fleet/calibra
 heuristic confidence is used unchanged, so the planner works without it. The probability only
 decides the confidence reported and whether the planner asks the operator; it never changes
 which goals are chosen.
+
+Measured (bench/RESULTS.md, 2026-12-16): trained on the dev sets, where the rules are right on
+~99% of tasks, it learns to be sure, and on the held-out tasks its Brier score is worse than the
+heuristic confidence's (0.165 vs 0.111, 0.235 vs 0.163): it needs training data that the rules
+were not fitted on before it is worth installing.
 """
 
 from __future__ import annotations

@@ -19,7 +19,12 @@ next destination is, and a note says so.
 
 Each goal keeps its runner-ups and a confidence from the margin between the best and the next
 candidate; `Inference.choices` lists alternative goal sets, best first, for a question to the
-operator when the confidence is low (`ASK_BELOW`) or two readings nearly tie.
+operator when the confidence is low (`ASK_BELOW`) or two readings nearly tie. Where a trained
+calibrator is cached (calibration.py), the inference's confidence is its probability that the
+goal set is right, and a low one also asks.
+
+An action no robot has, asked on nothing present ("vacuum under the bed"), is kept in
+`GoalSet.actions` (LoSError from feasibility), not taken for a missing object.
 """
 
 from __future__ import annotations
@@ -32,27 +37,22 @@ from protocol import names as N
 from ..world import WorldState
 from . import calibration
 from . import lexicon as L
+from .clauses import Scorer, split_trailing_place
+from .clauses import views as clause_views
 from .embeddings import Embedder
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
-from .parse import SEQUENCE, SUBORDINATORS, split_clauses
 from .spans import (
-    ACTION_VERBS,
     AT_PREPS,
     CATEGORIES,
     DEST_PREPS,
     LOCK_WORDS,
-    NEED_WORDS,
     OBJECT_PREPS,
     PERSON_WORDS,
     SOURCE_PREPS,
     SPILL_WORDS,
-    STOP,
     ClauseView,
     Scored,
     Span,
-    clause_view,
-    correct,
-    lexical,
     name_words,
 )
 
@@ -61,7 +61,6 @@ PLACE_MATCH = 0.55  # a place span names a workspace at or above this score
 PLURAL_MARGIN = 0.12  # plurals and category words take every object this close to the best
 ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
 MAX_CHOICES = 4
-REPORTING = frozenset({"told", "said", "says", "say", "think", "thought", "know", "heard", "hear"})
 # The part a gating skill removes, when a task names the part: "take the wrapping off".
 PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil"),
               "unscrew": ("cap", "lid", "top"), "unlock": ("lock", "padlock", "latch")}
@@ -109,44 +108,6 @@ class Inference:
         unsure = self.heuristic_confidence < ASK_BELOW or (
             self.calibrated is not None and self.calibrated < ASK_BELOW)
         return len(self.choices) > 1 and unsure
-
-
-# --- scoring ---------------------------------------------------------------------------------
-class Scorer:
-    def __init__(self, state: WorldState, embedder: Embedder) -> None:
-        self.state = state
-        self.embedder = embedder
-        self.objects = list(state.objects)
-        self.spaces = [w.name for w in state.site.workspaces]
-
-    def rank(self, words: list[str], names: list[str]) -> list[Scored]:
-        words = [L.ORDINALS.get(w, w) for w in words]
-        if not words or not names:
-            return []
-        lex = [lexical(words, n) for n in names]
-        emb = lex if max(lex) >= 1.0 else self.embedder.similarity(
-            [" ".join(words)], [" ".join(name_words(n)) for n in names])[0]
-        out = []
-        for name, x, e in zip(names, lex, emb, strict=True):
-            digits = {w for w in words if w.isdigit()}
-            own = {w for w in name_words(name) if w.isdigit()}
-            clash = digits and own and not digits & own
-            out.append(Scored(name, x if clash else max(x, e)))
-        return sorted(out, key=lambda c: -c.score)
-
-    def score_span(self, span: Span) -> None:
-        explicit = [w for w in span.words if N.is_object(w) or N.is_workspace(w) or N.is_position(w)
-                    or N.is_user(w)]
-        head = span.words[-1] if span.words else ""
-        span.person = head in PERSON_WORDS or head.endswith(("ist", "ian"))
-        span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)
-        content = [w for w in span.words if w not in PERSON_WORDS]
-        if explicit:
-            span.objects = [Scored(w, 1.0) for w in explicit if w in self.state.objects]
-            span.places = [Scored(w, 1.0) for w in explicit if not N.is_object(w)]
-            return
-        span.objects = self.rank(content, self.objects)
-        span.places = self.rank(content, self.spaces)
 
 
 # --- choosing --------------------------------------------------------------------------------
@@ -454,47 +415,6 @@ class Chooser:
         return info is not None and info.held_by is None and self.state.where(goal.object) in goal.targets
 
 
-def _views(task: str, state: WorldState) -> list[ClauseView]:
-    skills = {s for r in state.robots.values() for s in r.skills} - {"moveto", "pick", "place"}
-    targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | skills
-    targets |= {w for n in (*state.objects, *(w.name for w in state.site.workspaces)) for w in name_words(n)}
-    known = targets | ACTION_VERBS | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE
-    known |= L.FILLER | L.PRONOUNS
-    known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
-    toks = correct(L.tokens(task), known, targets)
-    # "... so I can rinse it", "... if not, put it there": a new clause
-    toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
-            else t for i, t in enumerate(toks)]
-    # "I was told that the paper should be...": what was said is a clause of its own
-    toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in REPORTING else t
-            for i, t in enumerate(toks)]
-    toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
-                                                 or (t == "mean" and toks[i - 1:i] == ["i"]))]
-    nouns = frozenset(w for n in (*state.objects, *(w.name for w in state.site.workspaces))
-                      for w in name_words(n))
-    views = []
-    for sub, t in split_clauses(toks):
-        views.append(clause_view(t, skills, nouns))
-        views[-1].before = sub in ("once", "when", "after", "until")
-    return views
-
-
-def _split_trailing_place(view: ClauseView, scorer: Scorer) -> None:
-    """"move the grand piano backstage": an object phrase that ends in a workspace's name."""
-    out: list[Span] = []
-    for s in view.spans:
-        if s.prep is None and len(s.words) >= 2:
-            tail = scorer.rank(s.words[-1:], scorer.spaces)
-            head = scorer.rank(s.words[:-1], scorer.objects)
-            if tail and head and lexical(s.words[-1:], tail[0].name) >= 1.0 and head[0].score >= 0.8:
-                out += [Span(None, s.words[:-1], 0), Span("to", s.words[-1:], 0)]
-                continue
-        out.append(s)
-    for i, s in enumerate(out):
-        s.index = i
-    view.spans = out
-
-
 def _merge(views: list[ClauseView]) -> list[ClauseView]:
     """A verbless bit joins the clause before: place words ("(operating room)") as its
     destination, and the objects of "lay the table: a plate and a mug" as its objects."""
@@ -523,11 +443,11 @@ def _merge(views: list[ClauseView]) -> list[ClauseView]:
 def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None) -> Inference:
     scorer = Scorer(state, embedder)
     chooser = Chooser(state, scorer, requester)
-    views = _views(task, state)
+    views = clause_views(task, state)
     for v in views:
         for s in v.spans:
             scorer.score_span(s)
-        _split_trailing_place(v, scorer)
+        split_trailing_place(v, scorer)
         for s in v.spans:
             if not s.objects and not s.places:
                 scorer.score_span(s)

@@ -1,0 +1,108 @@
+"""Task text to clause views with scored spans, for goal inference (infer.py): the tokens
+(typo-corrected against this site's words), their clauses (what was said after "told that" is
+a clause of its own), each clause's view (spans.clause_view), and the Scorer that ranks each
+span's objects and workspaces (lexical evidence, else the sentence model, whichever is higher).
+"""
+
+from __future__ import annotations
+
+from protocol import names as N
+
+from ..world import WorldState
+from . import lexicon as L
+from .embeddings import Embedder
+from .parse import SEQUENCE, SUBORDINATORS, split_clauses
+from .spans import (
+    ACTION_VERBS,
+    CATEGORIES,
+    NEED_WORDS,
+    PERSON_WORDS,
+    STOP,
+    ClauseView,
+    Scored,
+    Span,
+    clause_view,
+    correct,
+    lexical,
+    name_words,
+)
+
+REPORTING = frozenset({"told", "said", "says", "say", "think", "thought", "know", "heard", "hear"})
+
+
+class Scorer:
+    def __init__(self, state: WorldState, embedder: Embedder) -> None:
+        self.state = state
+        self.embedder = embedder
+        self.objects = list(state.objects)
+        self.spaces = [w.name for w in state.site.workspaces]
+
+    def rank(self, words: list[str], names: list[str]) -> list[Scored]:
+        words = [L.ORDINALS.get(w, w) for w in words]
+        if not words or not names:
+            return []
+        lex = [lexical(words, n) for n in names]
+        emb = lex if max(lex) >= 1.0 else self.embedder.similarity(
+            [" ".join(words)], [" ".join(name_words(n)) for n in names])[0]
+        out = []
+        for name, x, e in zip(names, lex, emb, strict=True):
+            digits = {w for w in words if w.isdigit()}
+            own = {w for w in name_words(name) if w.isdigit()}
+            clash = digits and own and not digits & own
+            out.append(Scored(name, x if clash else max(x, e)))
+        return sorted(out, key=lambda c: -c.score)
+
+    def score_span(self, span: Span) -> None:
+        explicit = [w for w in span.words if N.is_object(w) or N.is_workspace(w) or N.is_position(w)
+                    or N.is_user(w)]
+        head = span.words[-1] if span.words else ""
+        span.person = head in PERSON_WORDS or head.endswith(("ist", "ian"))
+        span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)
+        content = [w for w in span.words if w not in PERSON_WORDS]
+        if explicit:
+            span.objects = [Scored(w, 1.0) for w in explicit if w in self.state.objects]
+            span.places = [Scored(w, 1.0) for w in explicit if not N.is_object(w)]
+            return
+        span.objects = self.rank(content, self.objects)
+        span.places = self.rank(content, self.spaces)
+
+
+def views(task: str, state: WorldState) -> list[ClauseView]:
+    skills = {s for r in state.robots.values() for s in r.skills} - {"moveto", "pick", "place"}
+    targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | skills
+    targets |= {w for n in (*state.objects, *(w.name for w in state.site.workspaces)) for w in name_words(n)}
+    known = targets | ACTION_VERBS | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE
+    known |= L.FILLER | L.PRONOUNS
+    known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
+    toks = correct(L.tokens(task), known, targets)
+    # "... so I can rinse it", "... if not, put it there": a new clause
+    toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
+            else t for i, t in enumerate(toks)]
+    # "I was told that the paper should be...": what was said is a clause of its own
+    toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in REPORTING else t
+            for i, t in enumerate(toks)]
+    toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
+                                                 or (t == "mean" and toks[i - 1:i] == ["i"]))]
+    nouns = frozenset(w for n in (*state.objects, *(w.name for w in state.site.workspaces))
+                      for w in name_words(n))
+    views = []
+    for sub, t in split_clauses(toks):
+        views.append(clause_view(t, skills, nouns))
+        views[-1].before = sub in ("once", "when", "after", "until")
+    return views
+
+
+def split_trailing_place(view: ClauseView, scorer: Scorer) -> None:
+    """"move the grand piano backstage": an object phrase that ends in a workspace's name."""
+    out: list[Span] = []
+    for s in view.spans:
+        if s.prep is None and len(s.words) >= 2:
+            tail = scorer.rank(s.words[-1:], scorer.spaces)
+            head = scorer.rank(s.words[:-1], scorer.objects)
+            if tail and head and lexical(s.words[-1:], tail[0].name) >= 1.0 and head[0].score >= 0.8:
+                out += [Span(None, s.words[:-1], 0), Span("to", s.words[-1:], 0)]
+                continue
+        out.append(s)
+    for i, s in enumerate(out):
+        s.index = i
+    view.spans = out

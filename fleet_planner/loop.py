@@ -171,6 +171,10 @@ class PlanningLoop:
     parallel: bool = False
     busy_retry_s: float = 0.2  # first pause before calling a busy robot again (doubles to 2 s)
     settle_s: float = 3.0  # at the end, how long the robots' own reports are awaited
+    # A robot of this mission's fleet that is gone when a signal comes (a router restart, a
+    # lost link) is awaited this long and the step planned again: its absence, not the task,
+    # may be what made the task look impractical. The service passes its link-loss grace.
+    rejoin_s: float = 0.0
 
     def run(self, mission: Mission, cancel: threading.Event | None = None,
             initial: WorldState | None = None) -> MissionRecord:
@@ -179,7 +183,8 @@ class PlanningLoop:
         state = initial or self._current(None)
         self.backend.start(mission, self._env(state))
         memory: list[StepRecord] = []
-        failures = settles = stale = 0
+        failures = settles = stale = rejoins = 0
+        seen = {c.name for c in self.fleet()}  # this mission's robots, to notice who went
         while True:
             if cancel.is_set():
                 return self._end(mission, memory, state, M.MissionState.CANCELLED, "cancelled")
@@ -187,6 +192,7 @@ class PlanningLoop:
                 return self._end(mission, memory, state, M.MissionState.STEP_LIMIT,
                                  f"stopped after {mission.max_steps} steps")
             state = self._current(state)
+            seen |= {c.name for c in self.fleet()}
             record = StepRecord(step=mission.first_step + len(memory))
             memory.append(record)
             action, state = self._accepted_proposal(mission, state, memory, record)
@@ -199,12 +205,18 @@ class PlanningLoop:
                 memory.pop()  # the robots' reports changed the world: ask again
                 settles += 1
                 continue
+            if action.is_signal and not action.is_end and rejoins < 3 and \
+                    self._rejoined(seen, cancel):
+                memory.pop()  # a robot that had gone is back: plan this step again
+                rejoins += 1
+                continue
             if action.is_signal:
                 self._emit(M.Signalled(step=record.step, signal=action.skill,
                                        reason=record.attempts[-1].raw))
                 outcome = (M.MissionState.SUCCEEDED if action.is_end
                            else M.MissionState.IMPRACTICAL)
-                lost = [] if action.is_end else self._lost_robots(memory)
+                lost = [] if action.is_end else sorted(
+                    set(self._lost_robots(memory)) | self._gone(seen))
                 if lost:  # feasible with them: the loss is the reason, not "impractical"
                     return self._end(mission, memory, state, M.MissionState.ROBOT_LOST,
                                      f"lost {', '.join(lost)} (without them: {action.skill})")
@@ -241,6 +253,20 @@ class PlanningLoop:
         return sorted({s.action.robot for s in steps if s.action is not None and s.result
                        and str(s.result.code) == M.SkillErrorCode.ROBOT_LOST.value
                        and s.action.robot not in here})
+
+    def _gone(self, seen: set[str]) -> set[str]:
+        return seen - {c.name for c in self.fleet()}
+
+    def _rejoined(self, seen: set[str], cancel: threading.Event) -> bool:
+        """Wait up to `rejoin_s` for this mission's robots that are gone; True if any came
+        back (the step is then planned again)."""
+        gone = self._gone(seen)
+        deadline = time.monotonic() + self.rejoin_s
+        while gone and not cancel.is_set() and time.monotonic() < deadline:
+            time.sleep(0.1)
+            if self._gone(seen) < gone:
+                return True
+        return False
 
     def _plan_ahead(self, action: Action) -> list[Action]:
         """The backend's plan from this action on, if it has one; else just the action."""

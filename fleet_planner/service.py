@@ -394,7 +394,8 @@ class MissionService:
             loop = PlanningLoop(run.backend, self._executor, self.site, self.registry.cards,
                                 on_event=lambda e: self._emit(run, publisher, e),
                                 call_timeout_s=self._call_timeout, belief=self.belief,
-                                book=self.book, parallel=self._parallel)
+                                book=self.book, parallel=self._parallel,
+                                rejoin_s=self._link_loss.grace_s)
             loop.run(run.mission, run.cancel)
         except Exception as exc:  # a planner bug ends this mission, not the service
             log.exception("mission %s crashed", run.mission.mission_id)

@@ -125,7 +125,25 @@ def test_a_robot_that_leaves_is_gone_at_the_next_step():
     record = loop.run(Mission("x"))
     assert record.steps[1].attempts[0].code == "UE_robot"
     assert [c.name for c in backend.seen[-1].env.robots] == ["ro_dog"]
-    assert record.state == M.MissionState.IMPRACTICAL
+    # feasible with the arm: its loss is the reason, not an impractical task
+    assert record.state == M.MissionState.ROBOT_LOST
+    assert "lost ro_arm" in record.reason and "LoAError" in record.reason
+
+
+def test_a_robot_back_within_the_rejoin_time_gets_the_step_planned_again():
+    loop, backend, _, fleet = make([PLAN[0], "LoAError()", *PLAN[1:]], rejoin_s=10.0)
+    original = backend.propose
+
+    def propose(ctx):
+        if len(backend.seen) == 1:
+            fleet.remove(ARM)  # a router restart: the arm's token is gone for a while
+            threading.Timer(0.3, fleet.append, [ARM]).start()
+        return original(ctx)
+
+    backend.propose = propose
+    record = loop.run(Mission("x"))
+    assert record.state == M.MissionState.SUCCEEDED, record.reason
+    assert [c.name for c in backend.seen[2].env.robots] == ["ro_dog", "ro_arm"]
 
 
 def test_missions_sharing_a_belief_see_each_others_effects():

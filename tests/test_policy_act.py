@@ -53,7 +53,7 @@ def test_recorded_demonstrations_are_a_lerobot_dataset(trained):
     ds = load_dataset(cfg.dataset)
     assert ds.meta.total_episodes == 3 and ds.meta.fps == 50 and len(ds) == rec.frames
     item = ds[0]
-    assert item[STATE].shape == (7,) and item[ENV].shape == (18,) and item[ACTION].shape == (7,)
+    assert item[STATE].shape == (7,) and item[ENV].shape == (27,) and item[ACTION].shape == (7,)
     # the demonstration starts from the arm's randomized start, not from its rest pose
     assert item["task"].startswith("pick up the obj_")
 

@@ -10,6 +10,10 @@ is fed at run time, one definition for both (lerobot feature names, float32 vect
   the yaw between the gripper's closing direction and the object (18). The relative terms are
   servo errors that a policy reads almost linearly (zero when the hand is on the object and
   aligned with it): the grasp is precise without the network learning the forward kinematics.
+  Last the same errors in joint space: the arm's own inverse kinematics to above the object
+  (5, the roll across its yaw) and above the goal (joints 1-4), minus the joints now; zeros
+  where the point is out of reach (27). The policy still learns when to go where, at what
+  height, when to close and lift: the phases of the skill.
 - `action`: the seven joint targets the arm is commanded at the control rate.
 
 No torch here: the sim driver imports this without the [policy] extra.
@@ -23,7 +27,7 @@ from dataclasses import dataclass
 
 from protocol.sim import ArmSpec, Observation
 
-from ..drivers.sim_control import ArmModel
+from ..drivers.sim_control import ArmModel, Unreachable
 
 STATE = "observation.state"
 ENV = "observation.environment_state"
@@ -32,7 +36,9 @@ IMAGE_PREFIX = "observation.images."
 STATE_NAMES = ("j1", "j2", "j3", "j4", "j5", "finger_l", "finger_r")
 ENV_NAMES = ("obj_x", "obj_y", "obj_z", "obj_cos2yaw", "obj_sin2yaw", "obj_half_height",
              "obj_half_width", "goal_x", "goal_y", "goal_z", "obj_dx", "obj_dy", "obj_dz",
-             "goal_dx", "goal_dy", "goal_dz", "grip_cos2yaw", "grip_sin2yaw")
+             "goal_dx", "goal_dy", "goal_dz", "grip_cos2yaw", "grip_sin2yaw",
+             *(f"obj_dq{i}" for i in range(1, 6)), *(f"goal_dq{i}" for i in range(1, 5)))
+APPROACH = 0.1  # the joint errors aim the tool centre this far above the object's top
 ACTION_NAMES = tuple(f"{j}.target" for j in STATE_NAMES)
 MANIPULATION_SKILLS = ("pick", "place", "wipe")
 
@@ -96,6 +102,24 @@ def env_vector(obs: Observation, spec: ArmSpec, target: Target, on_base: bool = 
     tcp = local(arm.fk(obs.q, arm.frame(obs.base)))
     # the gripper closes across yaw + q1 - q5 (sim_control.ArmModel.ik's roll)
     grip = 2 * (oyaw - (yaw + obs.q[0] - obs.q[4]))
+    frame = arm.frame(obs.base)
+    q_obj = _joint_error(arm, frame, obs.q, (x, y, z + hh + APPROACH), oyaw)
+    q_goal = _joint_error(arm, frame, obs.q, (target.goal[0], target.goal[1],
+                                              target.goal[2] + 2 * hh + APPROACH), 0.0)[:4]
     return [*obj, math.cos(rel), math.sin(rel), hh, hw, *goal,
             *(a - b for a, b in zip(obj, tcp, strict=True)),
-            *(a - b for a, b in zip(goal, tcp, strict=True)), math.cos(grip), math.sin(grip)]
+            *(a - b for a, b in zip(goal, tcp, strict=True)), math.cos(grip), math.sin(grip),
+            *q_obj, *q_goal]
+
+
+def _joint_error(arm: ArmModel, frame, q: Sequence[float], p, grasp_yaw: float
+                 ) -> list[float]:
+    """IK(p) - q for the five arm joints (joint 1 wrapped to +-pi, the roll to +-pi/2)."""
+    try:
+        goal = arm.ik(tuple(p), grasp_yaw, frame)
+    except Unreachable:
+        return [0.0] * 5
+    d = [g - v for g, v in zip(goal, q[:5], strict=True)]
+    d[0] = (d[0] + math.pi) % (2 * math.pi) - math.pi
+    d[4] = (d[4] + math.pi / 2) % math.pi - math.pi / 2
+    return d

@@ -3,9 +3,10 @@ environment builds UP's engine factory only on first use: the same plans as befo
 engines, no plan, a timeout that ends the solver's processes, and the environment holding what
 UP's own Environment holds (so a UP upgrade that adds a field fails here, not in a mission)."""
 
+import inspect
 import os
+import re
 import subprocess
-import sys
 
 import pytest
 
@@ -71,12 +72,12 @@ def test_a_timeout_on_both_engines_is_a_planner_error_and_leaves_no_solver_runni
 
 
 def test_the_lazy_environment_holds_what_ups_environment_holds():
-    probe = ("import unified_planning.environment as e\n"
-             "from fleet_planner.symbolic import upmodel\n"
-             "lazy, real = upmodel.get_environment(), e.Environment()\n"
-             "assert type(lazy) is upmodel.LazyFactoryEnvironment, type(lazy)\n"
-             "assert sorted(vars(lazy)) == sorted(vars(real)), (sorted(vars(lazy)), sorted(vars(real)))\n"
-             "assert type(lazy.factory) is type(real.factory)\n")
-    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60,
-                          check=False)
-    assert done.returncode == 0, done.stderr[-1500:]
+    # UP's constructor read as text: building a real Environment would import the engines (~1 s)
+    from unified_planning.environment import Environment
+
+    from fleet_planner.symbolic import upmodel
+
+    fields = set(re.findall(r"self\.(_\w+)\s*(?::[^=\n]+)?=", inspect.getsource(Environment.__init__)))
+    lazy = upmodel.LazyFactoryEnvironment()
+    assert set(vars(lazy)) == fields and lazy._factory is None  # built on first use only
+    assert isinstance(upmodel.get_environment(), Environment)

@@ -173,7 +173,6 @@ def moveto_rates(seeds: int, kinds=("dog", "car", "carwitharm", "forklift")) -> 
     falls."""
     import random
 
-    from robot_agent.drivers.sim_control import route
     from robot_agent.drivers.sim_link import Lockstep, SkillAbort
     from robot_agent.drivers.sim_skills import SimSkills
     from sim_world.local import LocalLink
@@ -196,10 +195,7 @@ def moveto_rates(seeds: int, kinds=("dog", "car", "carwitharm", "forklift")) -> 
             sk.probe = link.probe
             from protocol.sim import stand_point
             gx, gy, _ = stand_point(reply.description, reply.layout.position(goal))
-            b = reply.description.base
-            path = [tuple(reply.first.base[:2]), *route(
-                reply.first.base[:2], (gx, gy), reply.layout.furniture, reply.layout.aisle_y,
-                b.half_length + 0.1)]
+            path = [tuple(reply.first.base[:2]), *sk.plan_route(reply.first, (gx, gy))]
             track_err = [0.0]
             real_send = link.send
 

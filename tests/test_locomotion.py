@@ -92,6 +92,19 @@ def test_a_wheeled_base_drives_to_a_stand_point(kind):
     assert base.position == "position#5"
 
 
+def test_a_wheeled_base_drives_round_an_object_lying_in_its_way():
+    site = SITE.model_copy(update={"objects": [
+        *SITE.objects, SITE.objects[0].model_validate(
+            {"name": "obj_brick", "position": "position#3", "weight": 2000})]})
+    world = World(site, seed=2)
+    car = _robot(world, "ro_car1", "car", "position#2", workload=5000)
+    brick = world.observe("ro_car1").objects["obj_brick"][:2]
+    out = car.moveto("none", "position#4")  # the straight line runs over the brick
+    assert out.ok, out.message
+    moved = world.observe("ro_car1").objects["obj_brick"][:2]
+    assert math.dist(brick, moved) < 0.01  # not pushed aside: driven round
+
+
 def test_a_dog_carries_a_load_an_arm_placed_on_its_back():
     world = World(SITE, seed=3)
     arm = _robot(world, "ro_arm1", "arm", "position#11", workload=2000)

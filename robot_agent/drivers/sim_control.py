@@ -170,6 +170,45 @@ def route(start: Sequence[float], goal: Sequence[float], furniture: Sequence[Lay
     return [(start[0], aisle_y), (goal[0], aisle_y), (goal[0], goal[1])]
 
 
+def around(path: list[tuple[float, float]], start: Sequence[float],
+           obstacles: Sequence[tuple[float, float, float]], clearance: float
+           ) -> list[tuple[float, float]]:
+    """The path with waypoints beside each obstacle (x, y, radius) a leg passes too close to:
+    `clearance` plus its radius out from it, on the side the leg already passes. Obstacles at
+    the start or the goal are left alone (the robot is there, or is sent onto it)."""
+    out, a = [], (start[0], start[1])
+    for b in path:
+        for ox, oy, r in sorted(obstacles, key=lambda o: math.dist(a, o[:2])):
+            keep = clearance + r
+            if min(math.dist(a, (ox, oy)), math.dist(b, (ox, oy))) < keep:
+                continue
+            px, py = _closest(a, b, (ox, oy))
+            d = math.hypot(px - ox, py - oy)
+            if d >= keep:
+                continue
+            if d < 1e-6:  # straight through its centre: pass on the left of the leg
+                ux, uy = -(b[1] - a[1]), b[0] - a[0]
+                d = math.hypot(ux, uy) or 1.0
+                px, py = ox + ux / d * 1e-3, oy + uy / d * 1e-3
+                d = 1e-3
+            # two points, before and after it: the base passes it side on, parallel to the leg
+            nx, ny = (px - ox) / d * keep, (py - oy) / d * keep
+            length = math.dist(a, b) or 1.0
+            tx, ty = (b[0] - a[0]) / length * keep, (b[1] - a[1]) / length * keep
+            out += [(ox + nx - tx, oy + ny - ty), (ox + nx + tx, oy + ny + ty)]
+            a = out[-1]
+        out.append(b)
+        a = b
+    return out
+
+
+def _closest(a: Sequence[float], b: Sequence[float], p: Sequence[float]) -> tuple[float, float]:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    n = dx * dx + dy * dy or 1e-9
+    t = max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / n))
+    return a[0] + t * dx, a[1] + t * dy
+
+
 def _crosses(a: Sequence[float], b: Sequence[float], f: LayoutFurniture, margin: float) -> bool:
     x0, x1 = f.center[0] - f.size[0] / 2 - margin, f.center[0] + f.size[0] / 2 + margin
     y0, y1 = f.center[1] - f.size[1] / 2 - margin, f.center[1] + f.size[1] / 2 + margin

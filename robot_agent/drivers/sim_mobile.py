@@ -17,8 +17,10 @@ from protocol.sim import LayoutPosition, Observation, stand_point
 
 from ..driver import SkillOutcome
 from .sim_arm import fail, xyz_text
-from .sim_control import BaseLaw, DroneController, inside, lerp, route, yaw_of
+from .sim_control import BaseLaw, DroneController, around, inside, lerp, route, yaw_of
 from .sim_link import Lockstep
+
+FLOOR_Z = 0.02  # an object whose bottom is this near the floor lies in a wheeled base's way
 
 
 class MobileSkills:
@@ -39,9 +41,7 @@ class MobileSkills:
                                           f"inside {f.workspace}'s {f.kind}")
         with self.session() as ls:
             self._check_cargo(ls.obs, cargo)
-            start = ls.obs.base[:2]
-            path = route(start, (gx, gy), self.layout.furniture, self.layout.aisle_y,
-                         self.desc.base.half_length + 0.1)
+            path = self.plan_route(ls.obs, (gx, gy), cargo)
             law = BaseLaw(self.desc.base.max_speed * 0.8)
             self.drive.reset()
             for i, wp in enumerate(path):
@@ -50,6 +50,20 @@ class MobileSkills:
             self._check_cargo(ls.obs, cargo, arrived=True)
             self.position = position
             return SkillOutcome.success(f"at {position}", error_m=err, sim_s=ls.elapsed)
+
+    def plan_route(self, obs: Observation, goal: tuple[float, float], cargo: str = N.NONE
+                   ) -> list[tuple[float, float]]:
+        """Waypoints to the goal: round the furniture (route), and for wheels, which cannot
+        climb over anything, round the objects lying on the floor as well."""
+        base = self.desc.base
+        path = route(obs.base[:2], goal, self.layout.furniture, self.layout.aisle_y,
+                     base.half_length + 0.1)
+        if base.drive != "wheels":
+            return path
+        # an observation gives half width and height: its length taken as up to twice the width
+        lying = [(v[0], v[1], 2 * v[5]) for name, v in obs.objects.items()
+                 if name != cargo and v[2] - v[4] < FLOOR_Z]
+        return around(path, obs.base[:2], lying, base.half_length + 0.1)
 
     def _drive(self, ls: Lockstep, law: BaseLaw, goal, yaw: float, *, final: bool,
                position: str) -> None:

@@ -8,7 +8,15 @@ import json
 import pytest
 import yaml
 
-from fleet_lab.data.humanset import BATCHES, HELD_OUT_EVERY, HERE, SIGNALS, HumanSetError, read_tasks
+from fleet_lab.data.humanset import (
+    BATCHES,
+    HELD_OUT_EVERY,
+    HELD_OUT_ONLY,
+    HERE,
+    SIGNALS,
+    HumanSetError,
+    read_tasks,
+)
 from protocol.messages import GoalSpec
 
 
@@ -17,12 +25,15 @@ def test_each_batch_parses_and_its_split_is_every_fourth_task(suffix):
     tasks_file, prefix = BATCHES[suffix]
     sites = yaml.safe_load((HERE / "sites.yaml").read_text(encoding="utf-8"))
     tasks = read_tasks(HERE / tasks_file)
-    assert len(tasks) >= 100 and {t.site for t in tasks} <= set(sites)
+    assert len(tasks) >= (80 if suffix in HELD_OUT_ONLY else 100) and {t.site for t in tasks} <= set(sites)
     for t in tasks:
         if not t.goals[0].endswith("Error"):
             assert all(GoalSpec.parse(g) for g in t.goals), t
         else:
             assert t.goals[0] in SIGNALS.values()
+    if suffix in HELD_OUT_ONLY:  # held out whole: no dev part to compare
+        assert not (HERE / f"dev{suffix}.jsonl").exists()
+        return
     lines = (HERE / f"dev{suffix}.jsonl").read_text(encoding="utf-8").splitlines()
     dev = [json.loads(line)["id"] for line in lines]
     kept = [k for k in range(len(tasks)) if k % HELD_OUT_EVERY != HELD_OUT_EVERY - 1]

@@ -3,14 +3,17 @@
 Sources (ours, hand-written, not from fleet_lab/datagen): `human/sites.yaml` (sites and teams in
 a compact form) and the task files (`site | goals | task` per line): `human/tasks.txt`, and
 `human/tasks_b.txt`, a second batch written by another hand in other styles before the inference
-was changed against it (built into `dev_b.jsonl` / `heldout_b.jsonl`, ids `humanb-...`).
+was changed against it (built into `dev_b.jsonl` / `heldout_b.jsonl`, ids `humanb-...`), and
+`human/tasks_c.txt`, a third batch written before the learned candidate ranker, ALL of it held
+out (`heldout_c.jsonl`, ids `humanc-...`; no dev part).
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
 uses for goal-condition success. Every fourth task is held out (`heldout.jsonl`); the rest is
-`dev.jsonl` (per batch).
+`dev.jsonl` (per batch; batches in HELD_OUT_ONLY are held out whole).
 
     python -m fleet_lab.data.humanset   # rewrites fleet_lab/data/human/{dev,heldout}{,_b}.jsonl
+                                        # and heldout_c.jsonl
 """
 
 from __future__ import annotations
@@ -36,7 +39,9 @@ from ..multiplan import record_to_dict
 HERE = Path(__file__).parent / "human"
 SIGNALS = {"LoO": "LoOError", "LoS": "LoSError", "LoL": "LoLError", "LoA": "LoAError"}
 HELD_OUT_EVERY = 4  # task k (0-based) with k % 4 == 3 is held out
-BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb")}  # suffix: file, id prefix
+BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
+           "_c": ("tasks_c.txt", "humanc")}  # suffix: file, id prefix
+HELD_OUT_ONLY = {"_c"}  # batches held out whole: no dev part, nothing tuned on them
 
 
 class HumanSetError(FleetError):
@@ -124,10 +129,12 @@ def build(out_dir: Path = HERE, suffix: str = "") -> tuple[int, int]:
         row = record_to_dict(site, robots, plan, task=task.text, scenario=task.site,
                              record_id=f"{prefix}-{k + 1:03d}-{task.site}")
         row["Goals"] = [] if task.goals[0].endswith("Error") else task.goals
-        (held if k % HELD_OUT_EVERY == HELD_OUT_EVERY - 1 else dev).append(json.dumps(row))
+        whole = suffix in HELD_OUT_ONLY
+        (held if whole or k % HELD_OUT_EVERY == HELD_OUT_EVERY - 1 else dev).append(json.dumps(row))
     if errors:
         raise HumanSetError("\n".join(errors))
-    (out_dir / f"dev{suffix}.jsonl").write_text("\n".join(dev) + "\n", encoding="utf-8")
+    if dev:
+        (out_dir / f"dev{suffix}.jsonl").write_text("\n".join(dev) + "\n", encoding="utf-8")
     (out_dir / f"heldout{suffix}.jsonl").write_text("\n".join(held) + "\n", encoding="utf-8")
     return len(dev), len(held)
 

@@ -231,72 +231,43 @@ def _to_polyline(p, path) -> float:
 
 
 def legged_policies(trials: int, ticks: int, steps: int, work: Path) -> str:
-    """The learned legged policy (MLP imitating the trot gait, clocked layout, ONNX) against the
-    gait controller on the same trials: distance walked in 5 s, falls."""
-    import random
-
+    """The learned legged policy (MLP imitating the trot gait on an open floor, clocked layout,
+    ONNX) against the gait controller on the same trials on the bench site: distance walked in
+    5 s, falls."""
+    from fleet_cli.legged import dog_world, train_imitation, walk
     from robot_agent.policies.gait import TrotGait
-    from robot_agent.policies.gait_imitation import export, imitation_pairs, train_mlp
     from robot_agent.policies.locomotion import LearnedLegs
 
+    made = train_imitation(work / "dog.onnx", walks=3, ticks=ticks, steps=steps)
     site = Site.model_validate(SITE)
-    t0 = time.monotonic()
-    xs, ys = [], []
-    for seed in range(3):  # three walks, commands changing every 2 s
-        world, legs = _dog_world(site, seed, "position#1")
-        x, y = imitation_pairs(lambda t, w=world: _dog_step(w, t), world.observe("ro_dog1"),
-                               legs, world.control_dt, ticks, random.Random(seed))
-        xs += x
-        ys += y
-    net, loss = train_mlp(xs, ys, steps=steps)
-    path = export(net, work / "dog.onnx")
-    trained = time.monotonic() - t0
     commands = [(0.3, 0.0, 0.0), (0.2, 0.0, 0.3), (0.35, 0.0, -0.3), (0.15, 0.0, 0.0)]
     starts = ["position#1", "position#2", "position#4"]
     results = {"gait": [], "learned": []}
     for k in track(range(trials), description="legged policies"):
         cmd, start = commands[k % len(commands)], starts[k % len(starts)]
         for name in results:
-            world, legs = _dog_world(site, 100 + k, start)
+            world, legs = dog_world(site, 100 + k, start)
             policy = TrotGait(legs, world.control_dt) if name == "gait" else \
-                LearnedLegs(path, legs, world.control_dt)
-            results[name].append(_walk_5s(world, policy, cmd))
+                LearnedLegs(made.path, legs, world.control_dt)
+            results[name].append(walk(world, legs, policy, cmd, 5.0))
     row = []
     for name, runs in results.items():
         dist = [d for d, _ in runs]
         row.append(f"{name} {statistics.mean(dist):.2f} m mean (min {min(dist):.2f}), falls "
                    f"{sum(f for _, f in runs)}/{len(runs)}")
+    # a perfect follower's displacement: the chord of the commanded arc
+    ideal = statistics.mean(_chord(*commands[k % len(commands)], 5.0) for k in range(trials))
     learned, gait = (statistics.mean(d for d, _ in results[n]) for n in ("learned", "gait"))
-    return (f"over {trials} walks of 5 s (4 commands, 3 starts): {'; '.join(row)}; distance "
-            f"ratio learned/gait **{learned / gait:.2f}**; imitation {len(xs)} pairs, {steps} "
-            f"steps, loss {loss:.5f}, {trained:.0f} s to record and train (ONNX policy)")
+    return (f"over {trials} walks of 5 s (4 commands, 3 starts; the commands' own arcs "
+            f"{ideal:.2f} m): {'; '.join(row)}; distance ratio learned/gait "
+            f"**{learned / gait:.2f}**; imitation {made.pairs} pairs, {steps} "
+            f"steps, loss {made.loss:.5f}, {made.seconds:.0f} s to record and train (ONNX)")
 
 
-def _dog_world(site: Site, seed: int, start: str):
-    world = World(site, seed=seed)
-    desc = world.add_robot(SpawnRequest(robot="ro_dog1", kind="dog", workload=1000,
-                                        position=start))
-    return world, desc.base.legs
-
-
-def _dog_step(world: World, targets):
-    world.apply(Command(robot="ro_dog1", tick=world.tick, legs=targets))
-    world.step()
-    return world.observe("ro_dog1")
-
-
-def _walk_5s(world: World, policy, command) -> tuple[float, bool]:
-    """Distance walked in 5 s (the base's displacement) and whether it fell (tilt past ~53
-    degrees or the trunk low: the sim driver's fall test)."""
-    from robot_agent.policies.locomotion import projected_gravity
-
-    obs = world.observe("ro_dog1")
-    x0, stand = obs.base[:2], world.robots["ro_dog1"].desc.base.legs.stand_height
-    for _ in range(round(5.0 / world.control_dt)):
-        obs = _dog_step(world, policy.act(command, obs))
-        if -projected_gravity(obs)[2] < 0.6 or obs.base[2] < 0.55 * stand:
-            return math.dist(obs.base[:2], x0), True
-    return math.dist(obs.base[:2], x0), False
+def _chord(vx: float, _vy: float, wz: float, seconds: float) -> float:
+    if abs(wz) < 1e-9:
+        return vx * seconds
+    return abs(2 * vx / wz * math.sin(wz * seconds / 2))
 
 
 def lockstep_rtf(seconds: float) -> float:

@@ -178,3 +178,16 @@ def test_a_policy_file_with_the_wrong_input_size_is_refused(tmp_path):
     with pytest.raises(PolicyError, match="takes 30 inputs"):
         LearnedLegs(path, legs)
     assert PERIOD_S == CLOCK_PERIOD_S  # the clock a learned policy keeps is the gait's
+
+
+def test_fleet_train_legged_refuses_a_policy_file_it_cannot_write(tmp_path):
+    import subprocess
+    import sys
+
+    from fleetproc import ROOT, child_env
+
+    out = subprocess.run([sys.executable, "-m", "fleet_cli", "train", "legged", "--out",
+                          str(tmp_path / "dog.txt")], cwd=ROOT, env={**child_env(), "COLUMNS": "400"},
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and "name it .pt (TorchScript) or .onnx" in out.stderr
+    assert not list(tmp_path.iterdir())  # nothing written

@@ -167,10 +167,11 @@ def physics_rtf(robots: bool, sim_s: float) -> tuple[float, float]:
     return sim / (time.perf_counter() - t0), sim / (time.process_time() - c0)
 
 
-def moveto_rates(seeds: int, kinds=("dog", "car", "carwitharm", "forklift")) -> list[str]:
+def moveto_rates(seeds: int, kinds=("dog", "car", "carwitharm", "forklift"),
+                 locomotion: str | None = None) -> list[str]:
     """moveto between random positions (ground and table) in a world in this process: success,
     simulated time to goal, path tracking error (largest distance from the planned route),
-    falls."""
+    falls. `locomotion`: a learned legged policy file the dog walks with."""
     import random
 
     from robot_agent.drivers.sim_link import Lockstep, SkillAbort
@@ -189,7 +190,7 @@ def moveto_rates(seeds: int, kinds=("dog", "car", "carwitharm", "forklift")) -> 
             world = World(site, seed=seed)
             link = LocalLink(world)
             reply = link.open(SpawnRequest(robot="ro_x", kind=kind, workload=1000, position=start))
-            sk = SimSkills(reply.description, reply.layout, None, start)
+            sk = SimSkills(reply.description, reply.layout, None, start, locomotion)
             sk.session = lambda sk=sk, link=link: Lockstep(link, threading.Event(),
                                                            time.monotonic() + 300, sk.desc)
             sk.probe = link.probe
@@ -212,7 +213,8 @@ def moveto_rates(seeds: int, kinds=("dog", "car", "carwitharm", "forklift")) -> 
             except SkillAbort as exc:
                 causes[exc.code.value] += 1
         rate = ok / seeds
-        rows.append(f"{kind} {100 * rate:.0f}% (time to goal {statistics.mean(times or [0]):.1f} "
+        label = f"{kind} (learned policy)" if locomotion else kind
+        rows.append(f"{label} {100 * rate:.0f}% (time to goal {statistics.mean(times or [0]):.1f} "
                     f"s sim, path error mean {statistics.mean(errors or [0]):.2f} m / max "
                     f"{max(errors or [0]):.2f} m, falls {causes.get('fell', 0)}, other failures "
                     f"{dict((k, v) for k, v in causes.items() if k != 'fell')})")
@@ -238,7 +240,7 @@ def legged_policies(trials: int, ticks: int, steps: int, work: Path) -> str:
     from robot_agent.policies.gait import TrotGait
     from robot_agent.policies.locomotion import LearnedLegs
 
-    made = train_imitation(work / "dog.onnx", walks=3, ticks=ticks, steps=steps)
+    made = train_imitation(work / "dog.onnx", walks=4, ticks=ticks, steps=steps)
     site = Site.model_validate(SITE)
     commands = [(0.3, 0.0, 0.0), (0.2, 0.0, 0.3), (0.35, 0.0, -0.3), (0.15, 0.0, 0.0)]
     starts = ["position#1", "position#2", "position#4"]
@@ -258,10 +260,12 @@ def legged_policies(trials: int, ticks: int, steps: int, work: Path) -> str:
     # a perfect follower's displacement: the chord of the commanded arc
     ideal = statistics.mean(_chord(*commands[k % len(commands)], 5.0) for k in range(trials))
     learned, gait = (statistics.mean(d for d, _ in results[n]) for n in ("learned", "gait"))
+    moveto = moveto_rates(trials, ("dog",), str(made.path))[0]
     return (f"over {trials} walks of 5 s (4 commands, 3 starts; the commands' own arcs "
             f"{ideal:.2f} m): {'; '.join(row)}; distance ratio learned/gait "
             f"**{learned / gait:.2f}**; imitation {made.pairs} pairs, {steps} "
-            f"steps, loss {made.loss:.5f}, {made.seconds:.0f} s to record and train (ONNX)")
+            f"steps, loss {made.loss:.5f}, {made.seconds:.0f} s to record and train (ONNX); "
+            f"moveto over {trials} seeds: {moveto}")
 
 
 def _chord(vx: float, _vy: float, wz: float, seconds: float) -> float:
@@ -369,8 +373,8 @@ def main() -> None:
     ap.add_argument("--moveto", type=int, default=0, help="moveto seeds per ground kind")
     ap.add_argument("--legged", type=int, default=0,
                     help="walks comparing the learned legged policy with the gait controller")
-    ap.add_argument("--legged-ticks", type=int, default=1000, help="imitation ticks per walk")
-    ap.add_argument("--legged-steps", type=int, default=1500, help="imitation training steps")
+    ap.add_argument("--legged-ticks", type=int, default=1500, help="imitation ticks per walk")
+    ap.add_argument("--legged-steps", type=int, default=3000, help="imitation training steps")
     ap.add_argument("--no-rtf", action="store_true", help="skip the real-time factors")
     ap.add_argument("--no-append", action="store_true", help="do not append to RESULTS.md")
     args = ap.parse_args()

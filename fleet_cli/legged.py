@@ -45,7 +45,7 @@ def dog_step(world, targets: list[float]) -> Observation:
     return world.observe("ro_dog1")
 
 
-def train_imitation(out: Path, *, walks: int = 3, ticks: int = 1000, steps: int = 1500,
+def train_imitation(out: Path, *, walks: int = 4, ticks: int = 1500, steps: int = 3000,
                     noise: float = 0.0, site: Site = YARD) -> Imitation:
     """Record `walks` walks of the gait controller, fit the MLP, export it to `out`."""
     from robot_agent.policies.gait_imitation import export, imitation_pairs, train_mlp
@@ -53,7 +53,7 @@ def train_imitation(out: Path, *, walks: int = 3, ticks: int = 1000, steps: int 
     t0 = time.monotonic()
     xs, ys = [], []
     start = site.workspaces[0].position_names[0]
-    for seed in range(walks):  # commands change every 2 s
+    for seed in range(walks):  # commands change every 1.5 s
         world, legs = dog_world(site, seed, start)
         x, y = imitation_pairs(lambda t, w=world: dog_step(w, t), world.observe("ro_dog1"),
                                legs, world.control_dt, ticks, random.Random(seed), noise=noise)

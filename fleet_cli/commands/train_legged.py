@@ -19,9 +19,9 @@ def register(app: typer.Typer) -> None:
 
 def legged(
     out: Path = typer.Option(..., "--out", help="policy file: NAME.pt (TorchScript) or NAME.onnx"),
-    walks: int = typer.Option(3, "--walks", min=1, max=100, help="recorded walks of the gait"),
-    ticks: int = typer.Option(1000, "--ticks", min=50, max=100_000, help="50 Hz ticks per walk"),
-    steps: int = typer.Option(1500, "--steps", min=1, max=1_000_000, help="training steps"),
+    walks: int = typer.Option(4, "--walks", min=1, max=100, help="recorded walks of the gait"),
+    ticks: int = typer.Option(1500, "--ticks", min=50, max=100_000, help="50 Hz ticks per walk"),
+    steps: int = typer.Option(3000, "--steps", min=1, max=1_000_000, help="training steps"),
     noise: float = typer.Option(0.0, "--noise", min=0.0, max=0.5,
                                 help="radians of noise on the executed targets while recording"),
 ) -> None:

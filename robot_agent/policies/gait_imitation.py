@@ -25,8 +25,8 @@ Step = Callable[[list[float]], Observation]  # joint targets of one tick -> the 
 
 
 def imitation_pairs(step: Step, obs: Observation, spec: LegSpec, dt: float, ticks: int,
-                    rng: random.Random, *, noise: float = 0.0, command_every: int = 100,
-                    top_speed: float = 0.35, top_yaw: float = 0.4
+                    rng: random.Random, *, noise: float = 0.0, command_every: int = 75,
+                    top_speed: float = 0.35, top_yaw: float = 0.6
                     ) -> tuple[list[list[float]], list[list[float]]]:
     """(observations, actions) of the gait controller walking `ticks` ticks."""
     gait = TrotGait(spec, dt)
@@ -34,7 +34,7 @@ def imitation_pairs(step: Step, obs: Observation, spec: LegSpec, dt: float, tick
     command = (0.0, 0.0, 0.0)
     for k in range(ticks):
         if k % command_every == 0:
-            command = (rng.uniform(0.0, top_speed), 0.0, rng.uniform(-top_yaw, top_yaw))
+            command = random_command(rng, top_speed, top_yaw)
         targets = gait.act(command, obs)
         xs.append(legged_observation(obs, command, spec, last, gait.phase))
         ys.append(_action(targets, spec))
@@ -42,6 +42,18 @@ def imitation_pairs(step: Step, obs: Observation, spec: LegSpec, dt: float, tick
         last = _action(executed, spec)
         obs = step(executed)
     return xs, ys
+
+
+def random_command(rng: random.Random, top_speed: float, top_yaw: float
+                   ) -> tuple[float, float, float]:
+    """The commands a moveto gives a dog: walking and turning, turning on the spot (its
+    arrivals and headings), standing still, a little backing up."""
+    kind = rng.random()
+    if kind < 0.15:
+        return (0.0, 0.0, 0.0)
+    if kind < 0.35:
+        return (0.0, 0.0, rng.choice((-1, 1)) * rng.uniform(0.2, top_yaw))
+    return (rng.uniform(-0.1, top_speed), 0.0, rng.uniform(-top_yaw, top_yaw))
 
 
 def _action(targets: list[float], spec: LegSpec) -> list[float]:

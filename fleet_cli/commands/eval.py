@@ -233,3 +233,42 @@ def calibrate(
     console.print(f"{report.examples} examples ({report.right:.1%} inferred right); Brier on the "
                   f"quarter left out of a check fit: heuristic confidence {report.brier_heuristic:.3f}, "
                   f"calibrated {report.brier_calibrated:.3f}; written to {path}", highlight=False)
+
+
+@eval_app.command("train-ranker")
+def train_ranker(
+    data: list[Path] = typer.Argument(
+        None, help="hand-written dev files with goals (never a held-out file)"),
+    generated: int = typer.Option(300, "--generated", min=0, help="generated tasks to train on"),
+    check: int = typer.Option(200, "--check", min=0,
+                              help="fresh generated tasks (seed + 1) to judge it on"),
+    folds: int = typer.Option(5, "--folds", min=2, help="cross-validation folds on the hand-written tasks"),
+    seed: int = typer.Option(0, "--seed", help="generator seed"),
+    cv_only: bool = typer.Option(False, "--cv-only", help="report only; write no model"),
+    out: Path | None = typer.Option(None, "--out", help="default: the user cache the planner reads"),
+) -> None:
+    """Train the learned goal ranker the planner uses where it is cached (minutes on CPU), after
+    reporting its cross-validation on the hand-written tasks and its result on fresh generated ones."""
+    from fleet_lab.evaluation import ranker as T
+    from fleet_lab.evaluation.calibrate import records
+    from fleet_planner.symbolic.embeddings import default_embedder
+
+    from ..output import console
+
+    hand_recs = records(list(data or []), 0, seed)
+    gen_recs, check_recs = records([], generated, seed), records([], check, seed + 1)
+    emb = default_embedder()
+    with _progress() as progress:
+        bar = progress.add_task("grounding", total=len(hand_recs) + len(gen_recs) + len(check_recs))
+        step = lambda: progress.advance(bar)  # noqa: E731
+        hand, gen, fresh = (T.tasks(r, emb, step) for r in (hand_recs, gen_recs, check_recs))
+    if hand:
+        console.print(f"cross-validation ({folds} folds, hand-written): "
+                      f"{T.cross_validate(hand, gen, folds).line()}", highlight=False)
+    names = ", ".join(p.name for p in data or []) or "no hand-written file"
+    model = T.fit([*hand, *gen], f"{names} + {generated} generated (seed {seed}), {emb.name}")
+    if fresh:
+        console.print(f"fresh generated (seed {seed + 1}): {T.summary(T.picks(model, fresh)).line()}",
+                      highlight=False)
+    if not cv_only:
+        console.print(f"written to {model.save(out)}", highlight=False)

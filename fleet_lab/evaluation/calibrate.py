@@ -19,6 +19,7 @@ import numpy as np
 from fleet_planner.symbolic.calibration import Calibrator, brier, features, fit
 from fleet_planner.symbolic.embeddings import Embedder
 from fleet_planner.symbolic.feasibility import assess
+from fleet_planner.symbolic.goals import GoalSet
 from fleet_planner.symbolic.infer import Inference, infer
 from fleet_planner.world import WorldState
 from protocol.errors import FleetError
@@ -41,18 +42,23 @@ class Report:
 
 
 def right(ref: Reference, inf: Inference) -> bool:
-    verdict = assess(ref.state, inf.goals)
+    return goals_right(ref, inf.goals)
+
+
+def goals_right(ref: Reference, goals: GoalSet) -> bool:
+    """The reference's signal, or goals that pass feasibility and are the intended ones."""
+    verdict = assess(ref.state, goals)
     if ref.goal.signal is not None:
         return verdict.signal == ref.goal.signal
-    if not verdict.ok or not inf.goals:
+    if not verdict.ok or not goals:
         return False
     if ref.goals is not None:  # hand-written: the annotated goals, no more, no fewer
-        return {str(g) for g in (*inf.goals.places, *inf.goals.skills)} == {
+        return {str(g) for g in (*goals.places, *goals.skills)} == {
             str(g) for g in (*ref.goals.places, *ref.goals.skills)}
     goal = ref.goal
     return all(g.object in goal.changed and goal.placements.get(g.object) in g.targets
-               for g in inf.goals.places) and all(
-        g.skill in goal.done.get(g.object, frozenset()) for g in inf.goals.skills)
+               for g in goals.places) and all(
+        g.skill in goal.done.get(g.object, frozenset()) for g in goals.skills)
 
 
 def records(paths: Sequence[Path], generated: int, seed: int) -> list[Record]:

@@ -40,12 +40,17 @@ FEATURES = ("bias", "min_confidence", "mean_confidence", "min_score", "min_objec
 VERSION = 1
 
 
-def cache_path() -> Path:
+def cache_root() -> Path:
+    """The user cache of trained goal-inference helpers (this calibrator, ranker.py)."""
     base = os.environ.get("FLEET_CACHE_DIR")
     if not base:
         xdg = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
         base = str(Path(xdg) / "fleet")
-    return Path(base) / "calibration" / f"goal-confidence-v{VERSION}.json"
+    return Path(base)
+
+
+def cache_path() -> Path:
+    return cache_root() / "calibration" / f"goal-confidence-v{VERSION}.json"
 
 
 def features(inf: Inference) -> np.ndarray:

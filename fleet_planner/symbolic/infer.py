@@ -20,8 +20,8 @@ next destination is, and a note says so.
 Each goal keeps its runner-ups and a confidence from the margin between the best and the next
 candidate; `Inference.choices` lists alternative goal sets, best first, for a question to the
 operator when the confidence is low (`ASK_BELOW`) or two readings nearly tie. Where a trained
-calibrator is cached (calibration.py), the inference's confidence is its probability that the
-goal set is right, and a low one also asks.
+ranker is cached (ranker.py), it may replace one goal by a runner-up; where a trained
+calibrator is (calibration.py), the confidence is its probability that the goal set is right.
 
 An action no robot has, asked on nothing present ("vacuum under the bed"), is kept in
 `GoalSet.actions` (LoSError from feasibility), not taken for a missing object.
@@ -35,7 +35,7 @@ from typing import Any
 from protocol import names as N
 
 from ..world import WorldState
-from . import calibration
+from . import calibration, ranker
 from . import lexicon as L
 from .clauses import Scorer, split_trailing_place
 from .clauses import views as clause_views
@@ -440,7 +440,9 @@ def _merge(views: list[ClauseView]) -> list[ClauseView]:
     return merged
 
 
-def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None) -> Inference:
+def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None,
+          rank: bool = True) -> Inference:
+    """The goals of `task`; `rank=False` keeps the rules' choice even where a ranker is cached."""
     scorer = Scorer(state, embedder)
     chooser = Chooser(state, scorer, requester)
     views = clause_views(task, state)
@@ -473,8 +475,9 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     if chooser.actions and not out.goals and not out.goals.missing:
         out.goals = replace(out.goals, actions=tuple(dict.fromkeys(chooser.actions)))
     out.choices = _choices(out)
-    calibrator = calibration.load()
-    if calibrator is not None and out.chosen:
+    if rank and out.chosen and (learned := ranker.load()) is not None:
+        out = ranker.apply(learned, out, task, state, embedder, chooser.requester)
+    if out.chosen and (calibrator := calibration.load()) is not None:
         out.calibrated = calibrator.probability(out)
     return out
 

@@ -180,7 +180,8 @@ def test_cancel_stops_the_running_skill_then_missions_run_concurrently(fleet):
     with client.events() as feed:
         accepted = client.submit(M.MissionRequest(goals=CUP_TO_2))
         first = _next(feed, accepted.mission_id, "dispatched", 30)
-        assert first.event.call.robot == "ro_dog1", first  # a 30 s move
+        while first.event.call.robot != "ro_dog1":  # the arm's pick may be dispatched first
+            first = _next(feed, accepted.mission_id, "dispatched", 30)
         out = fleet_cli(fleet, "cancel", accepted.mission_id, "--connect", fleet.endpoint,
                         "--namespace", fleet.namespace)
         assert out.returncode == 0, out.stdout + out.stderr

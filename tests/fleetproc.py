@@ -241,7 +241,15 @@ class Fleet:
     def close(self) -> None:
         for closer in reversed(self.closers):
             closer()
-        for proc in reversed(self.procs):
-            proc.stop()
+        # all at once: each process's shutdown takes its own seconds, not the sum of them
+        live = [p for p in reversed(self.procs) if p.alive()]
+        for proc in live:
+            proc.popen.send_signal(signal.SIGTERM)
+        deadline = time.monotonic() + 8.0
+        for proc in live:
+            try:
+                proc.popen.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
         for session in self.sessions:
             session.close()

@@ -30,7 +30,7 @@ class CuttableTopology(Topology):
 
 
 @pytest.fixture
-def fleet(tmp_path):
+def fleet(tmp_path):  # tests ask for `topo` first: the processes stop before their namespaces go
     with Fleet(tmp_path) as f:
         yield f
 
@@ -88,7 +88,7 @@ def _cut_during_polish(fleet, topo, spec) -> tuple[M.MissionStatus, float, float
 
 
 @pytest.mark.slow
-def test_link_cut_mid_skill_the_mission_waits_learns_the_outcome_and_succeeds(fleet, topo):
+def test_link_cut_mid_skill_the_mission_waits_learns_the_outcome_and_succeeds(topo, fleet):
     spec = arm(durations={"polish": 12.0})  # polish is not motion: the default is to finish
     status, detected, recovered, agent = _cut_during_polish(fleet, topo, spec)
     assert status.state == M.MissionState.SUCCEEDED, status
@@ -100,7 +100,7 @@ def test_link_cut_mid_skill_the_mission_waits_learns_the_outcome_and_succeeds(fl
 
 
 @pytest.mark.slow
-def test_link_cut_with_the_stop_policy_stops_the_skill_and_the_mission_replans(fleet, topo):
+def test_link_cut_with_the_stop_policy_stops_the_skill_and_the_mission_replans(topo, fleet):
     spec = arm(durations={"polish": 12.0}, on_disconnect="stop")
     status, detected, recovered, agent = _cut_during_polish(fleet, topo, spec)
     results = [e.event.result for e in status.events if e.event.type == "result"]

@@ -23,6 +23,7 @@ TASK = "put the cup on seat 1"
 @pytest.fixture(autouse=True)
 def fresh_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("FLEET_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("FLEET_GOAL_RANKER", "1")
     monkeypatch.setattr(R, "_loaded", {})
 
 
@@ -50,7 +51,7 @@ def test_fit_learns_the_feature_that_marks_the_right_candidate():
     assert all(int(np.argmax(model.scores(x))) == right for x, right in groups)
 
 
-def test_a_cached_ranker_is_used_by_inference_says_so_and_rank_false_keeps_the_rules(tmp_path):
+def test_an_opted_in_cached_ranker_is_used_by_inference_and_says_so(tmp_path, monkeypatch):
     weights = [0.0] * len(R.FEATURES)
     weights[R.FEATURES.index("object_swap")] = 5.0  # prefers the other cup, to see it applied
     model = R.Ranker(tuple(weights), "test")
@@ -59,6 +60,8 @@ def test_a_cached_ranker_is_used_by_inference_says_so_and_rank_false_keeps_the_r
     assert ranked.goals.describe() == ["obj_cup_2@ws_seat_1"]
     assert ranked.choices[0] == ["obj_cup_2@ws_seat_1"] and "learned ranker chose" in ranked.notes[-1]
     assert infer(TASK, STATE, LEX, "user#1", rank=False).goals.describe() == ["obj_cup_1@ws_seat_1"]
+    monkeypatch.delenv("FLEET_GOAL_RANKER")  # off by default: cached but not opted in
+    assert infer(TASK, STATE, LEX, "user#1").goals.describe() == ["obj_cup_1@ws_seat_1"]
 
 
 def test_missing_or_damaged_the_rules_choice_stands(tmp_path, caplog):

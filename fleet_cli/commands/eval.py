@@ -271,4 +271,6 @@ def train_ranker(
         console.print(f"fresh generated (seed {seed + 1}): {T.summary(T.picks(model, fresh)).line()}",
                       highlight=False)
     if not cv_only:
-        console.print(f"written to {model.save(out)}", highlight=False)
+        console.print(f"written to {model.save(out)}; the planner uses it only with "
+                      "FLEET_GOAL_RANKER=1 (off by default: see fleet_planner/symbolic/ranker.py)",
+                      highlight=False)

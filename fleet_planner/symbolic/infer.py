@@ -20,7 +20,7 @@ next destination is, and a note says so.
 Each goal keeps its runner-ups and a confidence from the margin between the best and the next
 candidate; `Inference.choices` lists alternative goal sets, best first, for a question to the
 operator when the confidence is low (`ASK_BELOW`) or two readings nearly tie. Where a trained
-ranker is cached (ranker.py), it may replace one goal by a runner-up; where a trained
+ranker is cached and opted in (ranker.py), it may replace a goal by a runner-up; where a trained
 calibrator is (calibration.py), the confidence is its probability that the goal set is right.
 
 An action no robot has, asked on nothing present ("vacuum under the bed"), is kept in
@@ -475,7 +475,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     if chooser.actions and not out.goals and not out.goals.missing:
         out.goals = replace(out.goals, actions=tuple(dict.fromkeys(chooser.actions)))
     out.choices = _choices(out)
-    if rank and out.chosen and (learned := ranker.load()) is not None:
+    if rank and out.chosen and ranker.enabled() and (learned := ranker.load()) is not None:
         out = ranker.apply(learned, out, task, state, embedder, chooser.requester)
     if out.chosen and (calibrator := calibration.load()) is not None:
         out.calibrated = calibrator.probability(out)

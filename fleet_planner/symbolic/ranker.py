@@ -11,6 +11,13 @@ the relaxed feasibility check accepts it) and scores them with a linear softmax 
 tasks. The weights are a JSON file in the user cache (`~/.cache/fleet/ranker/`, `FLEET_CACHE_DIR`
 overrides `~/.cache/fleet`), never committed; missing or damaged, the rule choice stands. The
 planner never trains it at run time.
+
+OFF by default: inference uses a cached ranker only with `FLEET_GOAL_RANKER=1`. Measured
+(bench/RESULTS.md, 2026-12-16), 5-fold cross-validation on the 259 hand-written dev tasks: the
+rules are right on 98.5%, some candidate on 99.2%; the trained ranker changes no choice (98.5%),
+and one ranking on the evidence alone (no rule prior) falls to 87.6% (fresh generated tasks:
+99.0% -> 97.5%). The data it can learn from are tasks the rules were fitted on, where they are
+rarely wrong; it stays off until data the rules were not fitted on say otherwise.
 """
 
 from __future__ import annotations
@@ -52,6 +59,11 @@ Goal = PlaceGoal | SkillGoal
 
 def cache_path() -> Path:
     return cache_root() / "ranker" / f"goal-ranker-v{VERSION}.json"
+
+
+def enabled() -> bool:
+    """Opted in (FLEET_GOAL_RANKER=1): cross-validation did not show it helps (see above)."""
+    return os.environ.get("FLEET_GOAL_RANKER", "").strip().lower() in ("1", "on", "true", "yes")
 
 
 @dataclass(slots=True)

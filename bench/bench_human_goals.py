@@ -8,7 +8,9 @@ tasks, and how often the planner would have asked the operator.
     .venv/bin/fleet eval fleet_lab/data/human/heldout.jsonl -b symbolic --out runs/h
     .venv/bin/python bench/bench_human_goals.py runs/h fleet_lab/data/human/heldout.jsonl
 
-The second batch (tasks_b.txt) is scored the same way on dev_b.jsonl / heldout_b.jsonl. The
+The second batch (tasks_b.txt) is scored the same way on dev_b.jsonl / heldout_b.jsonl, the
+third (tasks_c.txt, held out whole) on heldout_c.jsonl; with FLEET_GOAL_RANKER=1 and a ranker
+cached (`fleet eval train-ranker`), the same run scores the learned ranker's choices. The
 would-ask rate counts the calibrator's questions too where one is cached (`fleet eval calibrate
 fleet_lab/data/human/dev.jsonl fleet_lab/data/human/dev_b.jsonl`).
 """

@@ -35,12 +35,13 @@ from fleet_cli.episodes import EpisodeError, EpisodeFactory, record_dataset  # n
 from protocol.site import Site  # noqa: E402
 
 
-def record(factory: EpisodeFactory, folder: Path, episodes: int) -> dict:
+def record(factory: EpisodeFactory, folder: Path, episodes: int, noise: float) -> dict:
     """Record the demonstrations once; a rerun with the same work folder reuses them."""
     info = folder.parent / f"{folder.name}.json"
     if info.is_file():
         return json.loads(info.read_text())
-    rec = record_dataset(factory, folder, episodes, seed=1000, fps=50)
+    rec = record_dataset(factory, folder, episodes, seed=1000, fps=50, noise=noise)
+    factory.noise = 0.0  # evaluation runs the clean scripted controller
     out = {"episodes": rec.kept, "frames": rec.frames, "seconds": rec.seconds,
            "failed": len(rec.failed)}
     info.write_text(json.dumps(out))
@@ -66,15 +67,17 @@ def evaluate(factory: EpisodeFactory, seeds: int, who: str, policy=None) -> dict
             "failures": failures}
 
 
-def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work: Path) -> None:
+def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work: Path,
+                noise: float) -> None:
     from robot_agent.policies.act_train import ActTrainConfig, train_act
     from robot_agent.policies.lerobot_runner import LerobotPolicy
 
     factory = EpisodeFactory(Site.model_validate(SITE), skill)
     demos = work / f"{skill}_demos"
-    rec = record(factory, demos, episodes)
+    rec = record(factory, demos, episodes, noise)
     print(f"{skill}: {rec['episodes']} demos ({rec['frames']} frames, {rec['failed']} failed "
-          f"seeds skipped) recorded in {rec['seconds']:.0f} s", flush=True)
+          f"seeds skipped) recorded in {rec['seconds']:.0f} s with {noise} rad of injected "
+          f"noise", flush=True)
     scripted = evaluate(factory, seeds, "scripted")
     train_s = 0.0
     for steps in budgets:
@@ -122,13 +125,15 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=150)
     ap.add_argument("--steps", default="3000", help="training budgets, comma-separated")
     ap.add_argument("--work", type=Path, default=None, help="keep datasets and policies here")
+    ap.add_argument("--noise", type=float, default=0.0,
+                    help="radians of joint noise injected while recording (DART)")
     args = ap.parse_args()
     budgets = sorted(int(s) for s in args.steps.split(","))
     with tempfile.TemporaryDirectory() as tmp:
         work = args.work or Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
         for skill in args.skills.split(","):
-            bench_skill(skill, args.seeds, args.episodes, budgets, work)
+            bench_skill(skill, args.seeds, args.episodes, budgets, work, args.noise)
 
 
 if __name__ == "__main__":

@@ -78,12 +78,13 @@ class Episode:
 
 class EpisodeFactory:
     def __init__(self, site: Site, skill: str, workspace: str | None = None,
-                 camera: type | None = None) -> None:
+                 camera: type | None = None, noise: float = 0.0) -> None:
         if skill not in SKILLS:
             raise EpisodeError(f"skill {skill!r}: record one of {', '.join(SKILLS)}")
         self.site, self.skill = site, skill
         self.ws = self._workspace(workspace)
         self.camera_factory = camera  # called with the world: returns a Camera callback
+        self.noise = noise  # radians of injected joint noise while recording (record.Tap)
 
     def _candidates(self, ws) -> list[str]:
         want_liquid = self.skill == "wipe"
@@ -113,7 +114,7 @@ class EpisodeFactory:
             o.model_copy(update={"position": start}) if o.name == obj else o
             for o in self.site.objects]})
         world = World(randomized_site(site, rng, top_g=int(ARM_WORKLOAD_G * 0.6)), seed=seed)
-        tap = Tap(LocalLink(world))
+        tap = Tap(LocalLink(world), noise=self.noise, seed=seed)
         reply = tap.open(SpawnRequest(robot=ARM, kind=RobotKind.ARM, workload=ARM_WORKLOAD_G,
                                       position=ws.position_names[0]))
         if self.skill == "handoff":
@@ -190,15 +191,19 @@ class RecordResult:
 
 def record_dataset(factory: EpisodeFactory, out, episodes: int, seed: int, fps: int,
                    cameras: tuple[str, ...] = (), size: tuple[int, int] = (96, 128),
-                   advance=None) -> RecordResult:
+                   advance=None, noise: float = 0.0) -> RecordResult:
     """Record `episodes` successful scripted demonstrations (seeds from `seed` on; a failed
-    demonstration is skipped and its seed reported) into a new LeRobotDataset at `out`."""
+    demonstration is skipped and its seed reported) into a new LeRobotDataset at `out`;
+    `noise`: radians of joint noise injected into what the arm executes (not what is recorded)."""
     from robot_agent.policies.dataset import DemoWriter
     from robot_agent.policies.record import demonstrate, frame_dicts
 
     t0 = time.monotonic()
     if cameras:
         factory.camera_factory = camera_for(size[1], size[0])
+    if not 0.0 <= noise <= 0.2:
+        raise EpisodeError(f"noise {noise} rad: give 0 to 0.2")
+    factory.noise = noise
     kept, frames, failed, s = 0, 0, [], seed
     with DemoWriter(out, fps, f"local/{Path(out).name}", cameras, *size) as writer:
         while kept < episodes and len(failed) <= episodes:

@@ -96,6 +96,24 @@ def test_same_seed_same_episode():
     assert c.world.observe("ro_arm1").q != oa.q
 
 
+def test_injected_noise_moves_the_arm_off_the_path_but_records_the_clean_command():
+    from robot_agent.policies.record import demonstrate
+
+    runs = []
+    for noise in (0.0, 0.05):
+        ep = EpisodeFactory(SITE, "pick", noise=noise).build(5)
+        out, frames = demonstrate(ep.tap, ep.call)
+        assert out.ok, out.message
+        runs.append(frames)
+    clean, noisy = runs
+    k = min(len(clean), len(noisy)) // 2
+    assert clean[0].action == noisy[0].action  # the same plan from the same start
+    assert max(abs(a - b) for a, b in zip(clean[k].obs.q[:5], noisy[k].obs.q[:5],
+                                          strict=True)) > 0.005
+    with pytest.raises(ValueError, match="noise"):
+        record_dataset(EpisodeFactory(SITE, "pick"), "/nonexistent/x", 1, 0, 50, noise=1.0)
+
+
 def test_bad_input_on_the_policy_path(tmp_path):
     from robot_agent.drivers.sim import SimDriver
     from robot_agent.policies.act_train import ActTrainConfig, train_act

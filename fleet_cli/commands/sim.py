@@ -136,6 +136,9 @@ def record(
     cameras: bool = typer.Option(False, "--cameras", help="also record a camera's frames"),
     height: int = typer.Option(96, "--height", min=16, max=720, help="camera image height"),
     width: int = typer.Option(128, "--width", min=16, max=1280, help="camera image width"),
+    noise: float = typer.Option(0.0, "--noise", min=0.0, max=0.2,
+                                help="radians of joint noise injected into what the arm executes "
+                                     "(the clean command is recorded): states a policy drifts to"),
 ) -> None:
     """Record scripted demonstrations with randomized object poses and masses and arm starts,
     in a world in this process, as a LeRobotDataset (lerobot's format) at the control rate."""
@@ -155,7 +158,7 @@ def record(
         task = bar.add_task(f"recording {skill}", total=episodes)
         result = record_dataset(factory, out, episodes, seed, round(1 / CONTROL_DT),
                                 ("front",) if cameras else (), (height, width),
-                                advance=lambda: bar.advance(task))
+                                advance=lambda: bar.advance(task), noise=noise)
     for s, why in result.failed:
         console.print(f"seed {s}: demonstration failed, skipped: {why}")
     console.print(f"{result.kept} episodes, {result.frames} frames at "

@@ -5,7 +5,8 @@ a compact form) and the task files (`site | goals | task` per line): `human/task
 `human/tasks_b.txt`, a second batch written by another hand in other styles before the inference
 was changed against it (built into `dev_b.jsonl` / `heldout_b.jsonl`, ids `humanb-...`), and
 `human/tasks_c.txt`, a third batch written before the learned candidate ranker, ALL of it held
-out (`heldout_c.jsonl`, ids `humanc-...`; no dev part).
+out (`heldout_c.jsonl`, ids `humanc-...`; no dev part), and `human/tasks_d.txt`, a fourth batch
+that is ALL development (`dev_d.jsonl`, ids `humand-...`; no held-out part).
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -40,8 +41,9 @@ HERE = Path(__file__).parent / "human"
 SIGNALS = {"LoO": "LoOError", "LoS": "LoSError", "LoL": "LoLError", "LoA": "LoAError"}
 HELD_OUT_EVERY = 4  # task k (0-based) with k % 4 == 3 is held out
 BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
-           "_c": ("tasks_c.txt", "humanc")}  # suffix: file, id prefix
+           "_c": ("tasks_c.txt", "humanc"), "_d": ("tasks_d.txt", "humand")}  # suffix: file, id prefix
 HELD_OUT_ONLY = {"_c"}  # batches held out whole: no dev part, nothing tuned on them
+DEV_ONLY = {"_d"}  # batches that are development whole (written to find failure classes)
 
 
 class HumanSetError(FleetError):
@@ -129,17 +131,21 @@ def build(out_dir: Path = HERE, suffix: str = "") -> tuple[int, int]:
         row = record_to_dict(site, robots, plan, task=task.text, scenario=task.site,
                              record_id=f"{prefix}-{k + 1:03d}-{task.site}")
         row["Goals"] = [] if task.goals[0].endswith("Error") else task.goals
-        whole = suffix in HELD_OUT_ONLY
-        (held if whole or k % HELD_OUT_EVERY == HELD_OUT_EVERY - 1 else dev).append(json.dumps(row))
+        held_out = suffix in HELD_OUT_ONLY or (
+            suffix not in DEV_ONLY and k % HELD_OUT_EVERY == HELD_OUT_EVERY - 1)
+        (held if held_out else dev).append(json.dumps(row))
     if errors:
         raise HumanSetError("\n".join(errors))
     if dev:
         (out_dir / f"dev{suffix}.jsonl").write_text("\n".join(dev) + "\n", encoding="utf-8")
-    (out_dir / f"heldout{suffix}.jsonl").write_text("\n".join(held) + "\n", encoding="utf-8")
+    if held:
+        (out_dir / f"heldout{suffix}.jsonl").write_text("\n".join(held) + "\n", encoding="utf-8")
     return len(dev), len(held)
 
 
 if __name__ == "__main__":
-    for batch in BATCHES:
+    import sys
+
+    for batch in sys.argv[1:] or BATCHES:  # e.g. `_d` rebuilds the fourth batch only
         n_dev, n_held = build(suffix=batch)
         print(f"wrote {n_dev} dev and {n_held} held-out records to {HERE} ({BATCHES[batch][0]})")

@@ -10,6 +10,7 @@ import yaml
 
 from fleet_lab.data.humanset import (
     BATCHES,
+    DEV_ONLY,
     HELD_OUT_EVERY,
     HELD_OUT_ONLY,
     HERE,
@@ -36,7 +37,8 @@ def test_each_batch_parses_and_its_split_is_every_fourth_task(suffix):
         return
     lines = (HERE / f"dev{suffix}.jsonl").read_text(encoding="utf-8").splitlines()
     dev = [json.loads(line)["id"] for line in lines]
-    kept = [k for k in range(len(tasks)) if k % HELD_OUT_EVERY != HELD_OUT_EVERY - 1]
+    kept = [k for k in range(len(tasks))
+            if suffix in DEV_ONLY or k % HELD_OUT_EVERY != HELD_OUT_EVERY - 1]
     assert dev == [f"{prefix}-{k + 1:03d}-{tasks[k].site}" for k in kept]  # the rest is held out
 
 

@@ -44,7 +44,9 @@ class ActTrainConfig:
     dim_feedforward: int = 512
     n_encoder_layers: int = 2
     n_decoder_layers: int = 1
-    use_vae: bool = True
+    # the demonstrations are deterministic (one scripted plan per start): ACT's VAE only adds a
+    # latent the policy must do without at run time (pick 72% without it, 54% with, 1500 steps)
+    use_vae: bool = False
     use_images: bool = True  # when the dataset has any
     eval_fraction: float = 0.1
     save_every: int = 500

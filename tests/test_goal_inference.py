@@ -161,7 +161,3 @@ def test_a_spill_is_never_carried_and_a_later_default_does_not_override_a_named_
     assert goals("bring me the coffee cup 1")[0] == ["obj_cup_1@user#1"]
     assert goals("notes 1 goes on seat 1, bring them over")[0] == ["obj_notes_1@ws_seat_1"]
     assert goals("usb drive #2 is not here; put notes #2 on seat 1")[0] == ["obj_notes_2@ws_seat_1"]
-
-
-def test_a_role_no_list_knows_is_the_user_standing_where_the_text_says():
-    assert goals("the tuba player at seat 2 wants notes 1")[0] == ["obj_notes_1@user#2"]

@@ -62,9 +62,8 @@ PLURAL_MARGIN = 0.12  # plurals and category words take every object this close 
 ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
 # A clause that acts on something no rule maps ("the clicker", "a cuppa") takes the site's object
 # nearest in meaning when it is both close enough and clearly ahead of the next one; else LoO.
-# Calibrated on development data only (dev, dev_b, dev_d and generated seeds 0 and 1: the best
-# total of right goal sets and signals on a floor x margin grid; see bench/RESULTS.md).
-NEAREST_FLOOR = 0.4
+# Calibrated on development data only (dev, dev_b, dev_d; /tmp grid, see bench/RESULTS.md).
+NEAREST_FLOOR = 0.34
 NEAREST_MARGIN = 0.09
 MAX_CHOICES = 4
 # The part a gating skill removes, when a task names the part: "take the wrapping off".
@@ -281,7 +280,6 @@ class Chooser:
         return out
 
     def clause(self, view: ClauseView) -> None:
-        self._people_by_place(view)
         for s in view.spans:
             if s.person and not set(s.words) <= _PERSON_PRONOUNS:
                 user, conf = self.person_user(view, s)
@@ -305,17 +303,6 @@ class Chooser:
             if not view.statement:
                 self._goals(view, span, objs, own, others)
             self.previous = objs
-
-    def _people_by_place(self, view: ClauseView) -> None:
-        """"the driver at the engine bay": a phrase naming nothing here, followed by the place
-        where a user stands, is that person (a role no word list has)."""
-        for s, nxt in zip(view.spans, view.spans[1:], strict=False):
-            if s.person or s.prep is not None or s.obj_score >= OBJ_MATCH or s.place_score >= PLACE_MATCH:
-                continue
-            if nxt.prep in AT_PREPS and nxt.place_score >= PLACE_MATCH and any(
-                    self.state.workspace_of(self.state.user_position(u)) == nxt.places[0].name
-                    for u in self.users):
-                s.person = True
 
     def _nearest(self, view: ClauseView) -> list[tuple[Span, list[str]]]:
         """The objects a clause's noun phrases are nearest to in meaning, when no name matched:

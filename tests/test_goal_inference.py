@@ -153,11 +153,3 @@ def test_her_after_a_located_person_is_that_person_and_unknown_verbs_take_counts
     assert goals("the kid in seat 2 wants to read, give her notes 1")[0] == ["obj_notes_1@user#2"]
     assert goals("warm up the usb drive")[0] == ["warm:obj_usb_drive"]
     assert goals("make two copies of notes 1")[0] == ["make:obj_notes_1"]
-
-
-def test_a_spill_is_never_carried_and_a_later_default_does_not_override_a_named_place():
-    described, found = goals("bring me the coffee")  # the spill is the only coffee here
-    assert described == [] and "obj_coffee_spill cannot be carried" in found.notes
-    assert goals("bring me the coffee cup 1")[0] == ["obj_cup_1@user#1"]
-    assert goals("notes 1 goes on seat 1, bring them over")[0] == ["obj_notes_1@ws_seat_1"]
-    assert goals("usb drive #2 is not here; put notes #2 on seat 1")[0] == ["obj_notes_2@ws_seat_1"]

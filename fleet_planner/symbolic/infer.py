@@ -269,10 +269,8 @@ class Chooser:
             if s.person and s.obj_score < 0.8:
                 continue
             better = s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score - 0.05
-            purpose = s.prep == "for" and out and out[-1].index == s.index - 1 and s.obj_score < 1.0
-            if better and not purpose and (
-                    s.prep is None or (s.prep in OBJECT_PREPS and s.obj_score >= 0.7)):
-                out.append(s)  # (not "the stand for the sheets": what the stand is for)
+            if better and (s.prep is None or (s.prep in OBJECT_PREPS and s.obj_score >= 0.7)):
+                out.append(s)
         if not out:  # "pour from one beaker to the other"
             out = [s for s in view.spans if s.prep in SOURCE_PREPS | {"on", "in", "at"}
                    and not s.person and not s.category
@@ -287,8 +285,7 @@ class Chooser:
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
-        acts = view.verb is not None or view.need or view.requester or view.there
-        if not groups and view.pronoun and self.previous and acts:
+        if not groups and view.pronoun and self.previous:
             groups = [(None, list(self.previous))]
         if not groups:
             groups = self._nearest(view)
@@ -340,15 +337,6 @@ class Chooser:
         alts = [c for c in (span.objects if span else []) if c.name not in objs]
         obj_conf = min(1.0, _confidence(span.objects, span.obj_score)) if span else 0.8
         skill = self._skill(view, objs)
-        if skill is None and any(map(self._spill, objs)):
-            # a spill is wiped, never carried: "the thing I drink my coffee out of" is the cup
-            rest = [o for o in objs if not self._spill(o)] or [
-                c.name for c in (span.objects[1:3] if span else [])
-                if c.score >= OBJ_MATCH and not self._spill(c.name)][:1]
-            if not rest:
-                self.out.notes.append(f"{', '.join(objs)} cannot be carried")
-                return
-            objs = rest
         self._guards(view, objs)
         if skill is not None:
             for o in objs:
@@ -380,8 +368,6 @@ class Chooser:
         dest_conf = _confidence([Scored(name, score), *ranked], score) if why.startswith("named") else score
         for o in objs:
             goal = PlaceGoal(o, target.targets, target.label)
-            if o in self.placed and not why.startswith("named"):
-                continue  # "X needs oil, bring the can over": the place said before stands
             if self._holds(goal):
                 self.out.notes.append(f"{o} is already at {name}: that phrase says where it is")
                 self.held.append(goal)

@@ -69,7 +69,6 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"\b(dr|mr|mrs|ms|st|prof)\.", re.IGNORECASE), r"\1"))
 _POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
 _USER = re.compile(r"\buser\s*#?\s*(\d+)\b")
-_NUMBER_SIGN = re.compile(r"(?<![a-z])#\s*(\d+)")
 _TOKEN = re.compile(r"[a-z0-9_#]+|[,;.:()!?]")
 
 
@@ -80,7 +79,6 @@ def tokens(text: str) -> list[str]:
         text = pattern.sub(repl, text)
     text = _POSITION.sub(lambda m: f" position#{m.group(1)} ", text)
     text = _USER.sub(lambda m: f" user#{m.group(1)} ", text)
-    text = _NUMBER_SIGN.sub(r" \1", text)  # "beaker #2": the number, as "beaker 2"
     return _TOKEN.findall(text)
 
 

@@ -56,7 +56,7 @@ CATEGORIES: dict[str, frozenset[str]] = {
 MORE_TRANSPORT = L._w("find distribute ship rush file reshelve return lay hang roll serve go goes "
                       "belong belongs swap switch exchange stick pop chuck shove stash pull push "
                       "wheel slide hoist fly walk pack unpack stow deposit park post keep "
-                      "swing bring shelve")
+                      "swing bring")
 SPILL_WORDS = L._w("spill spilled spilt stain drip mess puddle")
 LOCK_WORDS = L._w("lock padlock latch")
 STOP = (L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.POLITE | L.PRONOUNS | L.REQUESTER_WORDS
@@ -280,8 +280,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif tok == "out" and prev in ("run", "is", "are"):
             view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
         elif tok in L.STATE_SKILLS or tok in ("padlocked", "screwed"):
-            if tokens[i + 1:i + 2] not in (["myself"], ["ourselves"], ["himself"], ["herself"]):
-                view.states.append(tok)  # not "I locked myself out": that is about a person
+            view.states.append(tok)
         elif tok in PARTICLES and prev_verb and tokens[i + 1:i + 2] and tokens[i + 1] in L.DETERMINERS:
             pass  # "take out the trash", "pick up the cup": a particle of the verb, no preposition
         elif tok in L.PREPS:
@@ -322,8 +321,6 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             pass
         elif tok in L.PLURAL_QUANTIFIERS and tok != "any":
             quantified = True
-        elif tok == "can" and prev in L.DETERMINERS:
-            words.append(tok)  # "bring the can out there": a tin, not a modal
         elif tok in STOP:
             if close():
                 prep = None
@@ -343,12 +340,10 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     return view
 
 
-_SUBJECTS = L._w("it he she they someone somebody anyone anybody everyone nobody")
 _COUNTS = L._w("two three four five six seven eight nine ten twenty dozen")  # "make ten copies"
 _OBJECT_LEADS = L.DETERMINERS | L.PRONOUNS | L.REQUESTER_WORDS | {"any", "every", "all", "both"}
 _NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | set(L.ORDINALS)
-              | L._w("hi hey hello ok okay oops ugh yo dear sir madam excuse pardon sorry thanks "
-                    "someone somebody anyone anybody everyone nobody"))
+              | L._w("hi hey hello ok okay oops ugh yo dear sir madam excuse pardon sorry thanks"))
 
 
 def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
@@ -357,8 +352,6 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
     tok = tokens[i]
     if not tok.isalpha() or len(tok) < 3 or tok in nouns or tok in _NOT_VERBS:
         return False
-    if i and tokens[i - 1] in _SUBJECTS:
-        return False  # "before it reaches the keyboard": a subject's verb, not an order
     for j in (i + 1, i + 2):
         nxt = tokens[j] if j < len(tokens) else ""
         if nxt in _OBJECT_LEADS or nxt.isdigit() or nxt in _COUNTS:
@@ -380,7 +373,4 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns
                                or prev in ("any", "no", "more")):
         return True
-    if i > 0 and tokens[i - 1] in L.PREPS - {"to", "for", "by", "without", "before", "after"} \
-            and tokens[i] not in L.SKILL_WORDS:
-        return True  # "drop it at returns": a place named like a verb
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS

@@ -122,34 +122,3 @@ def test_an_action_nobody_has_on_no_object_is_lacking_a_skill_not_an_object():
     assert assess(STATE, found.goals).signal == "LoSError"
     loop = PlanningLoop(SymbolicBackend(embedder=LEX), InProcessExecutor(), SITE, lambda: [HUMAN])
     assert loop.run(Mission("vacuum under the lectern", max_steps=5)).signal == "LoSError"
-
-
-class TableEmbedder:
-    """A fixed similarity table (this test's own tiny 'model'): a phrase not in it scores 0."""
-
-    def __init__(self, table):
-        self.table = table
-
-    def similarity(self, queries, keys):
-        return [[self.table.get((q, k), 0.0) for k in keys] for q in queries]
-
-
-def test_an_unmapped_word_takes_the_object_nearest_in_meaning_only_when_clearly_ahead():
-    clear = TableEmbedder({("clicker", "usb drive"): 0.5, ("clicker", "notes 1"): 0.2})
-    found = infer("hand me the clicker", STATE, clear, "user#2")
-    assert sorted(found.goals.describe()) == ["obj_usb_drive@user#2"]
-    assert any("nearest object by meaning" in n for n in found.notes)
-    tied = TableEmbedder({("clicker", "usb drive"): 0.45, ("clicker", "notes 1"): 0.42})
-    found = infer("hand me the clicker", STATE, tied, "user#2")
-    assert not found.goals and found.goals.missing  # no plausible, unambiguous object: LoO
-    far = TableEmbedder({("clicker", "usb drive"): 0.25})
-    assert infer("hand me the clicker", STATE, far, "user#2").goals.missing
-    # a verbless request: the relaxed second pass still chooses, for the requester
-    found = infer("clicker please", STATE, clear, "user#2")
-    assert sorted(found.goals.describe()) == ["obj_usb_drive@user#2"]
-
-
-def test_her_after_a_located_person_is_that_person_and_unknown_verbs_take_counts_and_particles():
-    assert goals("the kid in seat 2 wants to read, give her notes 1")[0] == ["obj_notes_1@user#2"]
-    assert goals("warm up the usb drive")[0] == ["warm:obj_usb_drive"]
-    assert goals("make two copies of notes 1")[0] == ["make:obj_notes_1"]

@@ -60,11 +60,6 @@ OBJ_MATCH = 0.6  # an object span names an object at or above this score
 PLACE_MATCH = 0.55  # a place span names a workspace at or above this score
 PLURAL_MARGIN = 0.12  # plurals and category words take every object this close to the best
 ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
-# A clause that acts on something no rule maps ("the clicker", "a cuppa") takes the site's object
-# nearest in meaning when it is both close enough and clearly ahead of the next one; else LoO.
-# Calibrated on development data only (dev, dev_b, dev_d; /tmp grid, see bench/RESULTS.md).
-NEAREST_FLOOR = 0.34
-NEAREST_MARGIN = 0.09
 MAX_CHOICES = 4
 # The part a gating skill removes, when a task names the part: "take the wrapping off".
 PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil"),
@@ -125,10 +120,8 @@ def _confidence(ranked: list[Scored], chosen: float) -> float:
 
 
 class Chooser:
-    def __init__(self, state: WorldState, scorer: Scorer, requester: str | None,
-                 relaxed: bool = False) -> None:
+    def __init__(self, state: WorldState, scorer: Scorer, requester: str | None) -> None:
         self.state = state
-        self.relaxed = relaxed  # the second pass: any clause may name an object by meaning
         self.scorer = scorer
         self.out = Inference(GoalSet())
         self.users = [u.name for u in state.site.users]
@@ -144,7 +137,6 @@ class Chooser:
         self.placed: set[str] = set()  # objects given a destination so far
         self.held: list[PlaceGoal] = []  # goals read from the text that hold already
         self.last_place: str | None = None  # the workspace named last: what "there" means
-        self.last_person: str | None = None  # the user a located person word named last
         self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
         self.skills_here = {s for r in state.robots.values() for s in r.skills}
 
@@ -221,10 +213,6 @@ class Chooser:
             if N.is_user(name):
                 return name, best[0].score, best[1:], "named user"
             return name, best[0].score, best[1:], "named place"
-        if self.last_person and _recipient_pronoun(view) and (
-                person is None or set(person.words) <= _PERSON_PRONOUNS):
-            # "the kid in seat 2 wants the slideshow, give her the clicker"
-            return self.last_person, 0.8, best, "the person named before"
         if person is not None:
             user, conf = self.person_user(view, person)
             if user is not None:
@@ -278,17 +266,11 @@ class Chooser:
         return out
 
     def clause(self, view: ClauseView) -> None:
-        for s in view.spans:
-            if s.person and not set(s.words) <= _PERSON_PRONOUNS:
-                user, conf = self.person_user(view, s)
-                self.last_person = user if conf >= 0.9 else self.last_person
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
         if not groups and view.pronoun and self.previous:
             groups = [(None, list(self.previous))]
-        if not groups:
-            groups = self._nearest(view)
         if not groups:
             self._nothing(view)
             return
@@ -300,25 +282,6 @@ class Chooser:
             if not view.statement:
                 self._goals(view, span, objs, own, others)
             self.previous = objs
-
-    def _nearest(self, view: ClauseView) -> list[tuple[Span, list[str]]]:
-        """The objects a clause's noun phrases are nearest to in meaning, when no name matched:
-        a choice among the site's objects, kept only when plausible and unambiguous. Strict
-        mode asks for a clause that acts; the relaxed pass (nothing found at all) does not."""
-        acting = view.verb is not None or view.need or view.requester
-        if not self.relaxed and (view.statement or not acting):
-            return []
-        fits = [s for s in view.spans if s.prep in (None, "for", "of", "with") and not s.person
-                and not s.speaker and s.place_score < PLACE_MATCH and s.objects
-                and s.obj_score >= NEAREST_FLOOR
-                and s.obj_score - (s.objects[1].score if len(s.objects) > 1 else 0.0) >= NEAREST_MARGIN]
-        out: list[tuple[Span, list[str]]] = []
-        for s in sorted(fits, key=lambda s: -s.obj_score):
-            if all(s.objects[0].name not in objs for _, objs in out):
-                self.out.notes.append(f"{' '.join(s.words)!r} is taken for {s.objects[0].name}, "
-                                      f"the nearest object by meaning ({s.obj_score:.2f})")
-                out.append((s, [s.objects[0].name]))
-        return sorted(out, key=lambda g: g[0].index)
 
     def _nothing(self, view: ClauseView) -> None:
         """A clause that acts but names no object present: LoO for its best object phrase."""
@@ -452,16 +415,6 @@ class Chooser:
         return info is not None and info.held_by is None and self.state.where(goal.object) in goal.targets
 
 
-_PERSON_PRONOUNS = frozenset({"her", "him", "them"})
-
-
-def _recipient_pronoun(view: ClauseView) -> bool:
-    """"give her the clicker", "hand him one": the recipient is a person named before."""
-    t = view.tokens
-    return any(w in _PERSON_PRONOUNS and i and L.verb_stem(t[i - 1]) in L.TO_REQUESTER_VERBS
-               for i, w in enumerate(t))
-
-
 def _merge(views: list[ClauseView]) -> list[ClauseView]:
     """A verbless bit joins the clause before: place words ("(operating room)") as its
     destination, and the objects of "lay the table: a plate and a mug" as its objects."""
@@ -487,22 +440,11 @@ def _merge(views: list[ClauseView]) -> list[ClauseView]:
     return merged
 
 
-def _choose(chooser: Chooser, views: list[ClauseView]) -> Chooser:
-    chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
-    chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)
-                          if i and v.tokens[i - 1] in L.DETERMINERS}
-    for v in views:
-        chooser.clause(v)
-        named = [s.places[0].name for s in v.spans if s.place_score >= PLACE_MATCH
-                 and not s.person and not s.speaker and not N.is_user(s.places[0].name)]
-        chooser.last_place = named[-1] if named else chooser.last_place
-    return chooser
-
-
 def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None,
           rank: bool = True) -> Inference:
     """The goals of `task`; `rank=False` keeps the rules' choice even where a ranker is cached."""
     scorer = Scorer(state, embedder)
+    chooser = Chooser(state, scorer, requester)
     views = clause_views(task, state)
     for v in views:
         for s in v.spans:
@@ -512,12 +454,14 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
             if not s.objects and not s.places:
                 scorer.score_span(s)
     views = _merge(views)
-    chooser = _choose(Chooser(state, scorer, requester), views)
-    if not (chooser.places or chooser.skills or chooser.held or chooser.actions):
-        # nothing named by the rules: a second pass that lets any clause's phrase name the
-        # object nearest in meaning before the task is called impractical (LoO)
-        second = _choose(Chooser(state, scorer, requester, relaxed=True), views)
-        chooser = second if second.places or second.skills else chooser
+    chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
+    chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)
+                          if i and v.tokens[i - 1] in L.DETERMINERS}
+    for v in views:
+        chooser.clause(v)
+        named = [s.places[0].name for s in v.spans if s.place_score >= PLACE_MATCH
+                 and not s.person and not s.speaker and not N.is_user(s.places[0].name)]
+        chooser.last_place = named[-1] if named else chooser.last_place
     out = chooser.out
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
         out.notes.append("every goal the task names holds already")

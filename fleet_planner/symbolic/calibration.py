@@ -22,7 +22,7 @@ import json
 import logging
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -114,19 +114,26 @@ _loaded: dict[Path, Calibrator | None] = {}
 
 def load(path: Path | None = None) -> Calibrator | None:
     """The cached calibrator, or None where there is none or it does not load (logged once)."""
-    path = path or cache_path()
-    if path in _loaded:
-        return _loaded[path]
-    cal = None
+    return load_weights(path or cache_path(), FEATURES, Calibrator, _loaded,
+                        "goal-confidence calibration", "heuristic confidence used")
+
+
+def load_weights[T](path: Path, features: Sequence[str], make: Callable[[tuple, str], T],
+                    memo: dict, what: str, fallback: str) -> T | None:
+    """A small model saved as JSON weights over named features (the calibrator, the ranker):
+    `make(weights, trained_on)`, or None where there is none or it does not load (logged
+    once per path, remembered in `memo`)."""
+    if path in memo:
+        return memo[path]
+    model = None
     if path.is_file():
         try:
             raw = json.loads(path.read_text(encoding="utf-8"))
             weights = tuple(float(v) for v in raw["weights"])
-            if raw.get("features") != list(FEATURES) or not all(map(math.isfinite, weights)):
+            if raw.get("features") != list(features) or not all(map(math.isfinite, weights)):
                 raise ValueError("features or weights do not match this version")
-            cal = Calibrator(weights, str(raw.get("trained_on", "")))
+            model = make(weights, str(raw.get("trained_on", "")))
         except (OSError, ValueError, KeyError, TypeError) as exc:
-            log.warning("goal-confidence calibration %s does not load (%s): heuristic confidence used",
-                        path, exc)
-    _loaded[path] = cal
-    return cal
+            log.warning("%s %s does not load (%s): %s", what, path, exc, fallback)
+    memo[path] = model
+    return model

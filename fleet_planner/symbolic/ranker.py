@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 import os
 import re
 from dataclasses import dataclass, replace
@@ -36,7 +35,7 @@ import numpy as np
 from protocol import names as N
 
 from . import lexicon as L
-from .calibration import cache_root
+from .calibration import cache_root, load_weights
 from .feasibility import assess
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
 from .spans import DEST_PREPS, SOURCE_PREPS, name_words
@@ -236,18 +235,5 @@ _loaded: dict[Path, Ranker | None] = {}
 
 def load(path: Path | None = None) -> Ranker | None:
     """The cached ranker, or None where there is none or it does not load (logged once)."""
-    path = path or cache_path()
-    if path in _loaded:
-        return _loaded[path]
-    ranker = None
-    if path.is_file():
-        try:
-            raw = json.loads(path.read_text(encoding="utf-8"))
-            weights = tuple(float(v) for v in raw["weights"])
-            if raw.get("features") != list(FEATURES) or not all(map(math.isfinite, weights)):
-                raise ValueError("features or weights do not match this version")
-            ranker = Ranker(weights, str(raw.get("trained_on", "")))
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            log.warning("goal ranker %s does not load (%s): the rules' choice stands", path, exc)
-    _loaded[path] = ranker
-    return ranker
+    return load_weights(path or cache_path(), FEATURES, Ranker, _loaded, "goal ranker",
+                        "the rules' choice stands")

@@ -78,14 +78,8 @@ class Calibrator:
         return 1.0 / (1.0 + math.exp(-max(-30.0, min(30.0, z))))
 
     def save(self, path: Path | None = None) -> Path:
-        path = path or cache_path()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(json.dumps({"version": VERSION, "features": list(FEATURES),
-                                   "weights": list(self.weights), "trained_on": self.trained_on}),
-                       encoding="utf-8")
-        tmp.replace(path)  # never half a file for a process loading it now
-        return path
+        return save_weights(path or cache_path(), VERSION, FEATURES, self.weights,
+                            self.trained_on)
 
 
 def fit(x: np.ndarray, y: np.ndarray, *, l2: float = 1e-2, steps: int = 3000,
@@ -116,6 +110,18 @@ def load(path: Path | None = None) -> Calibrator | None:
     """The cached calibrator, or None where there is none or it does not load (logged once)."""
     return load_weights(path or cache_path(), FEATURES, Calibrator, _loaded,
                         "goal-confidence calibration", "heuristic confidence used")
+
+
+def save_weights(path: Path, version: int, features: Sequence[str], weights: Sequence[float],
+                 trained_on: str) -> Path:
+    """A small model's weights over named features as JSON (what `load_weights` reads)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    tmp.write_text(json.dumps({"version": version, "features": list(features),
+                               "weights": list(weights), "trained_on": trained_on}),
+                   encoding="utf-8")
+    tmp.replace(path)  # never half a file for a process loading it now
+    return path
 
 
 def load_weights[T](path: Path, features: Sequence[str], make: Callable[[tuple, str], T],

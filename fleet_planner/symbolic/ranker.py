@@ -22,7 +22,6 @@ rarely wrong; it stays off until data the rules were not fitted on say otherwise
 
 from __future__ import annotations
 
-import json
 import logging
 import os
 import re
@@ -35,7 +34,7 @@ import numpy as np
 from protocol import names as N
 
 from . import lexicon as L
-from .calibration import cache_root, load_weights
+from .calibration import cache_root, load_weights, save_weights
 from .feasibility import assess
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
 from .spans import DEST_PREPS, SOURCE_PREPS, name_words
@@ -186,14 +185,8 @@ class Ranker:
         return x @ np.asarray(self.weights)
 
     def save(self, path: Path | None = None) -> Path:
-        path = path or cache_path()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(json.dumps({"version": VERSION, "features": list(FEATURES),
-                                   "weights": list(self.weights), "trained_on": self.trained_on}),
-                       encoding="utf-8")
-        tmp.replace(path)  # never half a file for a process loading it now
-        return path
+        return save_weights(path or cache_path(), VERSION, FEATURES, self.weights,
+                            self.trained_on)
 
 
 def fit(groups: list[tuple[np.ndarray, int]], *, l2: float = 1e-2, steps: int = 1500,

@@ -135,8 +135,11 @@ def test_a_mission_needing_a_held_arm_waits_for_it_then_succeeds(tmp_path):
         assert waits[-1].reason == f"waiting for ro_arm1 (mission {first})"
         one, two = finished(client, [first, second], 60)
         assert one.state == two.state == M.MissionState.SUCCEEDED, (one.reason, two.reason)
-        [wait] = events(two, M.Waiting)
-        assert wait.event.holder == first and "ro_arm1" in wait.event.resources
+        # it may wait twice (its replanned step can find the arm still held while the first
+        # mission settles): every wait is for the first mission's arm
+        waited = events(two, M.Waiting)
+        assert waited and all(w.event.holder == first and "ro_arm1" in w.event.resources
+                              for w in waited), waited
         end_of_first = max(e.stamp for e in events(one, M.Result))
         assert min(e.stamp for e in events(two, M.Dispatched)) >= end_of_first
 

@@ -135,11 +135,12 @@ def test_a_mission_needing_a_held_arm_waits_for_it_then_succeeds(tmp_path):
         assert waits[-1].reason == f"waiting for ro_arm1 (mission {first})"
         one, two = finished(client, [first, second], 60)
         assert one.state == two.state == M.MissionState.SUCCEEDED, (one.reason, two.reason)
-        # it may wait twice (its replanned step can find the arm still held while the first
-        # mission settles): every wait is for the first mission's arm
-        waited = events(two, M.Waiting)
-        assert waited and all(w.event.holder == first and "ro_arm1" in w.event.resources
-                              for w in waited), waited
+        # it may wait again after the first wait (its replanned step can find the arm still
+        # held while the first mission settles, or busy ending its call): always for the arm
+        wait, *later = events(two, M.Waiting)
+        assert wait.event.holder == first and "ro_arm1" in wait.event.resources
+        assert all(w.event.holder in (first, None) and w.event.resources == ["ro_arm1"]
+                   for w in later), later
         end_of_first = max(e.stamp for e in events(one, M.Result))
         assert min(e.stamp for e in events(two, M.Dispatched)) >= end_of_first
 

@@ -8,10 +8,12 @@ this process; report both success rates and their ratio (target: >= 0.9), the po
 latency on CPU (median and p95 of select_action with its pre/post-processing), and the recording
 and training times. `--steps 1000,2000` trains on (resuming) and evaluates at each budget: the
 training time to a success rate. `--work DIR` keeps the dataset and policies (a rerun reuses the
-recorded dataset and resumes the training).
+recorded dataset and resumes the training). `--validate-every N` keeps, of each training run,
+the checkpoint with the best closed-loop success on validation seeds 500-529 (never the
+evaluation seeds): the evaluation seeds' rate is then that checkpoint's.
 
     nice -n 10 .venv/bin/python bench/bench_act.py [--skills pick,place] [--seeds 50]
-        [--episodes 150] [--steps 1000,2000] [--work DIR]
+        [--episodes 150] [--steps 1000,2000] [--work DIR] [--validate-every 250]
 """
 
 from __future__ import annotations
@@ -21,17 +23,17 @@ import json
 import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT), str(ROOT / "bench")]
 
 from bench_sim import SITE  # noqa: E402
-from rich.progress import track  # noqa: E402
+from rich.progress import Progress  # noqa: E402
 
 import sim_world  # noqa: E402,F401  (the GL backend before MuJoCo loads)
-from fleet_cli.episodes import EpisodeError, EpisodeFactory, record_dataset  # noqa: E402
+from fleet_cli.episodes import EpisodeFactory, record_dataset  # noqa: E402
+from fleet_cli.policy_eval import VALIDATION_SEEDS, success_rate, validator  # noqa: E402
 from protocol.site import Site  # noqa: E402
 
 
@@ -48,27 +50,16 @@ def record(factory: EpisodeFactory, folder: Path, episodes: int, noise: float) -
     return out
 
 
-def evaluate(factory: EpisodeFactory, seeds: int, who: str, policy=None) -> dict:
-    """Success over seeds 0..N-1 for the policy or the scripted controller."""
-    wins, ticks, failures = 0, [], []
-    for seed in track(range(seeds), description=f"{factory.skill}: {who}"):
-        try:
-            ep = factory.build(seed)
-        except EpisodeError as exc:  # the set-up (a pick before a place) failed: a loss
-            failures.append(f"{seed} setup: {exc}")
-            continue
-        t, tick0 = time.perf_counter(), ep.world.tick
-        out = ep.run_policy(policy) if policy is not None else ep.call()
-        ticks.append((time.perf_counter() - t) / max(1, ep.world.tick - tick0))
-        wins += out.ok
-        if not out.ok:
-            failures.append(f"{seed}: {out.message[:100]}")
-    return {"rate": wins / seeds, "tick_ms": 1000 * statistics.median(ticks) if ticks else 0.0,
-            "failures": failures}
+def evaluate(factory: EpisodeFactory, seeds: range, who: str, policy=None) -> dict:
+    """Success over the given seeds for the policy or the scripted controller."""
+    with Progress(console=None, transient=True) as bar:
+        task = bar.add_task(f"{factory.skill}: {who}", total=len(seeds))
+        got = success_rate(factory, seeds, policy, lambda: bar.advance(task))
+    return {"rate": got.rate, "tick_ms": got.tick_ms, "failures": got.failures}
 
 
 def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work: Path,
-                noise: float) -> None:
+                noise: float, validate_every: int = 0) -> None:
     from robot_agent.policies.act_train import ActTrainConfig, train_act
     from robot_agent.policies.lerobot_runner import LerobotPolicy
 
@@ -78,14 +69,21 @@ def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work:
     print(f"{skill}: {rec['episodes']} demos ({rec['frames']} frames, {rec['failed']} failed "
           f"seeds skipped) recorded in {rec['seconds']:.0f} s with {noise} rad of injected "
           f"noise", flush=True)
-    scripted = evaluate(factory, seeds, "scripted")
+    scripted = evaluate(factory, range(seeds), "scripted")
+    check = validator(factory, VALIDATION_SEEDS, range(1000, 1000 + 2 * episodes + 1))
     train_s = 0.0
     for steps in budgets:
-        cfg = ActTrainConfig(dataset=demos, out=work / f"{skill}_act", steps=steps, device="cpu")
-        trained = train_act(cfg)
+        cfg = ActTrainConfig(dataset=demos, out=work / f"{skill}_act", steps=steps, device="cpu",
+                             validate_every=validate_every)
+        trained = train_act(cfg, validate=check if validate_every else None)
         train_s += trained.seconds
+        if trained.selected_step is not None:
+            print(f"{skill}: validation success on seeds {VALIDATION_SEEDS.start}-"
+                  f"{VALIDATION_SEEDS.stop - 1} by step: "
+                  + ", ".join(f"{s}: {100 * r:.0f}%" for s, r in trained.validation)
+                  + f"; kept step {trained.selected_step}", flush=True)
         policy = LerobotPolicy(cfg.out)
-        got = evaluate(factory, seeds, "ACT", policy)
+        got = evaluate(factory, range(seeds), "ACT", policy)
         step_ms = sorted(_latency_samples(policy, factory))
         ratio = got["rate"] / scripted["rate"] if scripted["rate"] else 0.0
         print(f"{skill}: ACT {100 * got['rate']:.0f}% vs scripted {100 * scripted['rate']:.0f}% "
@@ -127,13 +125,16 @@ def main() -> None:
     ap.add_argument("--work", type=Path, default=None, help="keep datasets and policies here")
     ap.add_argument("--noise", type=float, default=0.0,
                     help="radians of joint noise injected while recording (DART)")
+    ap.add_argument("--validate-every", type=int, default=0,
+                    help="keep the checkpoint that validates best (seeds 500-529), every N steps")
     args = ap.parse_args()
     budgets = sorted(int(s) for s in args.steps.split(","))
     with tempfile.TemporaryDirectory() as tmp:
         work = args.work or Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
         for skill in args.skills.split(","):
-            bench_skill(skill, args.seeds, args.episodes, budgets, work, args.noise)
+            bench_skill(skill, args.seeds, args.episodes, budgets, work, args.noise,
+                        args.validate_every)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ Skills: pick, place (onto the workspace), handoff (a place onto a dog's tray), w
 
 from __future__ import annotations
 
+import json
 import random
 import threading
 import time
@@ -221,4 +222,37 @@ def record_dataset(factory: EpisodeFactory, out, episodes: int, seed: int, fps: 
                 if advance is not None:
                     advance()
             s += 1
+    _write_recipe(factory, Path(out), range(seed, s), fps, noise)
     return RecordResult(kept, failed, frames, time.monotonic() - t0)
+
+
+RECIPE = "fleet_recording.json"  # beside meta/: what made the episodes, for validation runs
+
+
+def _write_recipe(factory: EpisodeFactory, out: Path, seeds: range, fps: int,
+                  noise: float) -> None:
+    info = {"site": factory.site.model_dump(mode="json"), "skill": factory.skill,
+            "workspace": factory.ws.name, "seeds": [seeds.start, seeds.stop], "fps": fps,
+            "noise": noise}
+    (out / RECIPE).write_text(json.dumps(info, indent=1))
+
+
+def factory_from_recording(dataset: Path, site: Site | None = None, skill: str | None = None,
+                           workspace: str | None = None) -> tuple[EpisodeFactory, range]:
+    """The episode factory a dataset was recorded with (what is given overrides it) and the
+    seeds its demonstrations used (a validation must use others)."""
+    path = Path(dataset) / RECIPE
+    info: dict = {}
+    if path.is_file():
+        try:
+            info = json.loads(path.read_text())
+            if site is None:
+                site = Site.model_validate(info["site"])
+        except (ValueError, KeyError, TypeError) as exc:
+            raise EpisodeError(f"{path}: not a recording recipe: {exc}") from None
+    if site is None:
+        raise EpisodeError(f"{dataset} has no {RECIPE} (recorded before it existed): give the "
+                           f"site and skill to validate on")
+    seeds = range(*info.get("seeds", [0, 0]))
+    return EpisodeFactory(site, skill or info.get("skill", "pick"),
+                          workspace or info.get("workspace")), seeds

@@ -87,6 +87,59 @@ def test_act_trains_resumes_and_runs_closed_loop_in_the_world(trained, tmp_path)
     assert 0 < policy.last_latency_s < 1.0
 
 
+@pytest.mark.slow
+def test_training_keeps_the_checkpoint_that_validates_best(trained, tmp_path):
+    """The selection: each candidate saved and scored; the best one's weights become the
+    saved policy, the curve and chart are written and a resumed run goes on with them."""
+    import json
+
+    from robot_agent.policies.act_train import ActTrainConfig, train_act
+
+    _, _, _, base = trained
+    rates, weights = iter([0.2, 0.6, 0.4, 0.1]), []
+
+    def score(folder):  # records what it was given: the candidate must be complete
+        assert (folder / "config.json").is_file() and (folder / "fleet_policy.json").is_file()
+        weights.append((folder / "model.safetensors").read_bytes())
+        return next(rates)
+
+    cfg = ActTrainConfig(dataset=base.dataset, out=tmp_path / "sel", steps=6, batch_size=8,
+                         chunk_size=10, dim_model=32, n_heads=2, dim_feedforward=64,
+                         n_encoder_layers=1, eval_fraction=0.3, validate_every=2)
+    got = train_act(cfg, validate=score)
+    assert got.validation == [(2, 0.2), (4, 0.6), (6, 0.4)] and got.selected_step == 4
+    assert len({*weights}) == 3  # the policy trained on between validations
+    assert (cfg.out / "model.safetensors").read_bytes() == weights[1]
+    assert (cfg.out / "validation.png").stat().st_size > 1000
+    assert json.loads((cfg.out / "validation.json").read_text())["best_step"] == 4
+    cfg.steps = 8
+    again = train_act(cfg, validate=score)
+    assert again.resumed_from == 6 and again.validation[-1] == (8, 0.1)
+    assert again.selected_step == 4 and (cfg.out / "model.safetensors").read_bytes() == weights[1]
+
+
+@pytest.mark.slow
+def test_fleet_train_act_validates_closed_loop_on_unrecorded_seeds(trained, tmp_path, capsys):
+    from fleet_cli.main import main as fleet
+
+    _, _, _, base = trained
+    args = ["train", "act", "--dataset", str(base.dataset), "--steps", "2", "--batch-size", "8",
+            "--dim-model", "32", "--layers", "1", "--chunk-size", "10", "--validate-every", "2"]
+    with pytest.raises(SystemExit) as exit_:  # the recorded seeds are not validation seeds
+        fleet([*args, "--out", str(tmp_path / "a"), "--validate-seeds", "1-3"])
+    assert exit_.value.code == 2 and "overlap" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:
+        fleet([*args, "--out", str(tmp_path / "a"), "--validate-seeds", "five"])
+    assert exit_.value.code == 2 and "FIRST-LAST" in capsys.readouterr().err
+    # the site and skill come from the recording's recipe; one seed, run closed loop
+    with pytest.raises(SystemExit) as exit_:
+        fleet([*args, "--out", str(tmp_path / "b"), "--validate-seeds", "7-7"])
+    out = capsys.readouterr().out
+    assert exit_.value.code == 0, out
+    assert "validation at step 2: 0% success" in out and "kept the checkpoint of step 2" in out
+    assert (tmp_path / "b" / "validation.png").is_file()
+
+
 def test_same_seed_same_episode():
     factory = EpisodeFactory(SITE, "pick")
     a, b = factory.build(5), factory.build(5)

@@ -84,6 +84,14 @@ def act(
     seed: int = typer.Option(0, "--seed"),
     device: str = typer.Option("auto", "--device", help="auto, cpu, cuda, cuda:1..."),
     resume: bool = typer.Option(True, "--resume/--no-resume", help="continue from OUT/checkpoint"),
+    validate_every: int = typer.Option(0, "--validate-every", min=0,
+                                       help="run the policy closed loop on validation seeds every "
+                                            "N steps and keep the best checkpoint; 0: no"),
+    validate_seeds: str = typer.Option("500-529", "--validate-seeds",
+                                       help="validation seeds FIRST-LAST (not the recorded ones)"),
+    site: str = typer.Option(None, "--site", help="site to validate in (default: the recording's)"),
+    skill: str = typer.Option(None, "--skill", help="skill to validate (default: the recording's)"),
+    workspace: str = typer.Option(None, "--workspace", help="workspace (default: the recording's)"),
 ) -> None:
     """Train lerobot's ACT policy on demonstrations; the held-out episodes are scored before
     and after. Run it with a robot file's `policies: {pick: OUT}`."""
@@ -99,13 +107,16 @@ def act(
                          dim_model=dim_model, n_heads=4 if dim_model % 4 == 0 else 1,
                          dim_feedforward=4 * dim_model, n_encoder_layers=layers,
                          use_images=images, eval_fraction=eval_fraction, save_every=save_every,
-                         seed=seed, device=device, resume=resume)
-    with Progress(TextColumn("training ACT"), BarColumn(), TextColumn("{task.completed}/"
-                  "{task.total} loss {task.fields[loss]:.4f}"), TimeRemainingColumn(),
+                         seed=seed, device=device, resume=resume,
+                         validate_every=validate_every)
+    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/"
+                  "{task.total} {task.fields[note]}"), TimeRemainingColumn(),
                   console=console, transient=True) as bar:
-        task = bar.add_task("train", total=steps, loss=float("nan"))
-        result = train_act(cfg, lambda step, _total, loss: bar.update(task, completed=step,
-                                                                      loss=loss))
+        task = bar.add_task("training ACT", total=steps, note="")
+        validate = (_validator(dataset, validate_seeds, site, skill, workspace, bar)
+                    if validate_every else None)
+        result = train_act(cfg, lambda step, _total, loss: bar.update(
+            task, completed=step, note=f"loss {loss:.4f}"), validate)
     if result.resumed_from:
         console.print(f"resumed from step {result.resumed_from}")
     console.print(f"{result.steps} steps on {result.device} in {result.seconds:.1f} s; "
@@ -114,4 +125,46 @@ def act(
     if result.eval_loss_after is not None:
         console.print(f"held-out L1 action loss: {result.eval_loss_before:.4f} before, "
                       f"{result.eval_loss_after:.4f} after")
+    for step, rate in result.validation:
+        console.print(f"validation at step {step}: {100 * rate:.0f}% success")
+    if result.selected_step is not None:
+        console.print(f"kept the checkpoint of step {result.selected_step} (best on the "
+                      f"validation seeds); chart: {Path(out) / 'validation.png'}")
     console.print(f"policy: {out}; metrics: {Path(out) / 'metrics.json'}")
+
+
+def _validator(dataset: Path, seeds_text: str, site: str | None, skill: str | None,
+               workspace: str | None, bar):
+    """The closed-loop validation of `--validate-every`, with a progress bar of its own."""
+    from sim_world.render import ensure_gl_backend
+
+    ensure_gl_backend()
+    from ..episodes import EpisodeError, factory_from_recording
+    from ..policy_eval import validator
+    from ..sitefiles import load_site
+
+    try:
+        first, _, last = seeds_text.partition("-")
+        seeds = range(int(first), int(last or first) + 1)
+    except ValueError:
+        raise typer.BadParameter(f"{seeds_text!r}: give FIRST-LAST, e.g. 500-529",
+                                 param_hint="--validate-seeds") from None
+    try:
+        factory, recorded = factory_from_recording(dataset, load_site(site) if site else None,
+                                                   skill, workspace)
+        task = bar.add_task("validating", total=len(seeds), note="", visible=False)
+
+        def advance() -> None:
+            bar.update(task, visible=True, advance=1)
+
+        check = validator(factory, seeds, recorded, advance)
+    except EpisodeError as exc:
+        raise typer.BadParameter(str(exc)) from None
+
+    def run(folder: Path) -> float:
+        bar.reset(task, total=len(seeds), visible=True)
+        rate = check(folder)
+        bar.update(task, visible=False)
+        return rate
+
+    return run

@@ -9,6 +9,13 @@ model.safetensors, the pre/post-processor pipelines with the dataset's normaliza
 loadable with `from_pretrained` by lerobot's own tools and by our runner; OUT/checkpoint/ holds
 the latest checkpoint (the same files plus the optimizer state and step) that a rerun resumes
 from; OUT/metrics.json the figures.
+
+With a `validate` callback and `validate_every` N, every N steps (and at the end) the policy so
+far is saved to OUT/validation/candidate and scored closed loop by the callback (its success
+rate on validation seeds, distinct from the training and the evaluation seeds); the best one is
+kept in OUT/validation/best and becomes the saved policy at OUT (closed-loop success swings
+widely between checkpoints of similar loss). The curve is in OUT/validation.json and a chart in
+OUT/validation.png.
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ from pathlib import Path
 
 from .features import ACTION, ENV, IMAGE_PREFIX, STATE
 from .lerobot_env import PolicyError, pick_device, quiet, require
+from .select import Selector
 
 STATE_FILE = "training_state.pt"
 
@@ -55,6 +63,7 @@ class ActTrainConfig:
     resume: bool = True
     num_workers: int = 0
     threads: int = 1  # CPU threads; more than one spin-waits on a shared machine (10x slower)
+    validate_every: int = 0  # steps between closed-loop validations (with a callback); 0: none
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.eval_fraction < 0.9:
@@ -84,6 +93,12 @@ class ActTrainResult:
     device: str
     out: str
     history: list[tuple[int, float]] = field(default_factory=list)
+    # closed-loop validation: (step, success rate) and the step whose policy was kept
+    validation: list[tuple[int, float]] = field(default_factory=list)
+    selected_step: int | None = None
+
+
+Validate = Callable[[Path], float]  # a saved-policy folder -> its closed-loop success rate
 
 
 def load_dataset(root: Path, episodes: list[int] | None = None, delta: dict | None = None):
@@ -130,8 +145,10 @@ def _policy_config(cfg: ActTrainConfig, device: str, meta):
 
 
 def train_act(cfg: ActTrainConfig,
-              progress: Callable[[int, int, float], None] | None = None) -> ActTrainResult:
-    """Train (or resume) and save; `progress(step, total, loss)` after every step."""
+              progress: Callable[[int, int, float], None] | None = None,
+              validate: Validate | None = None) -> ActTrainResult:
+    """Train (or resume) and save; `progress(step, total, loss)` after every step; with
+    `validate` and `cfg.validate_every`, keep the checkpoint that validates best."""
     require()
     import torch
     from lerobot.configs.policies import PreTrainedConfig
@@ -168,19 +185,34 @@ def train_act(cfg: ActTrainConfig,
     if state is not None:
         opt.load_state_dict(state["optimizer"])
     before = _eval_loss(policy, pre, eval_ds, cfg) if eval_ds is not None else None
-    history, loss = _loop(policy, pre, opt, train_ds, cfg, start, device, progress,
-                          lambda step: _save(policy, pre, post, opt, ckpt, step))
+    selector = (Selector(Path(cfg.out), (policy, pre, post), validate,
+                         lambda folder: _sidecar(folder, full.meta))
+                if validate is not None and cfg.validate_every > 0 else None)
+
+    def at_step(step: int) -> None:
+        if step % cfg.save_every == 0 and step < cfg.steps:
+            _save(policy, pre, post, opt, ckpt, step)
+        if selector is not None and (step % cfg.validate_every == 0 or step == cfg.steps):
+            selector.check(step)
+            policy.train()
+
+    history, loss = _loop(policy, pre, opt, train_ds, cfg, start, progress, at_step)
     after = _eval_loss(policy, pre, eval_ds, cfg) if eval_ds is not None else None
     _save(policy, pre, post, opt, ckpt, max(start, cfg.steps))
-    for part in (policy, pre, post):
-        part.save_pretrained(cfg.out)
+    if selector is not None and selector.best_step is not None:
+        selector.install()
+    else:
+        for part in (policy, pre, post):
+            part.save_pretrained(cfg.out)
     _sidecar(Path(cfg.out), full.meta)
     result = ActTrainResult(steps=max(start, cfg.steps), resumed_from=start,
                             train_episodes=len(train_eps), eval_episodes=len(eval_eps),
                             train_frames=len(train_ds), eval_loss_before=before,
                             eval_loss_after=after, train_loss=loss,
                             seconds=time.monotonic() - t0, device=device, out=str(cfg.out),
-                            history=history)
+                            history=history,
+                            validation=selector.curve if selector is not None else [],
+                            selected_step=selector.best_step if selector is not None else None)
     meta = {"config": {k: str(v) if isinstance(v, Path) else v for k, v in asdict(cfg).items()},
             "result": asdict(result)}
     (Path(cfg.out) / "metrics.json").write_text(json.dumps(meta, indent=1))
@@ -255,7 +287,7 @@ def _batches(ds, cfg: ActTrainConfig, shuffle: bool, seed: int):
                                        generator=gen)
 
 
-def _loop(policy, pre, opt, ds, cfg: ActTrainConfig, start: int, device: str, progress, save
+def _loop(policy, pre, opt, ds, cfg: ActTrainConfig, start: int, progress, at_step
           ) -> tuple[list[tuple[int, float]], float]:
     import torch
 
@@ -274,8 +306,7 @@ def _loop(policy, pre, opt, ds, cfg: ActTrainConfig, start: int, device: str, pr
                 history.append((step, loss_v))
             if progress is not None:
                 progress(step, cfg.steps, loss_v)
-            if step % cfg.save_every == 0 and step < cfg.steps:
-                save(step)
+            at_step(step)
             if step >= cfg.steps:
                 break
         epoch += 1

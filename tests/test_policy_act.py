@@ -93,6 +93,8 @@ def test_training_keeps_the_checkpoint_that_validates_best(trained, tmp_path):
     saved policy, the curve and chart are written and a resumed run goes on with them."""
     import json
 
+    import torch
+
     from robot_agent.policies.act_train import ActTrainConfig, train_act
 
     _, _, _, base = trained
@@ -105,13 +107,17 @@ def test_training_keeps_the_checkpoint_that_validates_best(trained, tmp_path):
 
     cfg = ActTrainConfig(dataset=base.dataset, out=tmp_path / "sel", steps=6, batch_size=8,
                          chunk_size=10, dim_model=32, n_heads=2, dim_feedforward=64,
-                         n_encoder_layers=1, eval_fraction=0.3, validate_every=2)
+                         n_encoder_layers=1, eval_fraction=0.3, validate_every=2, ema=0.9)
     got = train_act(cfg, validate=score)
     assert got.validation == [(2, 0.2), (4, 0.6), (6, 0.4)] and got.selected_step == 4
     assert len({*weights}) == 3  # the policy trained on between validations
     assert (cfg.out / "model.safetensors").read_bytes() == weights[1]
     assert (cfg.out / "validation.png").stat().st_size > 1000
     assert json.loads((cfg.out / "validation.json").read_text())["best_step"] == 4
+    # the averaged weights are what is validated and saved; the raw ones resume the training
+    state = torch.load(cfg.out / "checkpoint" / "training_state.pt", weights_only=False)
+    assert state["ema"]["updates"] == 6
+    assert (cfg.out / "checkpoint" / "model.safetensors").read_bytes() not in weights
     cfg.steps = 8
     again = train_act(cfg, validate=score)
     assert again.resumed_from == 6 and again.validation[-1] == (8, 0.1)

@@ -70,6 +70,11 @@ def act(
     steps: int = typer.Option(2000, "--steps", min=1, help="optimizer steps in all"),
     batch_size: int = typer.Option(32, "--batch-size", min=1),
     lr: float = typer.Option(1e-4, "--lr", min=0.0),
+    cosine: bool = typer.Option(False, "--cosine/--constant-lr", help="decay the lr to 0 on a "
+                                "half cosine over --steps"),
+    weight_decay: float = typer.Option(1e-4, "--weight-decay", min=0.0),
+    ema: float = typer.Option(0.0, "--ema", min=0.0, max=0.99999,
+                              help="save a moving average of the weights with this decay; 0: no"),
     chunk_size: int = typer.Option(20, "--chunk-size", min=1, help="actions predicted per call"),
     n_action_steps: int = typer.Option(1, "--n-action-steps", min=1,
                                        help="actions executed per prediction (1 with ensembling)"),
@@ -102,6 +107,7 @@ def act(
     from ..output import console
 
     cfg = ActTrainConfig(dataset=dataset, out=out, steps=steps, batch_size=batch_size, lr=lr,
+                         cosine=cosine, weight_decay=weight_decay, ema=ema,
                          chunk_size=chunk_size, n_action_steps=n_action_steps,
                          temporal_ensemble_coeff=ensemble or None,
                          dim_model=dim_model, n_heads=4 if dim_model % 4 == 0 else 1,

@@ -27,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from .ema import Ema, averaged
 from .features import ACTION, ENV, IMAGE_PREFIX, STATE
 from .lerobot_env import PolicyError, pick_device, quiet, require
 from .select import Selector
@@ -41,6 +42,9 @@ class ActTrainConfig:
     steps: int = 2000
     batch_size: int = 32
     lr: float = 1e-4
+    cosine: bool = False  # lr decays to 0 at `steps` on a half cosine (set from the step: resumable)
+    weight_decay: float = 1e-4
+    ema: float = 0.0  # decay of a moving average of the weights that is saved instead; 0: none
     chunk_size: int = 20
     n_action_steps: int = 1
     # each tick's action averages every chunk predicted for it (ACT's temporal ensembling; needs
@@ -181,29 +185,36 @@ def train_act(cfg: ActTrainConfig,
         policy = make_policy(pcfg, ds_meta=full.meta)
         pre, post = make_pre_post_processors(pcfg, dataset_stats=floored(full.meta.stats))
         state = None
-    opt = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=1e-4)
+    opt = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    ema = Ema(policy, cfg.ema) if cfg.ema > 0 else None
     if state is not None:
         opt.load_state_dict(state["optimizer"])
+        if ema is not None and "ema" in state:
+            ema.load(state["ema"])
     before = _eval_loss(policy, pre, eval_ds, cfg) if eval_ds is not None else None
     selector = (Selector(Path(cfg.out), (policy, pre, post), validate,
                          lambda folder: _sidecar(folder, full.meta))
                 if validate is not None and cfg.validate_every > 0 else None)
 
     def at_step(step: int) -> None:
+        if ema is not None:
+            ema.update()
         if step % cfg.save_every == 0 and step < cfg.steps:
-            _save(policy, pre, post, opt, ckpt, step)
+            _save(policy, pre, post, opt, ckpt, step, ema)
         if selector is not None and (step % cfg.validate_every == 0 or step == cfg.steps):
-            selector.check(step)
+            with averaged(ema):
+                selector.check(step)
             policy.train()
 
     history, loss = _loop(policy, pre, opt, train_ds, cfg, start, progress, at_step)
-    after = _eval_loss(policy, pre, eval_ds, cfg) if eval_ds is not None else None
-    _save(policy, pre, post, opt, ckpt, max(start, cfg.steps))
-    if selector is not None and selector.best_step is not None:
-        selector.install()
-    else:
-        for part in (policy, pre, post):
-            part.save_pretrained(cfg.out)
+    _save(policy, pre, post, opt, ckpt, max(start, cfg.steps), ema)
+    with averaged(ema):
+        after = _eval_loss(policy, pre, eval_ds, cfg) if eval_ds is not None else None
+        if selector is not None and selector.best_step is not None:
+            selector.install()
+        else:
+            for part in (policy, pre, post):
+                part.save_pretrained(cfg.out)
     _sidecar(Path(cfg.out), full.meta)
     result = ActTrainResult(steps=max(start, cfg.steps), resumed_from=start,
                             train_episodes=len(train_eps), eval_episodes=len(eval_eps),
@@ -295,6 +306,9 @@ def _loop(policy, pre, opt, ds, cfg: ActTrainConfig, start: int, progress, at_st
     step, loss_v, history, epoch = start, float("nan"), [], start
     while step < cfg.steps:
         for batch in _batches(ds, cfg, True, cfg.seed + epoch):
+            if cfg.cosine:
+                for group in opt.param_groups:
+                    group["lr"] = cfg.lr * 0.5 * (1 + math.cos(math.pi * step / cfg.steps))
             loss, _ = policy.forward(pre(batch))
             opt.zero_grad()
             loss.backward()
@@ -339,12 +353,14 @@ def _sidecar(out: Path, meta) -> None:
     (out / SIDECAR).write_text(json.dumps(info, indent=1))
 
 
-def _save(policy, pre, post, opt, ckpt: Path, step: int) -> None:
+def _save(policy, pre, post, opt, ckpt: Path, step: int, ema: Ema | None = None) -> None:
+    """The raw weights (training resumes from them) and the average in the training state."""
     import torch
 
     ckpt.mkdir(parents=True, exist_ok=True)
     for part in (policy, pre, post):
         part.save_pretrained(ckpt)
     tmp = ckpt / (STATE_FILE + ".tmp")
-    torch.save({"step": step, "optimizer": opt.state_dict()}, tmp)
+    extra = {"ema": ema.state()} if ema is not None else {}
+    torch.save({"step": step, "optimizer": opt.state_dict(), **extra}, tmp)
     tmp.replace(ckpt / STATE_FILE)

@@ -10,6 +10,7 @@ from protocol import names as N
 
 from ..world import WorldState
 from . import lexicon as L
+from . import wordnet
 from .embeddings import Embedder
 from .parse import SEQUENCE, SUBORDINATORS, split_clauses
 from .spans import (
@@ -36,6 +37,7 @@ class Scorer:
         self.embedder = embedder
         self.objects = list(state.objects)
         self.spaces = [w.name for w in state.site.workspaces]
+        self.wordnet = wordnet.default()
 
     def rank(self, words: list[str], names: list[str]) -> list[Scored]:
         words = [L.ORDINALS.get(w, w) for w in words]
@@ -49,8 +51,16 @@ class Scorer:
             digits = {w for w in words if w.isdigit()}
             own = {w for w in name_words(name) if w.isdigit()}
             clash = digits and own and not digits & own
-            out.append(Scored(name, x if clash else max(x, e)))
+            kin = 0.0 if clash else self._kin(words, name)
+            out.append(Scored(name, x if clash else max(x, e, kin)))
         return sorted(out, key=lambda c: -c.score)
+
+    def _kin(self, words: list[str], name: str) -> float:
+        """WordNet's evidence: any relation for an object, only a shared sense for a place
+        (a kind or a definition match makes "the area" any room)."""
+        if N.is_object(name):
+            return wordnet.related(self.wordnet, words, name_words(name))[0]
+        return wordnet.SYNONYM if wordnet.synonym(self.wordnet, words, name_words(name)) else 0.0
 
     def score_span(self, span: Span) -> None:
         explicit = [w for w in span.words if N.is_object(w) or N.is_workspace(w) or N.is_position(w)
@@ -74,7 +84,8 @@ def views(task: str, state: WorldState) -> list[ClauseView]:
     known = targets | ACTION_VERBS | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE
     known |= L.FILLER | L.PRONOUNS
     known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
-    toks = correct(L.tokens(task), known, targets)
+    db = wordnet.default()
+    toks = correct(L.tokens(task), known, targets, lambda t: bool(db and db.lemmas(t)))
     # "... so I can rinse it", "... if not, put it there": a new clause
     toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
             else t for i, t in enumerate(toks)]

@@ -7,6 +7,7 @@ functions; goal inference (infer.py) scores the spans and chooses the goals.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -148,13 +149,15 @@ def _edit1(a: str, b: str) -> bool:
     return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
 
 
-def correct(tokens: list[str], known: set[str], targets: set[str]) -> list[str]:
+def correct(tokens: list[str], known: set[str], targets: set[str],
+            is_noun: Callable[[str], bool] = lambda _: False) -> list[str]:
     """Typos one edit away from a word of this site's names or a verb ("dinning", "pollish");
-    short words, known words and plurals of known words are left alone."""
+    short words, known words, plurals of known words and dictionary nouns ("score", not a
+    misspelt "store") are left alone."""
     out = []
     for tok in tokens:
         if (len(tok) >= 5 and tok not in known and L.singular(tok) not in known
-                and not N.is_object(tok) and "#" not in tok):
+                and not N.is_object(tok) and "#" not in tok and not is_noun(tok)):
             fix = next((v for v in sorted(targets) if len(v) >= 4 and _edit1(tok, v)), None)
             tok = fix or tok
         out.append(tok)

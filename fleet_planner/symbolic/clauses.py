@@ -38,6 +38,7 @@ class Scorer:
         self.objects = list(state.objects)
         self.spaces = [w.name for w in state.site.workspaces]
         self.wordnet = wordnet.default()
+        self.nouns = {w for n in (*self.objects, *self.spaces) for w in name_words(n)}
 
     def rank(self, words: list[str], names: list[str]) -> list[Scored]:
         words = [L.ORDINALS.get(w, w) for w in words]
@@ -55,6 +56,13 @@ class Scorer:
             out.append(Scored(name, x if clash else max(x, e, kin)))
         return sorted(out, key=lambda c: -c.score)
 
+    def is_person(self, word: str) -> bool:
+        """A role or relation ("the surgeon", "my son", "the dock worker"): the listed words,
+        or a noun whose commonest sense is a kind of person, unless this site names a thing so."""
+        if word in PERSON_WORDS or word.endswith(("ist", "ian")):
+            return True
+        return word not in self.nouns and wordnet.is_person(self.wordnet, word)
+
     def _kin(self, words: list[str], name: str) -> float:
         """WordNet's evidence: any relation for an object, only a shared sense for a place
         (a kind or a definition match makes "the area" any room)."""
@@ -66,9 +74,9 @@ class Scorer:
         explicit = [w for w in span.words if N.is_object(w) or N.is_workspace(w) or N.is_position(w)
                     or N.is_user(w)]
         head = span.words[-1] if span.words else ""
-        span.person = head in PERSON_WORDS or head.endswith(("ist", "ian"))
+        span.person = self.is_person(head)
         span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)
-        content = [w for w in span.words if w not in PERSON_WORDS]
+        content = [w for w in span.words if not self.is_person(w)]
         if explicit:
             span.objects = [Scored(w, 1.0) for w in explicit if w in self.state.objects]
             span.places = [Scored(w, 1.0) for w in explicit if not N.is_object(w)]

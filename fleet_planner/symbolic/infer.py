@@ -47,7 +47,6 @@ from .spans import (
     DEST_PREPS,
     LOCK_WORDS,
     OBJECT_PREPS,
-    PERSON_WORDS,
     SOURCE_PREPS,
     SPILL_WORDS,
     ClauseView,
@@ -137,6 +136,7 @@ class Chooser:
         self.placed: set[str] = set()  # objects given a destination so far
         self.held: list[PlaceGoal] = []  # goals read from the text that hold already
         self.last_place: str | None = None  # the workspace named last: what "there" means
+        self.last_person: str | None = None  # the user a located person word named last
         self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
         self.skills_here = {s for r in state.robots.values() for s in r.skills}
 
@@ -160,7 +160,7 @@ class Chooser:
         the only user, else the requester (low confidence: several users could be meant)."""
         if not self.users:
             return None, 0.0
-        own = [w for w in span.words if w not in PERSON_WORDS] if span is not None else []
+        own = [w for w in span.words if not self.scorer.is_person(w)] if span is not None else []
         if own:  # "engine bay crew": the words before the person word say where they are
             ranked = self.scorer.rank(own, self.scorer.spaces)
             here = [u for u in self.users if ranked and ranked[0].score >= PLACE_MATCH
@@ -213,6 +213,10 @@ class Chooser:
             if N.is_user(name):
                 return name, best[0].score, best[1:], "named user"
             return name, best[0].score, best[1:], "named place"
+        if self.last_person and _recipient_pronoun(view) and (
+                person is None or set(person.words) <= _PERSON_PRONOUNS):
+            # "the kid in seat 2 wants the slideshow, give her the clicker"
+            return self.last_person, 0.8, best, "the person named before"
         if person is not None:
             user, conf = self.person_user(view, person)
             if user is not None:
@@ -266,6 +270,10 @@ class Chooser:
         return out
 
     def clause(self, view: ClauseView) -> None:
+        for s in view.spans:
+            if s.person and not set(s.words) <= _PERSON_PRONOUNS:
+                user, conf = self.person_user(view, s)
+                self.last_person = user if conf >= 0.9 else self.last_person
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
@@ -413,6 +421,16 @@ class Chooser:
     def _holds(self, goal: PlaceGoal) -> bool:
         info = self.state.objects.get(goal.object)
         return info is not None and info.held_by is None and self.state.where(goal.object) in goal.targets
+
+
+_PERSON_PRONOUNS = frozenset({"her", "him", "them"})
+
+
+def _recipient_pronoun(view: ClauseView) -> bool:
+    """"give her the clicker", "hand him one": the recipient is a person named before."""
+    t = view.tokens
+    return any(w in _PERSON_PRONOUNS and i and L.verb_stem(t[i - 1]) in L.TO_REQUESTER_VERBS
+               for i, w in enumerate(t))
 
 
 def _merge(views: list[ClauseView]) -> list[ClauseView]:

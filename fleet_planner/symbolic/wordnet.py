@@ -175,6 +175,15 @@ _GLOSS_STOP = L._w("a an the of or and to in on for with by as that which is are
                    "one any something thing things kind type")
 
 
+PERSON = 7846  # person.n.01: "a human being"
+
+
+def is_person(db: WordNet | None, word: str) -> bool:
+    """The word's commonest noun sense is a kind of person ("driver", "toddler", "nurse")."""
+    senses = db.synsets(word) if db is not None and word.isalpha() else []
+    return bool(senses) and PERSON in _closure(db, senses[:1], 12)
+
+
 def synonym(db: WordNet | None, phrase: list[str], name: list[str]) -> bool:
     """The phrase and the name share a sense: a place called by another of its names ("the
     bench" for the workbench)."""

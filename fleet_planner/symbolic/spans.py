@@ -26,7 +26,7 @@ grandma officer runner porter attendant physician bartender host hostess ladies 
 """)
 NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
                   "have forgot missing run lacks requires require read asking wanting needing "
-                  "requesting requested requests looking short")
+                  "requesting requested requests looking short love")
 # Words after which an action verb is a verb, not a noun ("please water the plants", "to heat";
 # not "ugly water spots"): the start of a clause, politeness, a modal, a subject.
 VERB_LEAD = L._w("please pls plz kindly can could would will you to and then just also now first "
@@ -341,6 +341,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     return view
 
 
+_COUNTS = L._w("two three four five six seven eight nine ten twenty dozen")  # "make ten copies"
 _OBJECT_LEADS = L.DETERMINERS | L.PRONOUNS | L.REQUESTER_WORDS | {"any", "every", "all", "both"}
 _NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | set(L.ORDINALS)
               | L._w("hi hey hello ok okay oops ugh yo dear sir madam excuse pardon sorry thanks"))
@@ -354,8 +355,10 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
         return False
     for j in (i + 1, i + 2):
         nxt = tokens[j] if j < len(tokens) else ""
-        if nxt in _OBJECT_LEADS:
+        if nxt in _OBJECT_LEADS or nxt.isdigit() or nxt in _COUNTS:
             return True
+        if j == i + 1 and nxt in PARTICLES:
+            continue  # "warm up the milk", "tidy up the desk"
         if j == i + 2 or not nxt.isalpha() or nxt in nouns or nxt in _NOT_VERBS or \
                 _verb_of(nxt, set())[0] is not None:
             return False

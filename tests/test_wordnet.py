@@ -72,3 +72,19 @@ def test_an_absent_neighbour_is_still_not_in_the_environment():
     described, found = _goals("bring me the hammer")
     assert described == []
     assert assess(STATE, found.goals).signal == "LoOError"
+
+
+def test_people_and_verbs_by_their_commonest_sense():
+    assert all(W.is_person(DB, w) for w in ("toddler", "nurse", "son", "guard"))
+    assert not any(W.is_person(DB, w) for w in ("cup", "remote", "wrench", "bill"))
+    verbs = W.default("verb")
+    assert W.verb_kin(verbs, "sponge", {"wipe", "polish"}) == "wipe"
+    assert W.verb_kin(verbs, "buff", {"wipe", "polish"}) == "polish"
+    assert W.verb_kin(verbs, "shelve", {"put", "carry"}) == "put"
+    assert W.verb_kin(verbs, "erase", {"put", "carry", "wipe"}) is None
+
+
+def test_a_verb_no_list_knows_is_read_through_wordnet():
+    assert _goals("shelve the oil can on the shelf")[0] == ["obj_oil_can@ws_shelf"]  # a placing
+    described, found = _goals("photocopy the oil can")  # an action nobody has: never a transport
+    assert described == ["photocopy:obj_oil_can"] and assess(STATE, found.goals).signal == "LoSError"

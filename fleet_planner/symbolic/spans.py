@@ -14,6 +14,7 @@ from typing import Any
 from protocol import names as N
 
 from . import lexicon as L
+from . import wordnet
 
 PERSON_WORDS = L._w("""
 user users person people operator owner customer customers guest guests visitor patient him her
@@ -258,7 +259,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             verb = skill = None  # "ugly water spots": a noun here, not the action "water"
         if verb is None and view.verb is None and not view.spans and not words and \
                 not view.subject_i and _unknown_verb(tokens, i, nouns):
-            verb = skill = tok  # "shred the documents": an action no word list knows
+            verb, skill = _dictionary_verb(tok, skills)  # "shred the documents", "shelve it"
         polishing = tok.endswith("ing") and skill  # "needs polishing"
         if skill is not None and prev == "to" and view.need and (words or view.spans):
             break  # "needs tape to seal the boxes": what it is for, not another goal
@@ -363,6 +364,28 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
                 _verb_of(nxt, set())[0] is not None:
             return False
     return False
+
+
+_PLACING = L._w("put place set lay position bring carry transport take")
+
+
+def _dictionary_verb(tok: str, skills: set[str]) -> tuple[str, str | None]:
+    """An imperative verb no list knows, read through WordNet: a kind of a skill ("sponge the
+    spill": wipe), a kind of placing ("shelve the magazine": put, a transport), else an action
+    of its own that no robot may have (LoSError later)."""
+    db = wordnet.default("verb")
+    stem = _wordnet_base(db, tok)
+    kin = wordnet.verb_kin(db, stem, skills | set(L.SKILL_WORDS))
+    if kin is not None:
+        return kin, kin if kin in skills else L.SKILL_WORDS[kin]
+    if wordnet.verb_kin(db, stem, set(_PLACING)) is not None:
+        return "put", None
+    return tok, tok
+
+
+def _wordnet_base(db: wordnet.WordNet | None, tok: str) -> str:
+    forms = db.lemmas(tok) if db is not None else []
+    return forms[0] if forms else tok
 
 
 def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:

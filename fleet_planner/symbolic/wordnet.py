@@ -26,16 +26,18 @@ from . import lexicon as L
 HYPERNYM = ("@", "@i")
 HYPONYM = ("~", "~i")
 PART = ("%p", "%m", "%s", "#p", "#m", "#s")  # meronyms and holonyms: a part of / has part
-# Noun suffix rules from WordNet's morphy (detachment), after the exception list.
-_SUFFIXES = (("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), ("shes", "sh"),
-             ("men", "man"), ("ies", "y"), ("s", ""))
+# Suffix rules from WordNet's morphy (detachment), after the exception list.
+_SUFFIXES = {"noun": (("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), ("shes", "sh"),
+                      ("men", "man"), ("ies", "y"), ("s", "")),
+             "verb": (("ies", "y"), ("es", "e"), ("es", ""), ("ed", "e"), ("ed", ""),
+                      ("ing", "e"), ("ing", ""), ("s", ""))}
 
 
 @dataclass(frozen=True)
 class Synset:
     offset: int
     words: tuple[str, ...]  # lemmas, lower case, spaces for underscores
-    pointers: tuple[tuple[str, int], ...]  # (symbol, target offset), noun targets only
+    pointers: tuple[tuple[str, int], ...]  # (symbol, target offset), same part of speech
     gloss: str
 
     def related(self, symbols: tuple[str, ...]) -> list[int]:
@@ -53,31 +55,33 @@ def data_dir() -> Path | None:
 
 
 class WordNet:
-    """Read-only noun database; thread-safe (one lock around the shared maps)."""
+    """Read-only database of one part of speech ("noun", "verb"); thread-safe (one lock
+    around the shared maps)."""
 
-    def __init__(self, folder: Path) -> None:
+    def __init__(self, folder: Path, pos: str = "noun") -> None:
         self._lock = threading.Lock()
-        self._index = _open(folder / "index.noun")
-        self._data = _open(folder / "data.noun")
-        self._exceptions = _exceptions(folder / "noun.exc")
+        self._pos = pos
+        self._index = _open(folder / f"index.{pos}")
+        self._data = _open(folder / f"data.{pos}")
+        self._exceptions = _exceptions(folder / f"{pos}.exc")
         self._synsets: dict[int, Synset] = {}
 
     def lemmas(self, word: str) -> list[str]:
-        """The base forms of a noun as WordNet spells them ("knives" -> "knife")."""
+        """The base forms of a word as WordNet spells them ("knives" -> "knife")."""
         w = word.lower().strip().replace(" ", "_")
         if not w or not w[0].isalnum():  # the licence header lines start with spaces
             return []
         out = [w] if self._offsets(w) else []
         for base in self._exceptions.get(w, ()):
             out += [base] if base not in out and self._offsets(base) else []
-        for suffix, repl in _SUFFIXES:
+        for suffix, repl in _SUFFIXES[self._pos]:
             if w.endswith(suffix) and len(w) > len(suffix) + 1:
                 base = w[: len(w) - len(suffix)] + repl
                 out += [base] if base not in out and self._offsets(base) else []
         return out
 
     def synsets(self, word: str) -> list[Synset]:
-        """Every noun sense of a word or compound ("ink cartridge"), most frequent first."""
+        """Every sense of a word or compound ("ink cartridge"), most frequent first."""
         seen: list[Synset] = []
         for lemma in self.lemmas(word):
             seen += [s for s in map(self.synset, self._offsets(lemma)) if s not in seen]
@@ -86,7 +90,7 @@ class WordNet:
     def synset(self, offset: int) -> Synset:
         with self._lock:
             if offset not in self._synsets:
-                self._synsets[offset] = _parse(_line_at(self._data, offset), offset)
+                self._synsets[offset] = _parse(_line_at(self._data, offset), offset, self._pos[0])
             return self._synsets[offset]
 
     def _offsets(self, lemma: str) -> tuple[int, ...]:
@@ -144,7 +148,7 @@ def _search(index: mmap.mmap, key: bytes) -> str | None:
     return None
 
 
-def _parse(line: str, offset: int) -> Synset:
+def _parse(line: str, offset: int, pos: str) -> Synset:
     head, _, gloss = line.partition(" | ")
     f = head.split()
     w_cnt = int(f[3], 16)
@@ -153,16 +157,16 @@ def _parse(line: str, offset: int) -> Synset:
     p_cnt = int(f[k])
     ptrs = []
     for i in range(p_cnt):
-        sym, target, pos = f[k + 1 + 4 * i], int(f[k + 2 + 4 * i]), f[k + 3 + 4 * i]
-        if pos == "n":
+        sym, target, kind = f[k + 1 + 4 * i], int(f[k + 2 + 4 * i]), f[k + 3 + 4 * i]
+        if kind == pos:
             ptrs.append((sym, target))
     return Synset(offset, words, tuple(ptrs), gloss.strip())
 
 
-@lru_cache(maxsize=1)
-def default() -> WordNet | None:
+@lru_cache(maxsize=2)
+def default(pos: str = "noun") -> WordNet | None:
     folder = data_dir()
-    return WordNet(folder) if folder is not None else None
+    return WordNet(folder, pos) if folder is not None else None
 
 
 # --- relatedness of a phrase to an object name -------------------------------------------
@@ -176,6 +180,17 @@ _GLOSS_STOP = L._w("a an the of or and to in on for with by as that which is are
 
 
 PERSON = 7846  # person.n.01: "a human being"
+
+
+def verb_kin(db: WordNet | None, verb: str, known: set[str]) -> str | None:
+    """A verb of `known` that one of this verb's two commonest senses is, or is a kind of:
+    "sponge" -> wipe, "buff" -> polish, "shelve" -> put (place on a shelf)."""
+    for sense in (db.synsets(verb)[:2] if db is not None and verb.isalpha() else []):
+        near = [sense, *map(db.synset, sense.related(HYPERNYM))]
+        hit = next((w for s in near for w in s.words if w in known), None)
+        if hit is not None:
+            return hit
+    return None
 
 
 def is_person(db: WordNet | None, word: str) -> bool:

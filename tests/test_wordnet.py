@@ -88,3 +88,8 @@ def test_a_verb_no_list_knows_is_read_through_wordnet():
     assert _goals("shelve the oil can on the shelf")[0] == ["obj_oil_can@ws_shelf"]  # a placing
     described, found = _goals("photocopy the oil can")  # an action nobody has: never a transport
     assert described == ["photocopy:obj_oil_can"] and assess(STATE, found.goals).signal == "LoSError"
+
+
+def test_a_place_is_another_name_only_as_a_whole():
+    assert W.synonym(DB, ["bench"], ["workbench"])
+    assert not W.synonym(DB, ["rock", "shelf"], ["ledge"])  # "shelf" alone would be a ledge

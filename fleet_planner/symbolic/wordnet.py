@@ -200,12 +200,12 @@ def is_person(db: WordNet | None, word: str) -> bool:
 
 
 def synonym(db: WordNet | None, phrase: list[str], name: list[str]) -> bool:
-    """The phrase and the name share a sense: a place called by another of its names ("the
-    bench" for the workbench)."""
+    """The whole phrase and the whole name share a sense: a place called by another of its
+    names ("the bench" for the workbench; "the rock shelf" is no ledge)."""
     if db is None or not phrase or not name:
         return False
-    mine, theirs = _senses(db, phrase)[0], _senses(db, name)
-    return bool(theirs[1] and {s.offset for s in mine} & {s.offset for s in theirs[0]})
+    (mine, whole), (theirs, exact) = _senses(db, phrase), _senses(db, name)
+    return whole and exact and bool({s.offset for s in mine} & {s.offset for s in theirs})
 
 
 def related(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[float, str]:

@@ -12,7 +12,8 @@ demo prints each plan as it runs and the timelines, writes the GIF, frames and G
 into the run folder, and stops everything.
 
 `--act` first records scripted pick demonstrations on the office desk (a world in this
-process), trains a small lerobot ACT policy on them, and gives it to the desk arm
+process), trains a small lerobot ACT policy on them, keeping the checkpoint that picks best
+closed loop on desk seeds 500-509 (neither recorded nor the demo's), and gives it to the desk arm
 (`policies: {pick: DIR}`): its picks then run the learned policy closed loop, and a pick the
 policy misses fails its mission (the demo then says it did not succeed).
 """
@@ -59,8 +60,8 @@ def demo(
                                     help="give up on a mission after this long"),
     act: bool = typer.Option(False, "--act", help="the desk arm picks with an ACT policy "
                              "recorded and trained first (needs the [policy] extra)"),
-    act_episodes: int = typer.Option(20, "--act-episodes", min=2, max=1000),
-    act_steps: int = typer.Option(600, "--act-steps", min=1, max=100_000),
+    act_episodes: int = typer.Option(300, "--act-episodes", min=2, max=1000),
+    act_steps: int = typer.Option(3000, "--act-steps", min=1, max=100_000),
 ) -> None:
     """Run the office scenario in simulation: plan, act, record, report, stop."""
     from ..output import console
@@ -78,6 +79,10 @@ def demo(
     raise typer.Exit(0 if ok else 1)
 
 
+ACT_VALIDATION_SEEDS = range(500, 510)  # desk episodes the policy is chosen on
+ACT_VALIDATIONS = 6  # closed-loop validations over the training run; the best one is kept
+
+
 def _train_pick(run: Path, episodes: int, steps: int) -> dict[str, dict[str, str]]:
     """Record and train the desk arm's ACT pick policy; {robot: {skill: folder}}."""
     from sim_world.render import ensure_gl_backend
@@ -90,6 +95,7 @@ def _train_pick(run: Path, episodes: int, steps: int) -> dict[str, dict[str, str
 
     from ..episodes import EpisodeFactory, record_dataset
     from ..output import console
+    from ..policy_eval import validator
     from ..sitefiles import load_site
 
     t0 = time.monotonic()
@@ -100,12 +106,27 @@ def _train_pick(run: Path, episodes: int, steps: int) -> dict[str, dict[str, str
                              advance=lambda: bar.advance(task))
     cfg = ActTrainConfig(dataset=run / "act_demos", out=run / "act_pick", steps=steps,
                          batch_size=32, dim_model=128, n_heads=4, dim_feedforward=512,
-                         n_encoder_layers=2, device="auto")
+                         n_encoder_layers=2, device="auto",
+                         validate_every=max(1, steps // ACT_VALIDATIONS))
     with Progress(console=console, transient=True) as bar:
         task = bar.add_task("training ACT", total=steps)
-        result = train_act(cfg, lambda step, _total, _loss: bar.update(task, completed=step))
+        checks = bar.add_task("validating", total=len(ACT_VALIDATION_SEEDS), visible=False)
+
+        def validate(folder: Path) -> float:  # seeds neither recorded nor the demo's own
+            bar.reset(checks, visible=True)
+            rate = check(folder)
+            bar.update(checks, visible=False)
+            return rate
+
+        check = validator(factory, ACT_VALIDATION_SEEDS, range(1000, 1000 + 2 * episodes + 1),
+                          lambda: bar.advance(checks))
+        result = train_act(cfg, lambda step, _total, _loss: bar.update(task, completed=step),
+                           validate)
     held_out = (f"; held-out L1 {result.eval_loss_before:.3f} -> {result.eval_loss_after:.3f}"
                 if result.eval_loss_after is not None else "")
+    curve = ", ".join(f"{s}: {100 * r:.0f}%" for s, r in result.validation)
+    console.print(f"ACT validation success by step ({curve}): kept step {result.selected_step}",
+                  highlight=False)
     console.print(f"ACT pick policy: {rec.kept} demonstrations ({rec.frames} frames) recorded in "
                   f"{rec.seconds:.0f} s, {result.steps} steps trained on {result.device} in "
                   f"{result.seconds:.0f} s{held_out}; {time.monotonic() - t0:.0f} s in all -> "

@@ -122,3 +122,10 @@ def test_an_action_nobody_has_on_no_object_is_lacking_a_skill_not_an_object():
     assert assess(STATE, found.goals).signal == "LoSError"
     loop = PlanningLoop(SymbolicBackend(embedder=LEX), InProcessExecutor(), SITE, lambda: [HUMAN])
     assert loop.run(Mission("vacuum under the lectern", max_steps=5)).signal == "LoSError"
+
+
+def test_numbers_written_with_a_sign_and_parts_named_after_a_determiner():
+    from fleet_planner.symbolic import lexicon as L
+    assert L.tokens("beaker #2, table no. 1 to position#3") == [
+        "beaker", "2", ",", "table", "1", "to", "position#3"]
+    assert goals("notes #2 to seat 1")[0] == ["obj_notes_2@ws_seat_1"]

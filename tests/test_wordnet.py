@@ -27,7 +27,7 @@ def test_the_reader_finds_senses_base_forms_and_pointers_in_the_crlf_files():
 @pytest.mark.parametrize(("phrase", "name", "why"), [
     ("spanner", "wrench", "same sense"), ("fiddle", "violin", "same sense"),
     ("container", "empty jar", "a kind of it"), ("tool", "wrench", "a kind of it"),
-    ("wooden box", "crate", "a kind of it"), ("dropper", "pipette", "it is a kind of that"),
+    ("box", "crate", "a kind of it"), ("dropper", "pipette", "it is a kind of that"),
     ("phillips", "screwdriver", "a phillips screwdriver is a kind of it"),
 ])
 def test_other_names_categories_and_kinds_relate(phrase, name, why):
@@ -93,3 +93,8 @@ def test_a_verb_no_list_knows_is_read_through_wordnet():
 def test_a_place_is_another_name_only_as_a_whole():
     assert W.synonym(DB, ["bench"], ["workbench"])
     assert not W.synonym(DB, ["rock", "shelf"], ["ledge"])  # "shelf" alone would be a ledge
+
+
+def test_describing_words_pick_the_kind_whose_definition_has_them():
+    crate, carton = (W.related(DB, ["wooden", "box"], [n]) for n in ("crate", "carton"))
+    assert crate[0] > carton[0] >= W.KIND and crate[1].endswith("as described")

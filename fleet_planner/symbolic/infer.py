@@ -473,8 +473,10 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                 scorer.score_span(s)
     views = _merge(views)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
+    # a noun phrase's first two words: "the cap", "the screw cap" (not the verb "shrink wrap")
     chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)
-                          if i and v.tokens[i - 1] in L.DETERMINERS}
+                          if i and (v.tokens[i - 1] in L.DETERMINERS
+                                    or (i > 1 and v.tokens[i - 2] in L.DETERMINERS))}
     for v in views:
         chooser.clause(v)
         named = [s.places[0].name for s in v.spans if s.place_score >= PLACE_MATCH

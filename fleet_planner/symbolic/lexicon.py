@@ -79,6 +79,8 @@ def tokens(text: str) -> list[str]:
         text = pattern.sub(repl, text)
     text = _POSITION.sub(lambda m: f" position#{m.group(1)} ", text)
     text = _USER.sub(lambda m: f" user#{m.group(1)} ", text)
+    # "beaker #2", "table no. 1": the number alone (names keep theirs: position#3, user#2)
+    text = re.sub(r"(?<![a-z])#\s*(\d+)|\bno\.\s*(\d+)", lambda m: f" {m.group(1) or m.group(2)} ", text)
     return _TOKEN.findall(text)
 
 

@@ -174,6 +174,7 @@ SYNONYM = 0.95  # the same sense: "spanner" / wrench
 KIND = 0.8  # the object is a kind of what the phrase says: "box" / crate, "container" / jar
 NARROWER = 0.7  # the phrase is a kind of the object: "dropper" / pipette
 GLOSS = 0.7  # the object's definition names the phrase: "wooden box" / crate ("a rugged box")
+DESCRIBED = 0.1  # the definition also has the phrase's describing words
 KIND_DEPTH = 3  # "container" / jar: jar -> vessel -> container
 _GLOSS_STOP = L._w("a an the of or and to in on for with by as that which is are used usually "
                    "one any something thing things kind type")
@@ -209,11 +210,29 @@ def synonym(db: WordNet | None, phrase: list[str], name: list[str]) -> bool:
 
 
 def related(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[float, str]:
-    """How the phrase's noun relates to an object named by `name` (its words), with why.
+    """How the phrase's noun relates to an object named by `name` (its words), with why; a
+    kind whose definition also has the phrase's describing words ranks above its siblings
+    ("the wooden box": the crate, "a rugged box (usually made of wood)", not the carton).
 
     An object name WordNet lacks ("key card") is looked up by its head noun, but only in that
     noun's two most frequent senses, and never as the general kind of a narrower phrase: a key
     card is a card, a menu (a "card") is not a key card."""
+    score, why = _relation(db, phrase, name)
+    if score and score < SYNONYM and db is not None and _described(db, phrase, name):
+        return score + DESCRIBED, f"{why}, as described"
+    return score, why
+
+
+def _described(db: WordNet, phrase: list[str], name: list[str]) -> bool:
+    mods = [w for w in phrase[:-1] if len(w) >= 4 and w.isalpha() and w not in _GLOSS_STOP]
+    for s in _senses(db, name)[0][:2] if mods else []:
+        tokens = [t.strip("()\",.'`") for t in s.gloss.split(";")[0].lower().split()]
+        if any(t.startswith(m[:4]) for m in mods for t in tokens if len(t) >= 4):
+            return True
+    return False
+
+
+def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[float, str]:
     if db is None or not phrase or not name:
         return 0.0, ""
     mine, _ = _senses(db, phrase)

@@ -39,6 +39,7 @@ def test_other_names_categories_and_kinds_relate(phrase, name, why):
     ("kettle", "mug"), ("scissors", "stapler"), ("gift bag", "book pack"), ("hammer", "wrench"),
     ("menus", "key card"),  # "card" is a menu only in a sense a key card is not
     ("picture books", "chemistry book"), ("coffee", "cup"), ("table", "cutting board"),
+    ("can", "flower pot"),  # both are a toilet, in senses nobody means in a request
 ])
 def test_absent_neighbours_do_not(phrase, name):
     assert W.related(DB, phrase.split(), name.split()) == (0.0, "")

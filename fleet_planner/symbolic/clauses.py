@@ -47,12 +47,14 @@ class Scorer:
         lex = [lexical(words, n) for n in names]
         emb = lex if max(lex) >= 1.0 else self.embedder.similarity(
             [" ".join(words)], [" ".join(name_words(n)) for n in names])[0]
+        # a name that has the phrase's own noun ("the can": the watering can) beats relations
+        named = max(lex) >= 0.75
         out = []
         for name, x, e in zip(names, lex, emb, strict=True):
             digits = {w for w in words if w.isdigit()}
             own = {w for w in name_words(name) if w.isdigit()}
             clash = digits and own and not digits & own
-            kin = 0.0 if clash else self._kin(words, name)
+            kin = 0.0 if clash or named else self._kin(words, name)
             out.append(Scored(name, x if clash else max(x, e, kin)))
         return sorted(out, key=lambda c: -c.score)
 

@@ -323,7 +323,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             pass
         elif tok in L.PLURAL_QUANTIFIERS and tok != "any":
             quantified = True
-        elif tok in STOP:
+        elif tok in STOP and not (tok in nouns and prev in L.DETERMINERS):  # "the can" is a can
             if close():
                 prep = None
         else:

@@ -174,6 +174,7 @@ SYNONYM = 0.95  # the same sense: "spanner" / wrench
 KIND = 0.8  # the object is a kind of what the phrase says: "box" / crate, "container" / jar
 NARROWER = 0.7  # the phrase is a kind of the object: "dropper" / pipette
 GLOSS = 0.7  # the object's definition names the phrase: "wooden box" / crate ("a rugged box")
+PHRASE_SENSES = 3  # what a word in a request means: its commonest senses ("can" is no toilet)
 DESCRIBED = 0.1  # the definition also has the phrase's describing words
 KIND_DEPTH = 3  # "container" / jar: jar -> vessel -> container
 _GLOSS_STOP = L._w("a an the of or and to in on for with by as that which is are used usually "
@@ -235,7 +236,7 @@ def _described(db: WordNet, phrase: list[str], name: list[str]) -> bool:
 def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[float, str]:
     if db is None or not phrase or not name:
         return 0.0, ""
-    mine, _ = _senses(db, phrase)
+    mine = _senses(db, phrase)[0][:PHRASE_SENSES]
     theirs, exact = _senses(db, name)
     theirs = theirs if exact else theirs[:2]
     if not theirs:

@@ -61,7 +61,7 @@ def demo(
     act: bool = typer.Option(False, "--act", help="the desk arm picks with an ACT policy "
                              "recorded and trained first (needs the [policy] extra)"),
     act_episodes: int = typer.Option(300, "--act-episodes", min=2, max=1000),
-    act_steps: int = typer.Option(3000, "--act-steps", min=1, max=100_000),
+    act_steps: int = typer.Option(2000, "--act-steps", min=1, max=100_000),
 ) -> None:
     """Run the office scenario in simulation: plan, act, record, report, stop."""
     from ..output import console
@@ -107,7 +107,7 @@ def _train_pick(run: Path, episodes: int, steps: int) -> dict[str, dict[str, str
     cfg = ActTrainConfig(dataset=run / "act_demos", out=run / "act_pick", steps=steps,
                          batch_size=32, dim_model=128, n_heads=4, dim_feedforward=512,
                          n_encoder_layers=2, device="auto",
-                         validate_every=max(1, steps // ACT_VALIDATIONS))
+                         validate_every=-(-steps // ACT_VALIDATIONS))
     with Progress(console=console, transient=True) as bar:
         task = bar.add_task("training ACT", total=steps)
         checks = bar.add_task("validating", total=len(ACT_VALIDATION_SEEDS), visible=False)

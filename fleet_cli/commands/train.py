@@ -75,7 +75,7 @@ def act(
     weight_decay: float = typer.Option(1e-4, "--weight-decay", min=0.0),
     ema: float = typer.Option(0.0, "--ema", min=0.0, max=0.99999,
                               help="save a moving average of the weights with this decay; 0: no"),
-    chunk_size: int = typer.Option(20, "--chunk-size", min=1, help="actions predicted per call"),
+    chunk_size: int = typer.Option(50, "--chunk-size", min=1, help="actions predicted per call"),
     n_action_steps: int = typer.Option(1, "--n-action-steps", min=1,
                                        help="actions executed per prediction (1 with ensembling)"),
     ensemble: float = typer.Option(0.01, "--temporal-ensemble", min=0.0,

@@ -45,7 +45,7 @@ class ActTrainConfig:
     cosine: bool = False  # lr decays to 0 at `steps` on a half cosine (set from the step: resumable)
     weight_decay: float = 1e-4
     ema: float = 0.0  # decay of a moving average of the weights that is saved instead; 0: none
-    chunk_size: int = 20
+    chunk_size: int = 50  # pick 74% vs 68% at 20 (no VAE, checkpoints kept by validation)
     n_action_steps: int = 1
     # each tick's action averages every chunk predicted for it (ACT's temporal ensembling; needs
     # n_action_steps 1): smooth closed-loop motion that reacts every tick. None: plain chunking

@@ -129,3 +129,11 @@ def test_numbers_written_with_a_sign_and_parts_named_after_a_determiner():
     assert L.tokens("beaker #2, table no. 1 to position#3") == [
         "beaker", "2", ",", "table", "1", "to", "position#3"]
     assert goals("notes #2 to seat 1")[0] == ["obj_notes_2@ws_seat_1"]
+
+
+def test_the_other_one_is_the_object_of_that_kind_the_task_does_not_name():
+    assert goals("take notes 1 to seat 2 and the other one to seat 1")[0] == [
+        "obj_notes_1@ws_seat_2", "obj_notes_2@ws_seat_1"]
+    assert goals("give user 2 the other notes, not notes 1")[0] == ["obj_notes_2@user#2"]
+    assert goals("put cup 2 on seat 1 and the other cup on seat 2")[0] == [
+        "obj_cup_1@ws_seat_2", "obj_cup_2@ws_seat_1"]

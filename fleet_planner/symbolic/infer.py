@@ -423,6 +423,27 @@ class Chooser:
         return info is not None and info.held_by is None and self.state.where(goal.object) in goal.targets
 
 
+def _resolve_others(views: list[ClauseView], state: WorldState, scorer: Scorer) -> None:
+    """"notes 1 to seat 2 and the other one to seat 1", "the other notes, not notes 1": an
+    object of the kind named (or of the kind named before, for "one") that the task does not
+    name elsewhere."""
+    spans = [s for v in views for s in v.spans]
+    named = {s.objects[0].name for s in spans if s.objects and s.obj_score >= 0.9
+             and not set(s.words) & L.OTHER_WORDS}
+    before: list[str] = []
+    for s in spans:
+        if set(s.words) & L.OTHER_WORDS and not s.person:
+            kind = [w for w in s.words if w not in L.OTHER_WORDS and not w.isdigit()]
+            if not kind:  # "the other one": another of what was named just before
+                kind = [w for o in before[-1:] for w in name_words(o) if not w.isdigit()]
+            pool = [o for o in state.objects if o not in named]
+            found = [c for c in scorer.rank(kind, pool) if c.score >= OBJ_MATCH] if kind else []
+            if found:
+                s.objects = [Scored(c.name, max(c.score, 0.9)) for c in found]
+        elif s.objects and s.obj_score >= OBJ_MATCH:
+            before.append(s.objects[0].name)
+
+
 _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
 
 
@@ -472,6 +493,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
             if not s.objects and not s.places:
                 scorer.score_span(s)
     views = _merge(views)
+    _resolve_others(views, state, scorer)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
     # a noun phrase's first two words: "the cap", "the screw cap" (not the verb "shrink wrap")
     chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)

@@ -137,3 +137,11 @@ def test_the_other_one_is_the_object_of_that_kind_the_task_does_not_name():
     assert goals("give user 2 the other notes, not notes 1")[0] == ["obj_notes_2@user#2"]
     assert goals("put cup 2 on seat 1 and the other cup on seat 2")[0] == [
         "obj_cup_1@ws_seat_2", "obj_cup_2@ws_seat_1"]
+
+
+def test_what_is_not_to_be_done_is_not_done_and_a_verb_before_a_name_starts_a_clause():
+    assert goals("Don't bring notes 1, bring notes 2 to seat 1")[0] == ["obj_notes_2@ws_seat_1"]
+    assert goals("put notes 1 on seat 1 but leave notes 2 where it is")[0] == ["obj_notes_1@ws_seat_1"]
+    assert goals("put notes 1 on seat 1, bring notes 2 to seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+    assert goals("the coffee on seat 1 needs mopping")[0] == ["wipe:obj_coffee_spill"]  # never carried

@@ -107,7 +107,7 @@ def views(task: str, state: WorldState) -> list[ClauseView]:
     nouns = frozenset(w for n in (*state.objects, *(w.name for w in state.site.workspaces))
                       for w in name_words(n))
     views = []
-    for sub, t in split_clauses(toks):
+    for sub, t in split_clauses(toks, nouns):
         views.append(clause_view(t, skills, nouns))
         views[-1].before = sub in ("once", "when", "after", "until")
     return views

@@ -270,6 +270,9 @@ class Chooser:
         return out
 
     def clause(self, view: ClauseView) -> None:
+        if view.negated:
+            self.out.notes.append(f"not to be done: {' '.join(view.tokens)!r}")
+            return
         for s in view.spans:
             if s.person and not set(s.words) <= _PERSON_PRONOUNS:
                 user, conf = self.person_user(view, s)
@@ -318,6 +321,9 @@ class Chooser:
                                                   phrase, alts))
                 self.skills.append(goal)
             if not any(s.prep in DEST_PREPS and s.place_score >= 0.7 for s in dest_spans):
+                return
+            objs = [o for o in objs if not self._spill(o)]  # a spill is wiped, never carried
+            if not objs:
                 return
         name, score, ranked, why = self.destination(view, objs, own, others)
         if span is not None and len(objs) == 1 and (name is None or not why.startswith("named")):

@@ -78,23 +78,26 @@ def is_verb(word: str) -> bool:
 _OBJECT_START = L.DETERMINERS | L.PRONOUNS | L.FILLER | L.REQUESTER_WORDS | L.PLURAL_QUANTIFIERS | L.PREPS
 
 
-def verb_at(toks: list[str], i: int) -> bool:
+def verb_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
     """A verb where a clause may start: what follows it opens an object ("and put it", "and
-    wipe the table"); "the boarding pass and the place mat" has nouns that look like verbs."""
+    wipe the table", ", bring notes 2" with the site's name words); "the boarding pass and the
+    place mat" has nouns that look like verbs."""
     if i >= len(toks) or not is_verb(toks[i]):
         return False
     nxt = toks[i + 1] if i + 1 < len(toks) else ""
-    return not nxt or nxt in _OBJECT_START or nxt in HARD_BREAKS or nxt == "," or N.is_object(nxt)
+    return (not nxt or nxt in _OBJECT_START or nxt in HARD_BREAKS or nxt == "," or N.is_object(nxt)
+            or (nxt in nouns and toks[i] not in nouns))
 
 
-def split_clauses(toks: list[str]) -> list[tuple[str | None, list[str]]]:
+def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
+                  ) -> list[tuple[str | None, list[str]]]:
     """(subordinator or None, tokens) per clause, in text order."""
     out: list[tuple[str | None, list[str]]] = [(None, [])]
     for i, tok in enumerate(toks):
         j = next((k for k in range(i + 1, len(toks)) if toks[k] not in SEQUENCE and toks[k] != ","),
                  len(toks))
         after_that = tok == "after" and toks[i + 1:i + 2] in (["that"], ["this"])
-        if tok in HARD_BREAKS or (tok in (",", "and", "then") and verb_at(toks, j)):
+        if tok in HARD_BREAKS or (tok in (",", "and", "then", "but") and verb_at(toks, j, nouns)):
             out.append((None, []))
         elif tok in SUBORDINATORS and not after_that:
             out.append((tok, []))

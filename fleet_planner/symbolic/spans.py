@@ -126,6 +126,7 @@ class ClauseView:
     statement: bool = False  # "there is...", "the crate is padlocked": says, does not ask
     there: bool = False  # "... it there": at the place named before
     before: bool = False  # "once it has been unwrapped": happens before the clause it qualifies
+    negated: bool = False  # "don't bring notes 1", "leave the cup where it is": not to be done
 
 
 
@@ -333,6 +334,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     view.requester = view.requester or (view.subject_i and (
         view.need or (view.verb in L.TO_REQUESTER_VERBS and not view.subject_first)))
     view.skill = view.skill or view.action
+    view.negated = _negated(tokens)
     if copula and view.verb is None and not view.need:
         view.statement = True
     elif view.subject_first and not view.need and not view.requester:
@@ -340,6 +342,15 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     elif view.verb is None and not view.need and view.subject_i:
         view.statement = True  # "I knocked my coffee over on the desk"
     return view
+
+
+def _negated(tokens: list[str]) -> bool:
+    """"don't / do not / never / dont + verb", "leave X where it is / alone / as it is"."""
+    text = " ".join(tokens)
+    if re.match(r"^(please |pls |just |but )*(don t|dont|do not|never|no need to) ", text):
+        return True
+    stay = r"\b(where (it|they) (is|are)|alone|as (it|they) (is|are))\b"
+    return bool(re.match(r"^(please |just |but )*leave\b.*" + stay, text))
 
 
 _COUNTS = L._w("two three four five six seven eight nine ten twenty dozen")  # "make ten copies"

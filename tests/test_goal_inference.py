@@ -145,3 +145,10 @@ def test_what_is_not_to_be_done_is_not_done_and_a_verb_before_a_name_starts_a_cl
     assert goals("put notes 1 on seat 1, bring notes 2 to seat 2")[0] == [
         "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
     assert goals("the coffee on seat 1 needs mopping")[0] == ["wipe:obj_coffee_spill"]  # never carried
+
+
+def test_infinitives_after_a_need_and_telegraphic_destinations():
+    assert goals("is it possible to have the usb drive delivered at seat 1?")[0] == [
+        "obj_usb_drive@ws_seat_1"]
+    assert goals("we want to see notes 1 on the lectern")[0] == ["obj_notes_1@ws_lectern"]
+    assert goals("notes 1 seat 2")[0] == ["obj_notes_1@ws_seat_2"]

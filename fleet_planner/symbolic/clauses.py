@@ -113,16 +113,22 @@ def views(task: str, state: WorldState) -> list[ClauseView]:
     return views
 
 
+def _names_place(words: list[str], k: int, scorer: Scorer) -> bool:
+    tail = scorer.rank(words[-k:], scorer.spaces)
+    head = scorer.rank(words[:-k], scorer.objects)
+    return bool(tail and head and lexical(words[-k:], tail[0].name) >= 1.0 and head[0].score >= 0.8)
+
+
 def split_trailing_place(view: ClauseView, scorer: Scorer) -> None:
-    """"move the grand piano backstage": an object phrase that ends in a workspace's name."""
+    """"move the grand piano backstage", "notes 1 seat 2": an object phrase that ends in a
+    workspace's name (one word, or a word and its number)."""
     out: list[Span] = []
     for s in view.spans:
-        if s.prep is None and len(s.words) >= 2:
-            tail = scorer.rank(s.words[-1:], scorer.spaces)
-            head = scorer.rank(s.words[:-1], scorer.objects)
-            if tail and head and lexical(s.words[-1:], tail[0].name) >= 1.0 and head[0].score >= 0.8:
-                out += [Span(None, s.words[:-1], 0), Span("to", s.words[-1:], 0)]
-                continue
+        cut = next((k for k in (1, 2) if s.prep is None and len(s.words) > k
+                    and (k == 1 or s.words[-1].isdigit()) and _names_place(s.words, k, scorer)), 0)
+        if cut:
+            out += [Span(None, s.words[:-cut], 0), Span("to", s.words[-cut:], 0)]
+            continue
         out.append(s)
     for i, s in enumerate(out):
         s.index = i

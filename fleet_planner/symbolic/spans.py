@@ -27,7 +27,7 @@ grandma officer runner porter attendant physician bartender host hostess ladies 
 """)
 NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
                   "have forgot missing run lacks requires require read asking wanting needing "
-                  "requesting requested requests looking short love")
+                  "requesting requested requests looking short love see")
 # Words after which an action verb is a verb, not a noun ("please water the plants", "to heat";
 # not "ugly water spots"): the start of a clause, politeness, a modal, a subject.
 VERB_LEAD = L._w("please pls plz kindly can could would will you to and then just also now first "
@@ -300,8 +300,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             asked = prev in ("could", "can", "may", "might", "shall")  # "could I get the pillow"
             last_i = i if tok in REQUESTER_SUBJECTS and not asked else last_i
         elif tok in NEED_WORDS or tok == "where":
-            if close():
-                prep = None
+            if close() or prep == "to":
+                prep = None  # "possible to have the drive": an infinitive, no preposition
             view.need = True
         elif tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one"):
             view.pronoun = True

@@ -152,3 +152,10 @@ def test_infinitives_after_a_need_and_telegraphic_destinations():
         "obj_usb_drive@ws_seat_1"]
     assert goals("we want to see notes 1 on the lectern")[0] == ["obj_notes_1@ws_lectern"]
     assert goals("notes 1 seat 2")[0] == ["obj_notes_1@ws_seat_2"]
+
+
+def test_an_action_nobody_has_is_los_even_on_a_verb_before_a_name_or_on_nothing_present():
+    for task in ("please laminate notes 2", "translate notes 1 into French", "water the plants",
+                 "vacuum the floor by seat 1"):
+        assert assess(STATE, goals(task)[1].goals).signal == "LoSError", task
+    assert goals("red cup to seat 2")[0] == ["obj_cup_1@ws_seat_2"]  # "red" is no verb

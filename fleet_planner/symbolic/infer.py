@@ -295,14 +295,16 @@ class Chooser:
             self.previous = objs
 
     def _nothing(self, view: ClauseView) -> None:
-        """A clause that acts but names no object present: LoO for its best object phrase."""
+        """A clause that acts but names no object present: LoO for its best object phrase,
+        unless its action is one no robot here has: "vacuum the floor", "water the plants" are
+        LoS (nothing could do them even if the thing were here)."""
         acting = view.verb is not None or view.need
         phrases = [s for s in view.spans if s.prep in (None, "for", "of") and not s.person
                    and s.place_score < PLACE_MATCH]
-        if acting and phrases:
+        if view.action and view.action not in self.skills_here and not view.statement:
+            self.actions.append(view.action)
+        elif acting and phrases:
             self.out.missing.append(" ".join(phrases[0].words))
-        elif view.action and view.action not in self.skills_here and not view.statement:
-            self.actions.append(view.action)  # "vacuum under the bed": LoS, not a missing object
 
     def _goals(self, view: ClauseView, span: Span | None, objs: list[str], own: list[Span],
                others: list[Span]) -> None:

@@ -371,6 +371,8 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
             return True
         if j == i + 1 and nxt in PARTICLES:
             continue  # "warm up the milk", "tidy up the desk"
+        if j == i + 1 and nxt in nouns and _dictionary_verb_known(tok):
+            return True  # "laminate notes 2": a verb before a name (not "red cup": no verb)
         if j == i + 2 or not nxt.isalpha() or nxt in nouns or nxt in _NOT_VERBS or \
                 _verb_of(nxt, set())[0] is not None:
             return False
@@ -392,6 +394,11 @@ def _dictionary_verb(tok: str, skills: set[str]) -> tuple[str, str | None]:
     if wordnet.verb_kin(db, stem, set(_PLACING)) is not None:
         return "put", None
     return tok, tok
+
+
+def _dictionary_verb_known(tok: str) -> bool:
+    db = wordnet.default("verb")
+    return db is not None and bool(db.lemmas(tok))
 
 
 def _wordnet_base(db: wordnet.WordNet | None, tok: str) -> str:

@@ -159,3 +159,9 @@ def test_an_action_nobody_has_is_los_even_on_a_verb_before_a_name_or_on_nothing_
                  "vacuum the floor by seat 1"):
         assert assess(STATE, goals(task)[1].goals).signal == "LoSError", task
     assert goals("red cup to seat 2")[0] == ["obj_cup_1@ws_seat_2"]  # "red" is no verb
+
+
+def test_a_passive_need_names_its_action():
+    assert goals("notes 1 needs to be laminated")[0] == ["laminate:obj_notes_1"]
+    assert goals("cup 1 should be washed")[0] == ["wash:obj_cup_1"]  # the list's action, not wipe
+    assert goals("notes 2 needs to be delivered to seat 1")[0] == ["obj_notes_2@ws_seat_1"]

@@ -261,6 +261,11 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         if verb is None and view.verb is None and not view.spans and not words and \
                 not view.subject_i and _unknown_verb(tokens, i, nouns):
             verb, skill = _dictionary_verb(tok, skills)  # "shred the documents", "shelve it"
+        elif verb is None and view.verb is None and view.need and prev == "be" and \
+                tok.endswith("ed") and _dictionary_verb_known(tok):
+            base = _wordnet_base(wordnet.default("verb"), tok)  # "the cup should be washed"
+            verb, skill = _verb_of(base, skills)
+            verb, skill = (verb, skill) if verb is not None else _dictionary_verb(base, skills)
         polishing = tok.endswith("ing") and skill  # "needs polishing"
         if skill is not None and prev == "to" and view.need and (words or view.spans):
             break  # "needs tape to seal the boxes": what it is for, not another goal
@@ -393,7 +398,7 @@ def _dictionary_verb(tok: str, skills: set[str]) -> tuple[str, str | None]:
         return kin, kin if kin in skills else L.SKILL_WORDS[kin]
     if wordnet.verb_kin(db, stem, set(_PLACING)) is not None:
         return "put", None
-    return tok, tok
+    return stem, stem
 
 
 def _dictionary_verb_known(tok: str) -> bool:

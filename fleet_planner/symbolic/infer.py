@@ -4,7 +4,8 @@ The task text is cut into clauses (parse.split_clauses) and each clause into spa
 content words, each opened by the preposition before it (or by none: the verb's object, a
 subject). Every span is scored against every object and every workspace (shared name words,
 plural- and stem-tolerant, initials "the OR", category words "the trash"; and MiniLM sentence
-similarity, whichever is higher), and the clause keeps its markers: the verb, a need ("needs",
+similarity, or a WordNet relation: wordnet.py, "spanner" for the wrench, whichever is higher),
+and the clause keeps its markers: the verb, a need ("needs",
 "I'd like", "could I have", "where is"), the requester ("me", "I need"), person words (roles:
 "the surgeon", "the crew at the engine"), a pronoun, a throw-away verb.
 

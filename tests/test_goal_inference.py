@@ -165,3 +165,8 @@ def test_a_passive_need_names_its_action():
     assert goals("notes 1 needs to be laminated")[0] == ["laminate:obj_notes_1"]
     assert goals("cup 1 should be washed")[0] == ["wash:obj_cup_1"]  # the list's action, not wipe
     assert goals("notes 2 needs to be delivered to seat 1")[0] == ["obj_notes_2@ws_seat_1"]
+
+
+def test_everything_from_a_place_is_every_object_standing_there():
+    assert goals("put everything from the shelf on seat 1")[0] == [
+        "obj_cup_1@ws_seat_1", "obj_cup_2@ws_seat_1", "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_1"]

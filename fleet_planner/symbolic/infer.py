@@ -453,6 +453,22 @@ def _resolve_others(views: list[ClauseView], state: WorldState, scorer: Scorer) 
             before.append(s.objects[0].name)
 
 
+_EVERYTHING = L._w("everything stuff things items")
+
+
+def _resolve_everything(view: ClauseView, state: WorldState) -> None:
+    """"put everything from the shelf on seat 1": every object (not a spill) standing where the
+    clause's source phrase says."""
+    sources = [s.places[0].name for s in view.spans if s.prep in SOURCE_PREPS | AT_PREPS
+               and s.places and s.place_score >= PLACE_MATCH and N.is_workspace(s.places[0].name)]
+    for s in view.spans:
+        if s.prep is None and s.words and set(s.words) <= _EVERYTHING and sources[:1]:
+            here = [o for o in state.objects if state.workspace_of(state.where(o)) == sources[0]
+                    and not any(w in SPILL_WORDS for w in name_words(o))]
+            if here:
+                s.objects, s.plural = [Scored(o, 0.9) for o in here], True
+
+
 _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
 
 
@@ -503,6 +519,8 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                 scorer.score_span(s)
     views = _merge(views)
     _resolve_others(views, state, scorer)
+    for v in views:
+        _resolve_everything(v, state)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
     # a noun phrase's first two words: "the cap", "the screw cap" (not the verb "shrink wrap")
     chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)

@@ -405,10 +405,9 @@ def test_heartbeat_loss_in_flight_ends_the_skill_and_the_vehicle_fails_safe(worl
         assert not out.ok and out.code is SkillErrorCode.ROBOT_LOST, out
         assert "no HEARTBEAT" in out.message and "link lost" in out.message
         # the vehicle heard no GCS heartbeat for FS_GCS_TIMEOUT: RTL, then it lands at home
-        text = gcs.latest.get("STATUSTEXT")
         assert wait_until(lambda: gcs.mode == 6, 30), (  # what the vehicle did instead
             f"mode {gcs.mode}, armed {gcs.armed}, altitude {gcs.altitude:.2f} m, "
-            f"last text {text.text if text is not None else None!r}")
+            f"last text {getattr(gcs.latest.get('STATUSTEXT'), 'text', None)!r}")
         gcs.grounded(90)
     finally:
         relay.cut.clear()

@@ -33,6 +33,9 @@ _SUFFIXES = {"noun": (("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), 
                       ("ing", "e"), ("ing", ""), ("s", ""))}
 
 
+FOUND_LIMIT = 100_000  # remembered look-ups, about 10 MB at most
+
+
 @dataclass(frozen=True)
 class Synset:
     offset: int
@@ -65,6 +68,7 @@ class WordNet:
         self._data = _open(folder / f"data.{pos}")
         self._exceptions = _exceptions(folder / f"{pos}.exc")
         self._synsets: dict[int, Synset] = {}
+        self._found: dict[str, tuple[int, ...]] = {}  # lemma -> offsets: ranking asks again and again
 
     def lemmas(self, word: str) -> list[str]:
         """The base forms of a word as WordNet spells them ("knives" -> "knife")."""
@@ -95,12 +99,18 @@ class WordNet:
 
     def _offsets(self, lemma: str) -> tuple[int, ...]:
         with self._lock:
+            if lemma in self._found:
+                return self._found[lemma]
             line = _search(self._index, lemma.encode())
-        if line is None:
-            return ()
-        f = line.split()
-        synset_cnt, p_cnt = int(f[2]), int(f[3])
-        return tuple(int(x) for x in f[6 + p_cnt: 6 + p_cnt + synset_cnt])
+            found: tuple[int, ...] = ()
+            if line is not None:
+                f = line.split()
+                synset_cnt, p_cnt = int(f[2]), int(f[3])
+                found = tuple(int(x) for x in f[6 + p_cnt: 6 + p_cnt + synset_cnt])
+            if len(self._found) >= FOUND_LIMIT:  # words come from requests: keep it bounded
+                self._found.clear()
+            self._found[lemma] = found
+            return found
 
 
 def _open(path: Path) -> mmap.mmap:

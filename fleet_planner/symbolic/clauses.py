@@ -38,7 +38,7 @@ class Scorer:
         self.objects = list(state.objects)
         self.spaces = [w.name for w in state.site.workspaces]
         self.wordnet = wordnet.default()
-        self.nouns = {w for n in (*self.objects, *self.spaces) for w in name_words(n)}
+        self.nouns = site_nouns(state)
 
     def rank(self, words: list[str], names: list[str]) -> list[Scored]:
         words = [L.ORDINALS.get(w, w) for w in words]
@@ -87,10 +87,16 @@ class Scorer:
         span.places = self.rank(content, self.spaces)
 
 
+def site_nouns(state: WorldState) -> frozenset[str]:
+    """The words of this site's object and workspace names."""
+    return frozenset(w for n in (*state.objects, *(w.name for w in state.site.workspaces))
+                     for w in name_words(n))
+
+
 def views(task: str, state: WorldState) -> list[ClauseView]:
     skills = {s for r in state.robots.values() for s in r.skills} - {"moveto", "pick", "place"}
-    targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | skills
-    targets |= {w for n in (*state.objects, *(w.name for w in state.site.workspaces)) for w in name_words(n)}
+    nouns = site_nouns(state)
+    targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | skills | nouns
     known = targets | ACTION_VERBS | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE
     known |= L.FILLER | L.PRONOUNS
     known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
@@ -104,8 +110,6 @@ def views(task: str, state: WorldState) -> list[ClauseView]:
             for i, t in enumerate(toks)]
     toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
                                                  or (t == "mean" and toks[i - 1:i] == ["i"]))]
-    nouns = frozenset(w for n in (*state.objects, *(w.name for w in state.site.workspaces))
-                      for w in name_words(n))
     views = []
     for sub, t in split_clauses(toks, nouns):
         views.append(clause_view(t, skills, nouns))

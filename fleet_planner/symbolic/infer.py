@@ -464,7 +464,7 @@ def _resolve_everything(view: ClauseView, state: WorldState) -> None:
     for s in view.spans:
         if s.prep is None and s.words and set(s.words) <= _EVERYTHING and sources[:1]:
             here = [o for o in state.objects if state.workspace_of(state.where(o)) == sources[0]
-                    and not any(w in SPILL_WORDS for w in name_words(o))]
+                    and not Chooser._spill(o)]
             if here:
                 s.objects, s.plural = [Scored(o, 0.9) for o in here], True
 

@@ -14,6 +14,7 @@ evaluation seeds): the evaluation seeds' rate is then that checkpoint's.
 
     nice -n 10 .venv/bin/python bench/bench_act.py [--skills pick,place] [--seeds 50]
         [--episodes 150] [--steps 1000,2000] [--work DIR] [--validate-every 250]
+        [--actions absolute|delta|relative]
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ def evaluate(factory: EpisodeFactory, seeds: range, who: str, policy=None) -> di
 
 
 def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work: Path,
-                noise: float, validate_every: int = 0) -> None:
+                noise: float, validate_every: int = 0, actions: str = "absolute") -> None:
     from robot_agent.policies.act_train import ActTrainConfig, train_act
     from robot_agent.policies.lerobot_runner import LerobotPolicy
 
@@ -74,7 +75,7 @@ def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work:
     train_s = 0.0
     for steps in budgets:
         cfg = ActTrainConfig(dataset=demos, out=work / f"{skill}_act", steps=steps, device="cpu",
-                             validate_every=validate_every)
+                             validate_every=validate_every, actions=actions)
         trained = train_act(cfg, validate=check if validate_every else None)
         train_s += trained.seconds
         if trained.selected_step is not None:
@@ -89,7 +90,8 @@ def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work:
         print(f"{skill}: ACT {100 * got['rate']:.0f}% vs scripted {100 * scripted['rate']:.0f}% "
               f"over {seeds} seeds (ratio {ratio:.2f}, target >= 0.90) after {trained.steps} "
               f"steps (batch {cfg.batch_size}, chunk {cfg.chunk_size}, ensembling "
-              f"{cfg.temporal_ensemble_coeff}), {train_s:.0f} s of CPU training in all; held-out "
+              f"{cfg.temporal_ensemble_coeff}, {actions} actions), {train_s:.0f} s of CPU "
+              f"training in all; held-out "
               f"L1 {trained.eval_loss_before:.3f} -> {trained.eval_loss_after:.3f}; policy step "
               f"{statistics.median(step_ms):.2f} ms median, "
               f"{step_ms[int(0.95 * (len(step_ms) - 1))]:.2f} ms p95 (closed-loop tick incl. "
@@ -127,6 +129,8 @@ def main() -> None:
                     help="radians of joint noise injected while recording (DART)")
     ap.add_argument("--validate-every", type=int, default=0,
                     help="keep the checkpoint that validates best (seeds 500-529), every N steps")
+    ap.add_argument("--actions", default="absolute", choices=["absolute", "delta", "relative"],
+                    help="the policy's action frame (fleet train act --actions)")
     args = ap.parse_args()
     budgets = sorted(int(s) for s in args.steps.split(","))
     with tempfile.TemporaryDirectory() as tmp:
@@ -134,7 +138,7 @@ def main() -> None:
         work.mkdir(parents=True, exist_ok=True)
         for skill in args.skills.split(","):
             bench_skill(skill, args.seeds, args.episodes, budgets, work, args.noise,
-                        args.validate_every)
+                        args.validate_every, args.actions)
 
 
 if __name__ == "__main__":

@@ -146,6 +146,55 @@ def test_fleet_train_act_validates_closed_loop_on_unrecorded_seeds(trained, tmp_
     assert (tmp_path / "b" / "validation.png").is_file()
 
 
+@pytest.mark.slow
+def test_delta_and_relative_actions_train_and_run_as_joint_targets(trained, tmp_path):
+    """A policy trained on actions relative to the joints is normalized by their own stats and
+    turned back into joint targets by the runner (plus the tick's joints for delta actions,
+    plus the joints each chunk was predicted from for relative ones)."""
+    import json
+
+    import numpy as np
+    import torch
+
+    from robot_agent.policies.act_train import ActTrainConfig, VectorChunks, load_dataset, train_act
+    from robot_agent.policies.features import ABSOLUTE, DELTA, RELATIVE, env_vector
+    from robot_agent.policies.lerobot_runner import LerobotPolicy
+
+    factory, _, _, base = trained
+    ds = load_dataset(base.dataset)
+    rows = ds.hf_dataset.with_format("numpy")[:]
+    act, state = np.stack(rows[ACTION]), np.stack(rows[STATE])
+    d, r = VectorChunks(ds, 10, DELTA), VectorChunks(ds, 10, RELATIVE)
+    assert np.allclose(d.action[3, 2].numpy(), [*(act[5, :5] - state[5, :5]), *act[5, 5:]])
+    assert np.allclose(r.action[3, 2].numpy(), [*(act[5, :5] - state[3, :5]), *act[5, 5:]])
+    assert abs(d.action_stats()["mean"][1]) < 0.05 and d.action_stats()["std"][1] < 0.1
+    ep = factory.build(3)
+    obs = ep.world.observe("ro_arm1")
+    q, env = list(obs.q[:7]), env_vector(obs, ep.skills.desc.arm, ep.target)
+    for frame in (DELTA, RELATIVE):
+        cfg = ActTrainConfig(dataset=base.dataset, out=tmp_path / frame, steps=2, batch_size=8,
+                             chunk_size=10, dim_model=32, n_heads=2, dim_feedforward=64,
+                             n_encoder_layers=1, eval_fraction=0.3, actions=frame)
+        train_act(cfg)
+        assert json.loads((cfg.out / "fleet_policy.json").read_text())["actions"] == frame
+        policy = LerobotPolicy(cfg.out)
+        assert policy.actions == frame
+        raw = policy.post(policy.policy.predict_action_chunk(policy.pre(
+            {STATE: torch.tensor(q), ENV: torch.tensor(env)})))
+        policy.reset()
+        got = policy.act(q, env)
+        assert np.allclose(got[:5], (raw[0, 0, :5].numpy() + np.asarray(q[:5])), atol=1e-5)
+        assert np.allclose(got[5:], raw[0, 0, 5:].numpy(), atol=1e-5)
+    with pytest.raises(PolicyError, match="actions"):
+        ActTrainConfig(dataset=tmp_path, out=tmp_path, actions="sideways")
+    side = tmp_path / RELATIVE / "fleet_policy.json"
+    side.write_text(json.dumps({"actions": "sideways"}))
+    with pytest.raises(PolicyError, match="sideways"):
+        LerobotPolicy(side.parent)
+    side.write_text("{}")  # a policy saved before the action frames existed: joint targets
+    assert LerobotPolicy(side.parent).actions == ABSOLUTE
+
+
 def test_same_seed_same_episode():
     factory = EpisodeFactory(SITE, "pick")
     a, b = factory.build(5), factory.build(5)

@@ -84,6 +84,10 @@ def act(
     layers: int = typer.Option(2, "--layers", min=1, help="transformer encoder layers"),
     images: bool = typer.Option(True, "--images/--state-only",
                                 help="use the dataset's camera frames when it has any"),
+    actions: str = typer.Option("absolute", "--actions",
+                                help="what the policy outputs: absolute joint targets, delta "
+                                     "(target minus the joints of that tick) or relative (each "
+                                     "chunk minus the joints it was predicted from)"),
     eval_fraction: float = typer.Option(0.1, "--eval-fraction", help="share of episodes held out"),
     save_every: int = typer.Option(500, "--save-every", min=1, help="checkpoint every N steps"),
     seed: int = typer.Option(0, "--seed"),
@@ -112,8 +116,8 @@ def act(
                          temporal_ensemble_coeff=ensemble or None,
                          dim_model=dim_model, n_heads=4 if dim_model % 4 == 0 else 1,
                          dim_feedforward=4 * dim_model, n_encoder_layers=layers,
-                         use_images=images, eval_fraction=eval_fraction, save_every=save_every,
-                         seed=seed, device=device, resume=resume,
+                         use_images=images, actions=actions, eval_fraction=eval_fraction,
+                         save_every=save_every, seed=seed, device=device, resume=resume,
                          validate_every=validate_every)
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/"
                   "{task.total} {task.fields[note]}"), TimeRemainingColumn(),

@@ -28,7 +28,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from .ema import Ema, averaged
-from .features import ACTION, ENV, IMAGE_PREFIX, STATE
+from .features import ABSOLUTE, ACTION, ACTION_FRAMES, ENV, IMAGE_PREFIX, STATE, chunk_actions
 from .lerobot_env import PolicyError, pick_device, quiet, require
 from .select import Selector
 
@@ -60,6 +60,9 @@ class ActTrainConfig:
     # latent the policy must do without at run time (pick 72% without it, 54% with, 1500 steps)
     use_vae: bool = False
     use_images: bool = True  # when the dataset has any
+    # what the policy outputs: the recorded joint targets (absolute), or delta / relative ones
+    # (features.chunk_actions; the runner adds the joints back)
+    actions: str = ABSOLUTE
     eval_fraction: float = 0.1
     save_every: int = 500
     seed: int = 0
@@ -78,6 +81,8 @@ class ActTrainConfig:
         if self.n_action_steps > self.chunk_size:
             raise PolicyError(f"n_action_steps {self.n_action_steps} exceeds chunk_size "
                               f"{self.chunk_size}")
+        if self.actions not in ACTION_FRAMES:
+            raise PolicyError(f"actions {self.actions!r}: give one of {', '.join(ACTION_FRAMES)}")
         if self.dim_model % self.n_heads:
             raise PolicyError(f"dim_model {self.dim_model} is not a multiple of n_heads "
                               f"{self.n_heads}")
@@ -183,7 +188,10 @@ def train_act(cfg: ActTrainConfig,
     else:
         pcfg = _policy_config(cfg, device, full.meta)
         policy = make_policy(pcfg, ds_meta=full.meta)
-        pre, post = make_pre_post_processors(pcfg, dataset_stats=floored(full.meta.stats))
+        stats = full.meta.stats
+        if cfg.actions != ABSOLUTE:
+            stats = {**stats, ACTION: train_ds.action_stats()}
+        pre, post = make_pre_post_processors(pcfg, dataset_stats=floored(stats))
         state = None
     opt = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     ema = Ema(policy, cfg.ema) if cfg.ema > 0 else None
@@ -193,7 +201,7 @@ def train_act(cfg: ActTrainConfig,
             ema.load(state["ema"])
     before = _eval_loss(policy, pre, eval_ds, cfg) if eval_ds is not None else None
     selector = (Selector(Path(cfg.out), (policy, pre, post), validate,
-                         lambda folder: _sidecar(folder, full.meta))
+                         lambda folder: _sidecar(folder, full.meta, cfg.actions))
                 if validate is not None and cfg.validate_every > 0 else None)
 
     def at_step(step: int) -> None:
@@ -215,7 +223,7 @@ def train_act(cfg: ActTrainConfig,
         else:
             for part in (policy, pre, post):
                 part.save_pretrained(cfg.out)
-    _sidecar(Path(cfg.out), full.meta)
+    _sidecar(Path(cfg.out), full.meta, cfg.actions)
     result = ActTrainResult(steps=max(start, cfg.steps), resumed_from=start,
                             train_episodes=len(train_eps), eval_episodes=len(eval_eps),
                             train_frames=len(train_ds), eval_loss_before=before,
@@ -254,7 +262,7 @@ class VectorChunks:
     flagged in `action_is_pad`) but without a per-item parquet query: what makes CPU training
     of a small ACT fast. Datasets with images go through lerobot's own loader."""
 
-    def __init__(self, ds, chunk: int) -> None:
+    def __init__(self, ds, chunk: int, actions: str = ABSOLUTE) -> None:
         import numpy as np
         import torch
 
@@ -271,12 +279,22 @@ class VectorChunks:
             last[rows] = rows[-1]
         pad = idx > last[:, None]
         idx = np.minimum(idx, last[:, None])
-        self.action = torch.from_numpy(act[idx])
+        state = np.stack(cols[STATE]).astype(np.float32)
+        self.action = torch.from_numpy(chunk_actions(act, state, idx, actions))
         self.pad = torch.from_numpy(pad)
         self.index = torch.arange(n)
 
     def __len__(self) -> int:
         return len(self.index)
+
+    def action_stats(self) -> dict:
+        """Normalization stats of the chunks' actions (their padding left out), as lerobot's
+        own stats of the recorded targets are for absolute ones."""
+        import numpy as np
+
+        a = self.action[~self.pad].double().numpy()
+        return {"mean": a.mean(0), "std": a.std(0), "min": a.min(0), "max": a.max(0),
+                "count": np.array([len(a)])}
 
     def __getitem__(self, i: int) -> dict:
         item = {k: v[i] for k, v in self.obs.items()}
@@ -286,7 +304,13 @@ class VectorChunks:
 
 def _fast(ds, cfg: ActTrainConfig):
     has_images = any(k.startswith(IMAGE_PREFIX) for k in ds.meta.features)
-    return ds if has_images and cfg.use_images else VectorChunks(ds, cfg.chunk_size)
+    if has_images and cfg.use_images:
+        if cfg.actions != ABSOLUTE:  # lerobot's loader serves the recorded targets as they are
+            raise PolicyError(f"{cfg.actions} actions are made from state-only frames here: "
+                              f"train an image policy with absolute actions, or --state-only")
+        return ds
+    return VectorChunks(ds, cfg.chunk_size, cfg.actions)
+
 
 
 def _batches(ds, cfg: ActTrainConfig, shuffle: bool, seed: int):
@@ -343,13 +367,14 @@ def _eval_loss(policy, pre, ds, cfg: ActTrainConfig) -> float:
     return total / max(n, 1)
 
 
-def _sidecar(out: Path, meta) -> None:
-    """The step budget of a skill run by this policy: twice a demonstration's mean length."""
+def _sidecar(out: Path, meta, actions: str = ABSOLUTE) -> None:
+    """The step budget of a skill run by this policy (twice a demonstration's mean length) and
+    what its actions are (the runner turns relative ones back into joint targets)."""
     from .lerobot_runner import SIDECAR
 
     mean = meta.total_frames / max(1, meta.total_episodes)
     info = {"max_steps": round(2 * mean), "fps": meta.fps, "robot_type": meta.robot_type,
-            "dataset": str(meta.root)}
+            "dataset": str(meta.root), "actions": actions}
     (out / SIDECAR).write_text(json.dumps(info, indent=1))
 
 

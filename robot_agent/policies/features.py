@@ -14,7 +14,11 @@ is fed at run time, one definition for both (lerobot feature names, float32 vect
   (5, the roll across its yaw) and above the goal (joints 1-4), minus the joints now; zeros
   where the point is out of reach (27). The policy still learns when to go where, at what
   height, when to close and lift: the phases of the skill.
-- `action`: the seven joint targets the arm is commanded at the control rate.
+- `action`: the seven joint targets the arm is commanded at the control rate (recorded so). A
+  policy may learn them in another frame (`actions` in its fleet_policy.json, `chunk_actions`):
+  `delta`, each arm joint's target minus its angle in the same frame (the servo error, a few
+  hundredths of a radian); `relative`, each target of a predicted chunk minus the joints observed
+  when it was predicted (the motion from here, as UMI/pi0 do). The fingers stay absolute.
 
 No torch here: the sim driver imports this without the [policy] extra.
 """
@@ -41,6 +45,9 @@ ENV_NAMES = ("obj_x", "obj_y", "obj_z", "obj_cos2yaw", "obj_sin2yaw", "obj_half_
 APPROACH = 0.1  # the joint errors aim the tool centre this far above the object's top
 ACTION_NAMES = tuple(f"{j}.target" for j in STATE_NAMES)
 MANIPULATION_SKILLS = ("pick", "place", "wipe")
+ABSOLUTE, DELTA, RELATIVE = "absolute", "delta", "relative"  # what a policy's actions are
+ACTION_FRAMES = (ABSOLUTE, DELTA, RELATIVE)
+RELATIVE_JOINTS = 5  # the arm joints made relative; the finger targets stay absolute
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,6 +69,23 @@ def features(cameras: Sequence[str] = (), height: int = 0, width: int = 0) -> di
         out[IMAGE_PREFIX + cam] = {"dtype": "image", "shape": (height, width, 3),
                                    "names": ["height", "width", "channels"]}
     return out
+
+
+def chunk_actions(action, state, idx, frame: str):
+    """Training chunks in a policy's action frame: `action` and `state` are a recording's rows
+    (numpy, ACTION_NAMES and STATE_NAMES), `idx` the (frames, chunk) rows of each frame's chunk."""
+    out = action[idx]
+    if frame == DELTA:
+        out[..., :RELATIVE_JOINTS] -= state[idx][..., :RELATIVE_JOINTS]
+    elif frame == RELATIVE:
+        out[..., :RELATIVE_JOINTS] -= state[:, None, :RELATIVE_JOINTS]
+    return out
+
+
+def absolute_action(action: Sequence[float], state: Sequence[float]) -> list[float]:
+    """A delta or relative action back to the joint targets the arm is commanded, given the
+    joints it is relative to."""
+    return [a + (state[i] if i < RELATIVE_JOINTS else 0.0) for i, a in enumerate(action)]
 
 
 def state_vector(obs: Observation) -> list[float]:

@@ -5,7 +5,11 @@ The type is read from the folder and the class found by lerobot's own factory, s
 Diffusion, VQ-BeT... load the same way; `select_action` is called once per control tick and the
 policy's own action queue does the chunking its config asks for (`n_action_steps`, or temporal
 ensembling). `fleet_policy.json` beside them (written by `fleet train act`) gives the skill's step
-budget; without it the call's timeout bounds the run.
+budget and what the actions are (features.py): joint targets; `delta` ones (the runner adds the
+joints of the tick); or `relative` chunks (the runner asks for the whole chunk, adds the joints
+it was predicted from, and ensembles or queues those targets itself, as ACT's select_action does
+with its own). Without it the call's timeout bounds the run and the actions are joint targets
+(policies saved before the other frames existed).
 """
 
 from __future__ import annotations
@@ -17,7 +21,21 @@ from pathlib import Path
 
 import numpy as np
 
-from .features import ACTION, ACTION_NAMES, ENV, ENV_NAMES, IMAGE_PREFIX, STATE, STATE_NAMES
+from .features import (
+    ABSOLUTE,
+    ACTION,
+    ACTION_FRAMES,
+    ACTION_NAMES,
+    DELTA,
+    ENV,
+    ENV_NAMES,
+    IMAGE_PREFIX,
+    RELATIVE,
+    RELATIVE_JOINTS,
+    STATE,
+    STATE_NAMES,
+    absolute_action,
+)
 from .lerobot_env import PolicyError, pick_device, require
 
 SIDECAR = "fleet_policy.json"
@@ -58,10 +76,17 @@ class LerobotPolicy:
         side = self.path / SIDECAR
         self.info = json.loads(side.read_text()) if side.is_file() else {}
         self.max_steps = int(self.info.get("max_steps", 0)) or None
+        self.actions = self.info.get("actions", ABSOLUTE)
+        if self.actions not in ACTION_FRAMES:
+            raise PolicyError(f"{side}: actions {self.actions!r} is none of "
+                              f"{', '.join(ACTION_FRAMES)}")
         self.last_latency_s = 0.0
+        self._chunks = _Chunks(cfg) if self.actions == RELATIVE else None
 
     def reset(self) -> None:
         self.policy.reset()
+        if self._chunks is not None:
+            self._chunks.reset()
 
     def act(self, state: list[float], env: list[float],
             images: dict[str, np.ndarray] | None = None) -> list[float]:
@@ -80,9 +105,48 @@ class LerobotPolicy:
                 raise PolicyError(f"the policy needs camera {cam!r}, which this robot lacks")
             obs[IMAGE_PREFIX + cam] = torch.from_numpy(img).permute(2, 0, 1).float() / 255.0
         with torch.inference_mode():
-            action = self.post(self.policy.select_action(self.pre(obs)))
+            if self._chunks is not None:
+                action = self._chunks.next(lambda: self._targets(obs, state))
+            else:
+                action = self.post(self.policy.select_action(self.pre(obs)))
         self.last_latency_s = time.perf_counter() - t
-        return action.reshape(-1).cpu().tolist()
+        out = action.reshape(-1).cpu().tolist()
+        return absolute_action(out, state) if self.actions == DELTA else out
+
+    def _targets(self, obs: dict, state: list[float]):
+        """A relative chunk predicted from this observation, as joint targets (1, chunk, 7)."""
+        import torch
+
+        chunk = self.post(self.policy.predict_action_chunk(self.pre(obs))).clone()
+        chunk[..., :RELATIVE_JOINTS] += torch.tensor(state[:RELATIVE_JOINTS],
+                                                     dtype=chunk.dtype, device=chunk.device)
+        return chunk
+
+
+class _Chunks:
+    """What ACT's select_action does with its chunks, on joint targets made from relative
+    chunks: temporal ensembling when the config asks for it, else a queue of n_action_steps."""
+
+    def __init__(self, cfg) -> None:
+        from lerobot.policies.act.modeling_act import ACTTemporalEnsembler
+
+        coeff = getattr(cfg, "temporal_ensemble_coeff", None)
+        self.ensembler = (ACTTemporalEnsembler(coeff, cfg.chunk_size)
+                          if coeff is not None else None)
+        self.n = getattr(cfg, "n_action_steps", 1)
+        self.queue: list = []
+
+    def reset(self) -> None:
+        if self.ensembler is not None:
+            self.ensembler.reset()
+        self.queue = []
+
+    def next(self, predict):
+        if self.ensembler is not None:
+            return self.ensembler.update(predict())
+        if not self.queue:
+            self.queue = list(predict()[0, :self.n])
+        return self.queue.pop(0)
 
 
 def _check_layout(path: Path, cfg) -> None:

@@ -6,7 +6,9 @@ a compact form) and the task files (`site | goals | task` per line): `human/task
 was changed against it (built into `dev_b.jsonl` / `heldout_b.jsonl`, ids `humanb-...`), and
 `human/tasks_c.txt`, a third batch written before the learned candidate ranker, ALL of it held
 out (`heldout_c.jsonl`, ids `humanc-...`; no dev part), and `human/tasks_d.txt`, a fourth batch
-that is ALL development (`dev_d.jsonl`, ids `humand-...`; no held-out part).
+that is ALL development (`dev_d.jsonl`, ids `humand-...`; no held-out part), and
+`human/tasks_e.txt`, a fifth batch written by a writer who had seen neither the parser nor the
+earlier batches (`dev_e.jsonl` / `heldout_e.jsonl`, ids `humane-...`).
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -41,7 +43,8 @@ HERE = Path(__file__).parent / "human"
 SIGNALS = {"LoO": "LoOError", "LoS": "LoSError", "LoL": "LoLError", "LoA": "LoAError"}
 HELD_OUT_EVERY = 4  # task k (0-based) with k % 4 == 3 is held out
 BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
-           "_c": ("tasks_c.txt", "humanc"), "_d": ("tasks_d.txt", "humand")}  # suffix: file, id prefix
+           "_c": ("tasks_c.txt", "humanc"), "_d": ("tasks_d.txt", "humand"),
+           "_e": ("tasks_e.txt", "humane")}  # suffix: file, id prefix
 HELD_OUT_ONLY = {"_c"}  # batches held out whole: no dev part, nothing tuned on them
 DEV_ONLY = {"_d"}  # batches that are development whole (written to find failure classes)
 

@@ -170,3 +170,34 @@ def test_a_passive_need_names_its_action():
 def test_everything_from_a_place_is_every_object_standing_there():
     assert goals("put everything from the shelf on seat 1")[0] == [
         "obj_cup_1@ws_seat_1", "obj_cup_2@ws_seat_1", "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
+
+
+OFFICE = WorldState.build(Site.model_validate({
+    "workspaces": [{"name": "ws_ground", "positions": ["position#1", "position#2"]},
+                   {"name": "ws_desk", "positions": ["position#3", "position#4"]},
+                   {"name": "ws_cupboard", "positions": ["position#5"]}],
+    "objects": [{"name": "obj_stapler", "position": "position#5", "weight": 300},
+                {"name": "obj_cup", "position": "position#3", "weight": 250},
+                {"name": "obj_laptop", "position": "position#4", "weight": 1500},
+                {"name": "obj_coffee_spill", "position": "position#4", "weight": 0}],
+    "users": [{"name": "user#1", "position": "position#2"}]}), [HUMAN])
+
+
+def test_an_object_described_instead_of_named_is_the_one_its_definition_fits():
+    def office(task):
+        return infer(task, OFFICE, LEX).goals
+    assert office("hand me the thing you staple with").describe() == ["obj_stapler@user#1"]
+    # "coffee" is part of the description, and a spill is no thing one drinks out of
+    assert office("could someone bring me the thing I drink my coffee out of").describe() == [
+        "obj_cup@user#1"]
+    assert office("put the thing I drink out of in the cupboard").describe() == ["obj_cup@ws_cupboard"]
+    missing = office("bring me the thing you hammer nails with")
+    assert missing.describe() == [] and assess(OFFICE, missing).signal == "LoOError"
+
+
+def test_a_clause_with_its_own_subject_is_a_goal_of_its_own():
+    assert goals("bring me notes 1, and the usb drive can go to seat 2")[0] == [
+        "obj_notes_1@user#1", "obj_usb_drive@ws_seat_2"]
+    assert goals("both notes 1 and notes 2 should go to seat 1")[0] == [  # one subject
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
+    assert goals("Someone bring me notes 2")[0] == ["obj_notes_2@user#1"]  # no object

@@ -29,6 +29,8 @@ def test_the_reader_finds_senses_base_forms_and_pointers_in_the_crlf_files():
     ("container", "empty jar", "a kind of it"), ("tool", "wrench", "a kind of it"),
     ("box", "crate", "a kind of it"), ("dropper", "pipette", "it is a kind of that"),
     ("phillips", "screwdriver", "a phillips screwdriver is a kind of it"),
+    ("walkie talkie", "radio", "the phrase's definition names it"),  # WordNet's hyphen
+    ("temp gauge", "thermometer", "a kind next to it, as described"),  # "...temperature"
 ])
 def test_other_names_categories_and_kinds_relate(phrase, name, why):
     score, reason = W.related(DB, phrase.split(), name.split())
@@ -40,6 +42,7 @@ def test_other_names_categories_and_kinds_relate(phrase, name, why):
     ("menus", "key card"),  # "card" is a menu only in a sense a key card is not
     ("picture books", "chemistry book"), ("coffee", "cup"), ("table", "cutting board"),
     ("can", "flower pot"),  # both are a toilet, in senses nobody means in a request
+    ("gauge", "thermometer"),  # a sibling kind without describing words that fit
 ])
 def test_absent_neighbours_do_not(phrase, name):
     assert W.related(DB, phrase.split(), name.split()) == (0.0, "")
@@ -99,3 +102,10 @@ def test_a_place_is_another_name_only_as_a_whole():
 def test_describing_words_pick_the_kind_whose_definition_has_them():
     crate, carton = (W.related(DB, ["wooden", "box"], [n]) for n in ("crate", "carton"))
     assert crate[0] > carton[0] >= W.KIND and crate[1].endswith("as described")
+
+
+def test_roles_defined_as_someone_and_a_role_with_a_name_are_people():
+    assert W.is_person(DB, "driver")  # "the operator of a motor vehicle", filed as no person
+    assert not W.is_person(DB, "screwdriver")
+    assert _goals("Nurse Kim wants the spanner")[0] == ["obj_wrench@user#1"]
+    assert _goals("the driver needs the oil can")[0] == ["obj_oil_can@user#1"]

@@ -76,8 +76,12 @@ class Scorer:
         explicit = [w for w in span.words if N.is_object(w) or N.is_workspace(w) or N.is_position(w)
                     or N.is_user(w)]
         head = span.words[-1] if span.words else ""
-        span.person = self.is_person(head)
+        # "Nurse Kim", "Dr Patel": a role or title, then a name that is no word
+        span.person = self.is_person(head) or (
+            len(span.words) == 2 and self.is_person(span.words[0]) and head.isalpha()
+            and head not in self.nouns and not wordnet.is_word(self.wordnet, head))
         span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)
+        # "engine bay crew": the place words of a person phrase; "toddler spilled": the spill
         content = [w for w in span.words if not self.is_person(w)]
         if explicit:
             span.objects = [Scored(w, 1.0) for w in explicit if w in self.state.objects]
@@ -85,6 +89,15 @@ class Scorer:
             return
         span.objects = self.rank(content, self.objects)
         span.places = self.rank(content, self.spaces)
+        if content != span.words and not span.person:  # a "temp gauge" is no person's gauge
+            span.objects = _best_of(span.objects, self.rank(span.words, self.objects))
+
+
+def _best_of(a: list[Scored], b: list[Scored]) -> list[Scored]:
+    best = {c.name: c.score for c in a}
+    for c in b:
+        best[c.name] = max(best.get(c.name, 0.0), c.score)
+    return sorted((Scored(n, v) for n, v in best.items()), key=lambda c: -c.score)
 
 
 def site_nouns(state: WorldState) -> frozenset[str]:

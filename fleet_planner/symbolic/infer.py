@@ -36,7 +36,7 @@ from typing import Any
 from protocol import names as N
 
 from ..world import WorldState
-from . import calibration, ranker
+from . import calibration, descriptions, ranker
 from . import lexicon as L
 from .clauses import Scorer, split_trailing_place
 from .clauses import views as clause_views
@@ -63,7 +63,7 @@ ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
 MAX_CHOICES = 4
 # The part a gating skill removes, when a task names the part: "take the wrapping off".
 PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil"),
-              "unscrew": ("cap", "lid", "top"), "unlock": ("lock", "padlock", "latch")}
+              "unscrew": ("cap", "lid", "top", "screws"), "unlock": ("lock", "padlock", "latch")}
 
 
 @dataclass(slots=True)
@@ -403,8 +403,10 @@ class Chooser:
             return "wipe"  # "clean up the spilled coffee"
         if skill is not None and skill not in self.skills_here and objs and all(map(self._spill, objs)):
             return "wipe"  # "sort it out", "deal with it": what is done to a spill is wiping
-        if (skill is None and "off" in view.tokens) or (skill is not None and skill not in self.skills_here):
-            # "take the wrapping off", "twist the cap off": the part named says which skill
+        if (skill is None and {"off", "out"} & set(view.tokens)) or (
+                skill is not None and skill not in self.skills_here):
+            # "take the wrapping off", "twist the cap off", "take the screws out of the hinge":
+            # the part named says which skill
             for sk, parts in PART_WORDS.items():
                 if self.task_parts & set(parts) and not any(set(parts) & set(name_words(o)) for o in objs):
                     return sk
@@ -517,7 +519,11 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
         for s in v.spans:
             if not s.objects and not s.places:
                 scorer.score_span(s)
+        descriptions.resolve(v, scorer, OBJ_MATCH, PLACE_MATCH)
     views = _merge(views)
+    for v, nxt in zip(views, views[1:], strict=False):
+        if v.verb is None and not (v.need or v.requester or v.pronoun) and nxt.pronoun and nxt.verb:
+            v.statement = True  # "That old hinge on the bench, take the screws out of it": a topic
     _resolve_others(views, state, scorer)
     for v in views:
         _resolve_everything(v, state)

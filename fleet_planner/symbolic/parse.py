@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from protocol import names as N
 
 from . import lexicon as L
+from . import wordnet
 
 HARD_BREAKS = frozenset(".;:()!?")
 SUBORDINATORS = frozenset({"once", "when", "after", "before", "until"})
@@ -78,6 +79,35 @@ def is_verb(word: str) -> bool:
 _OBJECT_START = L.DETERMINERS | L.PRONOUNS | L.FILLER | L.REQUESTER_WORDS | L.PLURAL_QUANTIFIERS | L.PREPS
 
 
+_PREDICATE = L._w("can could should must needs need goes go has have will wants want belongs "
+                  "belong")
+_RELATIVE = L._w("that which who whose where")
+
+
+def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
+    """A clause with its own subject: "..., and the mug can go away in the cupboard", "and
+    those printouts next to it can go to the printer", "and seat 1 wants cup 2" (a noun
+    phrase, then a modal or a need within a few words; not "the plate that is on the desk")."""
+    if i >= len(toks) or not (toks[i] in L.DETERMINERS or toks[i] in nouns):
+        return False
+    for k in range(i + 1, min(i + 7, len(toks))):
+        if toks[k] in _RELATIVE or toks[k] in HARD_BREAKS or toks[k] in (",", "and"):
+            return False
+        if toks[k] in _PREDICATE:
+            return k > i + (1 if toks[i] in L.DETERMINERS else 0)
+    return False
+
+
+def _predicated(toks: list[str]) -> bool:
+    """The clause so far says something (not "stapler and documents both need to go")."""
+    return any(is_verb(t) or t in _PREDICATE for t in toks)
+
+
+def _any_verb(toks: list[str]) -> bool:
+    db = wordnet.default("verb")
+    return bool(toks) and toks[0] not in L.DETERMINERS and db is not None and bool(db.lemmas(toks[0]))
+
+
 def verb_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
     """A verb where a clause may start: what follows it opens an object ("and put it", "and
     wipe the table", ", bring notes 2" with the site's name words); "the boarding pass and the
@@ -97,7 +127,9 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
         j = next((k for k in range(i + 1, len(toks)) if toks[k] not in SEQUENCE and toks[k] != ","),
                  len(toks))
         after_that = tok == "after" and toks[i + 1:i + 2] in (["that"], ["this"])
-        if tok in HARD_BREAKS or (tok in (",", "and", "then", "but") and verb_at(toks, j, nouns)):
+        if tok in HARD_BREAKS or (tok in (",", "and", "then", "but") and (
+                verb_at(toks, j, nouns) or (subject_at(toks, j, nouns) and _predicated(out[-1][1]))
+                or ("then" in toks[i:j] and _any_verb(toks[j:j + 1])))):  # "and then pour it"
             out.append((None, []))
         elif tok in SUBORDINATORS and not after_that:
             out.append((tok, []))

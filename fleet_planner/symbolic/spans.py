@@ -24,6 +24,7 @@ worker workers supervisor boss manager waiter diner diners lady gentleman man wo
 chef cook technician engineer reader client friend team staff clerk receptionist director
 kid kids child children guy guys couple pupil pupils family intern boy girl dad mum mom grandpa
 grandma officer runner porter attendant physician bartender host hostess ladies men women resident
+dr mr mrs ms prof sir madam someone somebody anyone anybody everyone everybody
 """)
 NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
                   "have forgot missing run lacks requires require read asking wanting needing "
@@ -54,6 +55,7 @@ CATEGORIES: dict[str, frozenset[str]] = {
     "handout": L._w("notes note sheet sheets paper"),
     "handouts": L._w("notes note sheet sheets paper"),
     "supplies": L._w("bandage syringe gloves tape paper"),
+    "floor": L._w("ground"),  # MultiPlan+ sites call the floor ws_ground
 }
 MORE_TRANSPORT = L._w("find distribute ship rush file reshelve return lay hang roll serve go goes "
                       "belong belongs swap switch exchange stick pop chuck shove stash pull push "
@@ -416,8 +418,15 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     verb-looking word inside a name of this site, or right after a determiner."""
     if tokens[i + 1:i + 2] == ["of"]:
         return True  # "the third set of notes"
+    if tokens[i].endswith("ing") and i + 1 < len(tokens) and _compound(tokens[i], tokens[i + 1]):
+        return True  # "chopping board's done drying": a noun WordNet knows, not "chop"
     prev = tokens[i - 1] if i > 0 else ""
     if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns
                                or prev in ("any", "no", "more")):
         return True
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS
+
+
+def _compound(first: str, second: str) -> bool:
+    db = wordnet.default()
+    return db is not None and bool(db.synsets(f"{first} {second}"))

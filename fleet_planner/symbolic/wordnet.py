@@ -183,6 +183,7 @@ def default(pos: str = "noun") -> WordNet | None:
 SYNONYM = 0.95  # the same sense: "spanner" / wrench
 KIND = 0.8  # the object is a kind of what the phrase says: "box" / crate, "container" / jar
 NARROWER = 0.7  # the phrase is a kind of the object: "dropper" / pipette
+SIBLING = 0.6  # another kind of the same thing, only with describing words that fit
 GLOSS = 0.7  # the object's definition names the phrase: "wooden box" / crate ("a rugged box")
 PHRASE_SENSES = 3  # what a word in a request means: its commonest senses ("can" is no toilet)
 DESCRIBED = 0.1  # the definition also has the phrase's describing words
@@ -205,10 +206,23 @@ def verb_kin(db: WordNet | None, verb: str, known: set[str]) -> str | None:
     return None
 
 
+# WordNet files some roles under "operator" (a causal agent, not a person): "driver" is "the
+# operator of a motor vehicle"; their definitions say what they are
+_AGENT_GLOSS = ("someone ", "a person ", "one who ", "the operator ", "an operator ")
+
+
 def is_person(db: WordNet | None, word: str) -> bool:
-    """The word's commonest noun sense is a kind of person ("driver", "toddler", "nurse")."""
+    """The word's commonest noun sense is a kind of person ("toddler", "nurse") or is defined
+    as one ("driver")."""
     senses = db.synsets(word) if db is not None and word.isalpha() else []
-    return bool(senses) and PERSON in _closure(db, senses[:1], 12)
+    return bool(senses) and (PERSON in _closure(db, senses[:1], 12)
+                             or senses[0].gloss.lower().startswith(_AGENT_GLOSS))
+
+
+def is_word(db: WordNet | None, word: str) -> bool:
+    """WordNet knows the word as a noun or a verb (else it may be a name: "Nurse Kim")."""
+    verbs = default("verb")
+    return (db is not None and bool(db.lemmas(word))) or (verbs is not None and bool(verbs.lemmas(word)))
 
 
 def synonym(db: WordNet | None, phrase: list[str], name: list[str]) -> bool:
@@ -231,7 +245,16 @@ def related(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[flo
     score, why = _relation(db, phrase, name)
     if score and score < SYNONYM and db is not None and _described(db, phrase, name):
         return score + DESCRIBED, f"{why}, as described"
+    if not score and db is not None and _sibling(db, phrase, name) and _described(db, phrase, name):
+        # "the temp gauge": a thermometer is another measuring instrument, "for measuring
+        # temperature"; a sibling alone is no evidence (the hammer is no wrench)
+        return SIBLING + DESCRIBED, "a kind next to it, as described"
     return score, why
+
+
+def _sibling(db: WordNet, phrase: list[str], name: list[str]) -> bool:
+    mine, theirs = _senses(db, phrase)[0][:PHRASE_SENSES], _senses(db, name)[0][:2]
+    return bool(mine and theirs and _closure(db, mine, 1) & _closure(db, theirs, 1))
 
 
 def _described(db: WordNet, phrase: list[str], name: list[str]) -> bool:
@@ -268,7 +291,25 @@ def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[f
     # the phrase's own noun only: a synonym of a rare sense ("table" ~ board) misleads here
     if _defines(theirs[:2], set(db.lemmas(phrase[-1])) | set(phrase[-1:])):  # common senses
         return GLOSS, "its definition says so"
+    if exact and _defines(mine[:1], set(db.lemmas(name[-1])) | set(name[-1:])):
+        return GLOSS, "the phrase's definition names it"  # a walkie-talkie: "portable radio link"
     return 0.0, ""
+
+
+PHYSICAL, ARTIFACT = 1930, 21939  # physical_entity.n.01, artifact.n.01
+
+
+def is_thing(db: WordNet | None, name: list[str], made: bool = False) -> bool:
+    """The name's commonest sense is a physical thing (an artifact if `made`: the documents'
+    is writing); a name WordNet lacks may be anything."""
+    found = senses(db, name)[:1]
+    top = ARTIFACT if made else PHYSICAL
+    return not found or any(top in _closure(db, [s], 16) for s in found)
+
+
+def senses(db: WordNet | None, words: list[str]) -> list[Synset]:
+    """The senses of the longest trailing compound of `words` that WordNet knows."""
+    return _senses(db, words)[0] if db is not None else []
 
 
 def _senses(db: WordNet, words: list[str]) -> tuple[list[Synset], bool]:
@@ -276,7 +317,8 @@ def _senses(db: WordNet, words: list[str]) -> tuple[list[Synset], bool]:
     and whether that was the whole phrase."""
     words = [w for w in words if not w.isdigit()]
     for k in range(min(3, len(words)), 0, -1):
-        found = db.synsets(" ".join(words[-k:]))
+        # the tokenizer splits "walkie-talkie"; WordNet spells some compounds with a hyphen
+        found = db.synsets(" ".join(words[-k:])) or (db.synsets("-".join(words[-k:])) if k > 1 else [])
         if found:
             return found, k == len(words)
     return [], False

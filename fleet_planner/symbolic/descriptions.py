@@ -1,0 +1,95 @@
+"""Objects described instead of named: "the thing I drink my coffee out of", "the gadget that
+clips pages together", "something to cut the bread with", "the conical glass thing".
+
+A phrase whose head is a word for any thing ("thing", "gadget", "something") says what the
+object is in the words around it: its own describing words and the clause's words after it, up
+to a phrase that names a place ("... goes back in the cupboard"). Those words are compared with
+each object's definition (WordNet's, after its name: "stapler: a machine that inserts staples
+into sheets of paper in order to fasten them together") by the sentence model, and by the
+description's own words found in the definition ("drink" / "used for drinking"). The best
+object is taken only when it stands clear of the next one, among the physical things (artifacts
+for "... to write with": the documents are no pen); else the phrase stays unnamed (LoO:
+"the thing to hammer nails with" when no hammer is here). The phrases inside the description
+("coffee", "pages") are then no objects of their own. A spill is never a described thing.
+"""
+
+from __future__ import annotations
+
+from . import lexicon as L
+from . import wordnet
+from .clauses import Scorer
+from .spans import SPILL_WORDS, ClauseView, Scored, Span, name_words
+
+GENERIC = L._w("thing things something stuff gadget gizmo device contraption thingy doohickey "
+               "whatsit thingamajig widget item object")
+MIN_SIMILARITY = 0.3  # the description resembles the best object's definition this much, or
+MIN_MARGIN = 0.05  # shares a word with it; and it beats the next object by this much
+WORD_BONUS = 0.1  # per description word that the definition has (two at most)
+_STOP = L._w("the a an my your our his her their this that which who i you we it to of for with "
+             "out in on at from up off some one any can could would will me thing things")
+
+
+def resolve(view: ClauseView, scorer: Scorer, match: float, place_match: float) -> None:
+    """Give a described object phrase of this clause its objects (scored at `match` or more
+    for the chosen one) and empty the phrases that are part of its description (which ends
+    at a span naming a place at `place_match`)."""
+    for span in view.spans:
+        if span.words and span.words[-1] in GENERIC and span.obj_score < match and not span.person:
+            words, inside = _description(view, span, place_match)
+            found, hits = _rank(words, scorer)
+            if len(found) > 1 and found[0].score - found[1].score >= MIN_MARGIN and (
+                    found[0].score >= MIN_SIMILARITY or hits.get(found[0].name)):
+                margin = found[0].score - found[1].score
+                span.objects = [Scored(found[0].name, min(0.9, match + margin)), *found[1:]]
+                for t in inside:
+                    t.objects, t.places = [], []
+            return
+
+
+def _description(view: ClauseView, span: Span, place_match: float
+                 ) -> tuple[list[str], list[Span]]:
+    """The span's words and the clause's tokens after its head, up to a place phrase; and
+    the spans that those tokens make."""
+    toks = view.tokens
+    start = next((i for i, t in enumerate(toks) if t == span.words[-1]), len(toks))
+    inside: list[Span] = []
+    stop = len(toks)
+    for t in view.spans[span.index + 1:]:
+        if t.prep is not None and (t.place_score >= place_match or t.person):
+            stop = _position(toks, t, start)
+            break
+        inside.append(t)
+    return span.words + toks[start + 1:stop], inside
+
+
+def _position(toks: list[str], span: Span, after: int) -> int:
+    for i in range(after + 1, len(toks)):
+        if toks[i] == span.prep and span.words and span.words[0] in toks[i + 1:i + 4]:
+            return i
+    return len(toks)
+
+
+def _rank(words: list[str], scorer: Scorer) -> tuple[list[Scored], dict[str, int]]:
+    """Objects by how well their definitions fit, and how many description words each has."""
+    tool = "with" in words  # "something to write with": an instrument, not what is written
+    names = [o for o in scorer.objects if not set(name_words(o)) & SPILL_WORDS
+             and wordnet.is_thing(scorer.wordnet, name_words(o), made=tool)]
+    if not names:
+        return [], {}
+    defs = [definition(scorer.wordnet, name_words(o)) for o in names]
+    sims = scorer.embedder.similarity([" ".join(words)], defs)[0]
+    content = [w for w in words if w not in _STOP and w not in GENERIC and len(w) >= 4]
+    out, hits = [], {}
+    for name, text, sim in zip(names, defs, sims, strict=True):
+        tokens = {t.strip("()\",.;:'`")[:4] for t in text.lower().split()}
+        hits[name] = sum(1 for w in content if w[:4] in tokens)
+        out.append(Scored(name, float(sim) + WORD_BONUS * min(2, hits[name])))
+    return sorted(out, key=lambda c: -c.score), hits
+
+
+def definition(db: wordnet.WordNet | None, name: list[str]) -> str:
+    """"stapler: a machine that inserts staples ..." (its two commonest senses' first
+    sentences), or the name alone when WordNet lacks it."""
+    senses = wordnet.senses(db, name)
+    text = "; ".join(s.gloss.split(";")[0] for s in senses[:2])
+    return f"{' '.join(name)}: {text}" if text else " ".join(name)

@@ -14,7 +14,7 @@ evaluation seeds): the evaluation seeds' rate is then that checkpoint's.
 
     nice -n 10 .venv/bin/python bench/bench_act.py [--skills pick,place] [--seeds 50]
         [--episodes 150] [--steps 1000,2000] [--work DIR] [--validate-every 250]
-        [--actions absolute|delta|relative]
+        [--actions absolute|delta|relative|object|goal]
 """
 
 from __future__ import annotations
@@ -129,7 +129,8 @@ def main() -> None:
                     help="radians of joint noise injected while recording (DART)")
     ap.add_argument("--validate-every", type=int, default=0,
                     help="keep the checkpoint that validates best (seeds 500-529), every N steps")
-    ap.add_argument("--actions", default="absolute", choices=["absolute", "delta", "relative"],
+    ap.add_argument("--actions", default="absolute",
+                    choices=["absolute", "delta", "relative", "object", "goal"],
                     help="the policy's action frame (fleet train act --actions)")
     args = ap.parse_args()
     budgets = sorted(int(s) for s in args.steps.split(","))

@@ -157,21 +157,25 @@ def test_delta_and_relative_actions_train_and_run_as_joint_targets(trained, tmp_
     import torch
 
     from robot_agent.policies.act_train import ActTrainConfig, VectorChunks, load_dataset, train_act
-    from robot_agent.policies.features import ABSOLUTE, DELTA, RELATIVE, env_vector
+    from robot_agent.policies.features import ABSOLUTE, DELTA, OBJECT, RELATIVE, env_vector, reference
     from robot_agent.policies.lerobot_runner import LerobotPolicy
 
     factory, _, _, base = trained
     ds = load_dataset(base.dataset)
     rows = ds.hf_dataset.with_format("numpy")[:]
-    act, state = np.stack(rows[ACTION]), np.stack(rows[STATE])
+    act, state, env6 = np.stack(rows[ACTION]), np.stack(rows[STATE]), np.stack(rows[ENV])
     d, r = VectorChunks(ds, 10, DELTA), VectorChunks(ds, 10, RELATIVE)
+    o = VectorChunks(ds, 10, OBJECT)
     assert np.allclose(d.action[3, 2].numpy(), [*(act[5, :5] - state[5, :5]), *act[5, 5:]])
     assert np.allclose(r.action[3, 2].numpy(), [*(act[5, :5] - state[3, :5]), *act[5, 5:]])
+    # the object frame: minus the IK solution above the object (q + its joint errors)
+    assert np.allclose(o.action[3, 2].numpy()[:5], act[5, :5] - state[3, :5] - env6[3, 18:23],
+                       atol=1e-5)
     assert abs(d.action_stats()["mean"][1]) < 0.05 and d.action_stats()["std"][1] < 0.1
     ep = factory.build(3)
     obs = ep.world.observe("ro_arm1")
     q, env = list(obs.q[:7]), env_vector(obs, ep.skills.desc.arm, ep.target)
-    for frame in (DELTA, RELATIVE):
+    for frame in (DELTA, RELATIVE, OBJECT):
         cfg = ActTrainConfig(dataset=base.dataset, out=tmp_path / frame, steps=2, batch_size=8,
                              chunk_size=10, dim_model=32, n_heads=2, dim_feedforward=64,
                              n_encoder_layers=1, eval_fraction=0.3, actions=frame)
@@ -183,7 +187,8 @@ def test_delta_and_relative_actions_train_and_run_as_joint_targets(trained, tmp_
             {STATE: torch.tensor(q), ENV: torch.tensor(env)})))
         policy.reset()
         got = policy.act(q, env)
-        assert np.allclose(got[:5], (raw[0, 0, :5].numpy() + np.asarray(q[:5])), atol=1e-5)
+        ref = reference(np.asarray(q), np.asarray(env), frame)
+        assert np.allclose(got[:5], raw[0, 0, :5].numpy() + ref, atol=1e-5)
         assert np.allclose(got[5:], raw[0, 0, 5:].numpy(), atol=1e-5)
     with pytest.raises(PolicyError, match="actions"):
         ActTrainConfig(dataset=tmp_path, out=tmp_path, actions="sideways")

@@ -280,7 +280,8 @@ class VectorChunks:
         pad = idx > last[:, None]
         idx = np.minimum(idx, last[:, None])
         state = np.stack(cols[STATE]).astype(np.float32)
-        self.action = torch.from_numpy(chunk_actions(act, state, idx, actions))
+        env = np.stack(cols[ENV]).astype(np.float32) if ENV in cols else None
+        self.action = torch.from_numpy(chunk_actions(act, state, env, idx, actions))
         self.pad = torch.from_numpy(pad)
         self.index = torch.arange(n)
 

@@ -18,7 +18,11 @@ is fed at run time, one definition for both (lerobot feature names, float32 vect
   policy may learn them in another frame (`actions` in its fleet_policy.json, `chunk_actions`):
   `delta`, each arm joint's target minus its angle in the same frame (the servo error, a few
   hundredths of a radian); `relative`, each target of a predicted chunk minus the joints observed
-  when it was predicted (the motion from here, as UMI/pi0 do). The fingers stay absolute.
+  when it was predicted (the motion from here, as UMI/pi0 do); `object` / `goal`, each target of
+  a chunk minus the IK solution above the object / the goal at prediction time (q plus the
+  joint errors above; q where out of reach): near the object the residual is small whatever the
+  object's azimuth, where absolute joint-1 targets spread over radians and blur the grasp by
+  centimetres. The fingers stay absolute.
 
 No torch here: the sim driver imports this without the [policy] extra.
 """
@@ -45,8 +49,9 @@ ENV_NAMES = ("obj_x", "obj_y", "obj_z", "obj_cos2yaw", "obj_sin2yaw", "obj_half_
 APPROACH = 0.1  # the joint errors aim the tool centre this far above the object's top
 ACTION_NAMES = tuple(f"{j}.target" for j in STATE_NAMES)
 MANIPULATION_SKILLS = ("pick", "place", "wipe")
-ABSOLUTE, DELTA, RELATIVE = "absolute", "delta", "relative"  # what a policy's actions are
-ACTION_FRAMES = (ABSOLUTE, DELTA, RELATIVE)
+# what a policy's actions are (see above)
+ABSOLUTE, DELTA, RELATIVE, OBJECT, GOAL = "absolute", "delta", "relative", "object", "goal"
+ACTION_FRAMES = (ABSOLUTE, DELTA, RELATIVE, OBJECT, GOAL)
 RELATIVE_JOINTS = 5  # the arm joints made relative; the finger targets stay absolute
 
 
@@ -71,21 +76,33 @@ def features(cameras: Sequence[str] = (), height: int = 0, width: int = 0) -> di
     return out
 
 
-def chunk_actions(action, state, idx, frame: str):
-    """Training chunks in a policy's action frame: `action` and `state` are a recording's rows
-    (numpy, ACTION_NAMES and STATE_NAMES), `idx` the (frames, chunk) rows of each frame's chunk."""
+_OBJ_DQ = ENV_NAMES.index("obj_dq1")
+_GOAL_DQ = ENV_NAMES.index("goal_dq1")
+
+
+def reference(state, env, frame: str):
+    """The five joint angles an action frame's arm targets are relative to, per row (numpy
+    arrays of STATE_NAMES and ENV_NAMES rows; zeros for absolute actions)."""
+    import numpy as np
+
+    q = np.array(state[..., :RELATIVE_JOINTS], dtype=np.float64)
+    if frame == ABSOLUTE:
+        return np.zeros_like(q)
+    if frame == OBJECT:
+        q += env[..., _OBJ_DQ:_OBJ_DQ + RELATIVE_JOINTS]
+    elif frame == GOAL:
+        q[..., :4] += env[..., _GOAL_DQ:_GOAL_DQ + 4]
+    return q
+
+
+def chunk_actions(action, state, env, idx, frame: str):
+    """Training chunks in a policy's action frame: `action`, `state` and `env` are a
+    recording's rows (numpy), `idx` the (frames, chunk) rows of each frame's chunk. A delta
+    action is relative to its own row, the others to the chunk's first row."""
     out = action[idx]
-    if frame == DELTA:
-        out[..., :RELATIVE_JOINTS] -= state[idx][..., :RELATIVE_JOINTS]
-    elif frame == RELATIVE:
-        out[..., :RELATIVE_JOINTS] -= state[:, None, :RELATIVE_JOINTS]
+    ref = reference(state, env, frame)
+    out[..., :RELATIVE_JOINTS] -= ref[idx] if frame == DELTA else ref[:, None]
     return out
-
-
-def absolute_action(action: Sequence[float], state: Sequence[float]) -> list[float]:
-    """A delta or relative action back to the joint targets the arm is commanded, given the
-    joints it is relative to."""
-    return [a + (state[i] if i < RELATIVE_JOINTS else 0.0) for i, a in enumerate(action)]
 
 
 def state_vector(obs: Observation) -> list[float]:

@@ -6,10 +6,10 @@ Diffusion, VQ-BeT... load the same way; `select_action` is called once per contr
 policy's own action queue does the chunking its config asks for (`n_action_steps`, or temporal
 ensembling). `fleet_policy.json` beside them (written by `fleet train act`) gives the skill's step
 budget and what the actions are (features.py): joint targets; `delta` ones (the runner adds the
-joints of the tick); or `relative` chunks (the runner asks for the whole chunk, adds the joints
-it was predicted from, and ensembles or queues those targets itself, as ACT's select_action does
-with its own). Without it the call's timeout bounds the run and the actions are joint targets
-(policies saved before the other frames existed).
+joints of the tick); or chunks relative to a reference (`relative`, `object`, `goal`: the runner
+asks for the whole chunk, adds the reference it was predicted from, and ensembles or queues those
+targets itself, as ACT's select_action does with its own). Without it the call's timeout bounds
+the run and the actions are joint targets (policies saved before the other frames existed).
 """
 
 from __future__ import annotations
@@ -30,11 +30,10 @@ from .features import (
     ENV,
     ENV_NAMES,
     IMAGE_PREFIX,
-    RELATIVE,
     RELATIVE_JOINTS,
     STATE,
     STATE_NAMES,
-    absolute_action,
+    reference,
 )
 from .lerobot_env import PolicyError, pick_device, require
 
@@ -81,7 +80,7 @@ class LerobotPolicy:
             raise PolicyError(f"{side}: actions {self.actions!r} is none of "
                               f"{', '.join(ACTION_FRAMES)}")
         self.last_latency_s = 0.0
-        self._chunks = _Chunks(cfg) if self.actions == RELATIVE else None
+        self._chunks = _Chunks(cfg) if self.actions not in (ABSOLUTE, DELTA) else None
 
     def reset(self) -> None:
         self.policy.reset()
@@ -106,21 +105,26 @@ class LerobotPolicy:
             obs[IMAGE_PREFIX + cam] = torch.from_numpy(img).permute(2, 0, 1).float() / 255.0
         with torch.inference_mode():
             if self._chunks is not None:
-                action = self._chunks.next(lambda: self._targets(obs, state))
+                action = self._chunks.next(lambda: self._targets(obs, state, env))
             else:
                 action = self.post(self.policy.select_action(self.pre(obs)))
+                if self.actions == DELTA:
+                    action = self._plus_reference(action, state, env)
         self.last_latency_s = time.perf_counter() - t
-        out = action.reshape(-1).cpu().tolist()
-        return absolute_action(out, state) if self.actions == DELTA else out
+        return action.reshape(-1).cpu().tolist()
 
-    def _targets(self, obs: dict, state: list[float]):
-        """A relative chunk predicted from this observation, as joint targets (1, chunk, 7)."""
+    def _targets(self, obs: dict, state: list[float], env: list[float]):
+        """A chunk predicted from this observation, as joint targets (1, chunk, 7)."""
+        chunk = self.post(self.policy.predict_action_chunk(self.pre(obs)))
+        return self._plus_reference(chunk, state, env)
+
+    def _plus_reference(self, action, state: list[float], env: list[float]):
         import torch
 
-        chunk = self.post(self.policy.predict_action_chunk(self.pre(obs))).clone()
-        chunk[..., :RELATIVE_JOINTS] += torch.tensor(state[:RELATIVE_JOINTS],
-                                                     dtype=chunk.dtype, device=chunk.device)
-        return chunk
+        ref = reference(np.asarray(state), np.asarray(env), self.actions)
+        out = action.clone()
+        out[..., :RELATIVE_JOINTS] += torch.as_tensor(ref, dtype=out.dtype, device=out.device)
+        return out
 
 
 class _Chunks:

@@ -60,7 +60,7 @@ def evaluate(factory: EpisodeFactory, seeds: range, who: str, policy=None) -> di
 
 
 def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work: Path,
-                noise: float, validate_every: int = 0, actions: str = "absolute") -> None:
+                noise: float, validate_every: int = 0, actions: str = "relative") -> None:
     from robot_agent.policies.act_train import ActTrainConfig, train_act
     from robot_agent.policies.lerobot_runner import LerobotPolicy
 
@@ -129,7 +129,7 @@ def main() -> None:
                     help="radians of joint noise injected while recording (DART)")
     ap.add_argument("--validate-every", type=int, default=0,
                     help="keep the checkpoint that validates best (seeds 500-529), every N steps")
-    ap.add_argument("--actions", default="absolute",
+    ap.add_argument("--actions", default="relative",
                     choices=["absolute", "delta", "relative", "object", "goal"],
                     help="the policy's action frame (fleet train act --actions)")
     args = ap.parse_args()

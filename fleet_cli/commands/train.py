@@ -84,10 +84,11 @@ def act(
     layers: int = typer.Option(2, "--layers", min=1, help="transformer encoder layers"),
     images: bool = typer.Option(True, "--images/--state-only",
                                 help="use the dataset's camera frames when it has any"),
-    actions: str = typer.Option("absolute", "--actions",
-                                help="what the policy outputs: absolute joint targets, delta "
-                                     "(target minus the joints of that tick) or relative (each "
-                                     "chunk minus the joints it was predicted from)"),
+    actions: str = typer.Option("relative", "--actions",
+                                help="what the policy outputs: relative (each chunk minus the "
+                                     "joints it was predicted from), absolute joint targets, "
+                                     "delta (target minus that tick's joints), object / goal "
+                                     "(chunk minus the IK solution above the object / goal)"),
     eval_fraction: float = typer.Option(0.1, "--eval-fraction", help="share of episodes held out"),
     save_every: int = typer.Option(500, "--save-every", min=1, help="checkpoint every N steps"),
     seed: int = typer.Option(0, "--seed"),

@@ -28,7 +28,21 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from .ema import Ema, averaged
-from .features import ABSOLUTE, ACTION, ACTION_FRAMES, ENV, IMAGE_PREFIX, STATE, chunk_actions
+from .features import (
+    ABSOLUTE,
+    ACTION,
+    ACTION_FRAMES,
+    DELTA,
+    ENV,
+    GOAL,
+    IMAGE_PREFIX,
+    OBJECT,
+    RELATIVE,
+    RELATIVE_JOINTS,
+    STATE,
+    chunk_actions,
+    reference,
+)
 from .lerobot_env import PolicyError, pick_device, quiet, require
 from .select import Selector
 
@@ -60,9 +74,10 @@ class ActTrainConfig:
     # latent the policy must do without at run time (pick 72% without it, 54% with, 1500 steps)
     use_vae: bool = False
     use_images: bool = True  # when the dataset has any
-    # what the policy outputs: the recorded joint targets (absolute), or delta / relative ones
-    # (features.chunk_actions; the runner adds the joints back)
-    actions: str = ABSOLUTE
+    # what the policy outputs (features.chunk_actions; the runner adds the reference back):
+    # chunks relative to the joints now, pick 94% on the bench vs 74% with the recorded absolute
+    # targets and 16% with per-tick deltas (checkpoints kept by validation)
+    actions: str = RELATIVE
     eval_fraction: float = 0.1
     save_every: int = 500
     seed: int = 0
@@ -266,7 +281,9 @@ class VectorChunks:
         import numpy as np
         import torch
 
-        cols = ds.hf_dataset.with_format("numpy")[:]  # whole columns, not row by row
+        names = [k for k in (STATE, ENV, ACTION, "episode_index") if k in ds.hf_dataset.features]
+        # whole columns, not row by row (and no camera frames)
+        cols = ds.hf_dataset.select_columns(names).with_format("numpy")[:]
         self.keys = [k for k in (STATE, ENV) if k in ds.meta.features]
         self.obs = {k: torch.from_numpy(np.stack(cols[k]).astype(np.float32)) for k in self.keys}
         act = np.stack(cols[ACTION]).astype(np.float32)
@@ -305,12 +322,40 @@ class VectorChunks:
 
 def _fast(ds, cfg: ActTrainConfig):
     has_images = any(k.startswith(IMAGE_PREFIX) for k in ds.meta.features)
+    if cfg.actions in (OBJECT, GOAL) and ENV not in ds.meta.features:
+        raise PolicyError(f"{cfg.actions} actions need the recording's {ENV}")
     if has_images and cfg.use_images:
-        if cfg.actions != ABSOLUTE:  # lerobot's loader serves the recorded targets as they are
-            raise PolicyError(f"{cfg.actions} actions are made from state-only frames here: "
-                              f"train an image policy with absolute actions, or --state-only")
-        return ds
+        if cfg.actions == DELTA:  # lerobot's loader gives no future joints to subtract
+            raise PolicyError("delta actions are made from state-only frames here: train an "
+                              "image policy with relative or absolute actions, or --state-only")
+        return ds if cfg.actions == ABSOLUTE else Reframed(ds, cfg)
     return VectorChunks(ds, cfg.chunk_size, cfg.actions)
+
+
+class Reframed:
+    """lerobot's own items (camera frames) with their action chunk in the policy's frame: minus
+    the reference of the item's own observation (features.reference)."""
+
+    def __init__(self, ds, cfg: ActTrainConfig) -> None:
+        self.ds, self.frame = ds, cfg.actions
+        self.stats = VectorChunks(ds, cfg.chunk_size, cfg.actions).action_stats()
+
+    def __len__(self) -> int:
+        return len(self.ds)
+
+    def action_stats(self) -> dict:
+        return self.stats
+
+    def __getitem__(self, i: int) -> dict:
+        import torch
+
+        item = dict(self.ds[i])
+        env = item[ENV].numpy() if ENV in item else None
+        ref = reference(item[STATE].numpy(), env, self.frame)
+        action = item[ACTION].clone()
+        action[..., :RELATIVE_JOINTS] -= torch.as_tensor(ref, dtype=action.dtype)
+        item[ACTION] = action
+        return item
 
 
 

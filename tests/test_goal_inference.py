@@ -201,3 +201,12 @@ def test_a_clause_with_its_own_subject_is_a_goal_of_its_own():
     assert goals("both notes 1 and notes 2 should go to seat 1")[0] == [  # one subject
         "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
     assert goals("Someone bring me notes 2")[0] == ["obj_notes_2@user#1"]  # no object
+
+
+def test_numbers_in_words_time_phrases_and_the_spill_a_wipe_means():
+    assert goals("lay out notes one on seat one")[0] == ["obj_notes_1@ws_seat_1"]
+    assert goals("after lunch notes 1 goes back to the shelf")[0] == []  # it is there already
+    assert goals("after lunch notes 1 goes to seat 2")[0] == ["obj_notes_1@ws_seat_2"]
+    assert goals("ugh, could one of you mop that up before it gets to notes 1")[0] == [
+        "wipe:obj_coffee_spill"]  # the one spill; the thing "it" does is no task
+    assert goals("bring notes 2 to seat 1 before the lecture")[0] == ["obj_notes_2@ws_seat_1"]

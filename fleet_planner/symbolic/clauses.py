@@ -6,6 +6,8 @@ span's objects and workspaces (lexical evidence, else the sentence model, whiche
 
 from __future__ import annotations
 
+import re
+
 from protocol import names as N
 
 from ..world import WorldState
@@ -87,10 +89,14 @@ class Scorer:
             span.objects = [Scored(w, 1.0) for w in explicit if w in self.state.objects]
             span.places = [Scored(w, 1.0) for w in explicit if not N.is_object(w)]
             return
+        if span.person and (named := self.rank(span.words, self.objects)) and \
+                named[0].score >= wordnet.SYNONYM:
+            span.person, content = False, span.words  # "the pruners": pruning shears here
         span.objects = self.rank(content, self.objects)
         span.places = self.rank(content, self.spaces)
-        if content != span.words and not span.person:  # a "temp gauge" is no person's gauge
+        if content != span.words and not span.person:  # a "temp gauge" is no person's gauge,
             span.objects = _best_of(span.objects, self.rank(span.words, self.objects))
+            span.places = _best_of(span.places, self.rank(span.words, self.spaces))  # "nurses desk"
 
 
 def _best_of(a: list[Scored], b: list[Scored]) -> list[Scored]:
@@ -98,6 +104,17 @@ def _best_of(a: list[Scored], b: list[Scored]) -> list[Scored]:
     for c in b:
         best[c.name] = max(best.get(c.name, 0.0), c.score)
     return sorted((Scored(n, v) for n, v in best.items()), key=lambda c: -c.score)
+
+
+def _lettered(task: str, state: WorldState) -> str:
+    """"rack A", "Bay B": a name whose last word is a capital letter (lower case it would be an
+    article) is written as the name itself."""
+    for name in (*state.objects, *(w.name for w in state.site.workspaces)):
+        words = name_words(name)
+        if len(words) > 1 and len(words[-1]) == 1 and words[-1].isalpha():
+            head = r"\s+".join(map(re.escape, words[:-1]))
+            task = re.sub(rf"(?i:\b{head})\s+{words[-1].upper()}\b", name, task)
+    return task
 
 
 def site_nouns(state: WorldState) -> frozenset[str]:
@@ -114,19 +131,21 @@ def views(task: str, state: WorldState) -> list[ClauseView]:
     known |= L.FILLER | L.PRONOUNS
     known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
     db = wordnet.default()
-    toks = correct(L.tokens(task), known, targets, lambda t: bool(db and db.lemmas(t)))
+    toks = correct(L.tokens(_lettered(task, state)), known, targets, lambda t: bool(db and db.lemmas(t)))
     # "... so I can rinse it", "... if not, put it there": a new clause
     toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
             else t for i, t in enumerate(toks)]
     # "I was told that the paper should be...": what was said is a clause of its own
     toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in REPORTING else t
             for i, t in enumerate(toks)]
+    toks = ["1" if t == "one" and i and toks[i - 1] in nouns else t for i, t in enumerate(toks)]
     toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
                                                  or (t == "mean" and toks[i - 1:i] == ["i"]))]
     views = []
     for sub, t in split_clauses(toks, nouns):
         views.append(clause_view(t, skills, nouns))
         views[-1].before = sub in ("once", "when", "after", "until")
+        views[-1].subordinate = sub is not None
     return views
 
 

@@ -261,6 +261,8 @@ class Chooser:
         for s in view.spans:
             if s.person and s.obj_score < 0.8:
                 continue
+            if _part_only(s):
+                continue  # "take the screws out of it": the hinge is unscrewed, not the screws
             better = s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score - 0.05
             if better and (s.prep is None or (s.prep in OBJECT_PREPS and s.obj_score >= 0.7)):
                 out.append(s)
@@ -283,6 +285,8 @@ class Chooser:
         groups = [(s, objs) for s, objs in groups if objs]
         if not groups and view.pronoun and self.previous:
             groups = [(None, list(self.previous))]
+        if not groups and view.skill == "wipe" and (spills := self._spills(view)):
+            groups = [(None, spills)]  # "could one of you mop that up": the spill here
         if not groups:
             self._nothing(view)
             return
@@ -325,9 +329,9 @@ class Chooser:
                 self.skills.append(goal)
             if not any(s.prep in DEST_PREPS and s.place_score >= 0.7 for s in dest_spans):
                 return
-            objs = [o for o in objs if not self._spill(o)]  # a spill is wiped, never carried
-            if not objs:
-                return
+        objs = [o for o in objs if not self._spill(o)]  # a spill is wiped, never carried
+        if not objs:
+            return
         name, score, ranked, why = self.destination(view, objs, own, others)
         if span is not None and len(objs) == 1 and (name is None or not why.startswith("named")):
             objs, name, score, ranked, why = self._joint(view, span, objs, own, others,
@@ -415,6 +419,14 @@ class Chooser:
             return "wipe"
         return skill
 
+    def _spills(self, view: ClauseView) -> list[str]:
+        """The one spill on this site, or the one where the task names a place."""
+        spills = [o for o in self.state.objects if self._spill(o)]
+        named = {s.places[0].name for s in view.spans if s.place_score >= PLACE_MATCH} | (
+            {self.last_place} if self.last_place else set())
+        there = [o for o in spills if self.state.workspace_of(self.state.where(o)) in named]
+        return there[:1] if len(there) == 1 else spills if len(spills) == 1 else []
+
     @staticmethod
     def _spill(obj: str) -> bool:
         return any(w in SPILL_WORDS for w in name_words(obj))
@@ -472,6 +484,13 @@ def _resolve_everything(view: ClauseView, state: WorldState) -> None:
 
 
 _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
+_PARTS = frozenset(w for parts in PART_WORDS.values() for w in parts)
+
+
+def _part_only(span: Span) -> bool:
+    """A span naming only a part ("the screws", "the lid") that its best object is not named by."""
+    return bool(span.words) and set(span.words) <= _PARTS and bool(span.objects) and \
+        not set(span.words) & set(name_words(span.objects[0].name))
 
 
 def _recipient_pronoun(view: ClauseView) -> bool:
@@ -493,6 +512,8 @@ def _merge(views: list[ClauseView]) -> list[ClauseView]:
             for i, s in enumerate(v.spans):
                 s.index = i
         verbless = v.verb is None and not v.need and not v.requester and not v.pronoun
+        if verbless and v.subordinate and merged:
+            continue  # "polish it up before the concert": when, not what
         has_objects = any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score for s in v.spans)
         prev_objects = merged and any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score
                                       for s in merged[-1].spans)
@@ -521,6 +542,9 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                 scorer.score_span(s)
         descriptions.resolve(v, scorer, OBJ_MATCH, PLACE_MATCH)
     views = _merge(views)
+    for v in views:
+        if v.subordinate and v.tokens[:1] in (["it"], ["they"]) and v.verb in L.TRANSPORT_VERBS:
+            v.statement = True  # "mop it up before it gets to the keyboard": what it does
     for v, nxt in zip(views, views[1:], strict=False):
         if v.verb is None and not (v.need or v.requester or v.pronoun) and nxt.pronoun and nxt.verb:
             v.statement = True  # "That old hinge on the bench, take the screws out of it": a topic

@@ -98,6 +98,22 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
     return False
 
 
+def _time_noun(toks: list[str], names: frozenset[str]) -> bool:
+    """"after rehearsal", "after lunch notes 1 goes...": a bare noun (not "once unwrapped",
+    "after you", "before leaving"); one that is also a verb only before a noun phrase."""
+    nouns, verbs = wordnet.default(), wordnet.default("verb")
+    if not toks or nouns is None or verbs is None:
+        return False
+    word, nxt = toks[0], (toks[1:2] or [""])[0]
+    if not word.isalpha() or word in L.DETERMINERS | L.PRONOUNS | _SUBJECTS or \
+            word.endswith(("ed", "ing", "en")) or not nouns.lemmas(word):
+        return False
+    return not verbs.lemmas(word) or nxt in L.DETERMINERS or nxt in names or nxt in ("", ",")
+
+
+_SUBJECTS = L._w("i you we he she they it everyone someone")
+
+
 def _predicated(toks: list[str]) -> bool:
     """The clause so far says something (not "stapler and documents both need to go")."""
     return any(is_verb(t) or t in _PREDICATE for t in toks)
@@ -123,7 +139,10 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
                   ) -> list[tuple[str | None, list[str]]]:
     """(subordinator or None, tokens) per clause, in text order."""
     out: list[tuple[str | None, list[str]]] = [(None, [])]
+    skip = -1
     for i, tok in enumerate(toks):
+        if i == skip:
+            continue
         j = next((k for k in range(i + 1, len(toks)) if toks[k] not in SEQUENCE and toks[k] != ","),
                  len(toks))
         after_that = tok == "after" and toks[i + 1:i + 2] in (["that"], ["this"])
@@ -131,6 +150,8 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
                 verb_at(toks, j, nouns) or (subject_at(toks, j, nouns) and _predicated(out[-1][1]))
                 or ("then" in toks[i:j] and _any_verb(toks[j:j + 1])))):  # "and then pour it"
             out.append((None, []))
+        elif tok in SUBORDINATORS and _time_noun(toks[i + 1:i + 3], nouns):
+            skip = i + 1  # "after rehearsal the sheet music goes back": a time, no clause
         elif tok in SUBORDINATORS and not after_that:
             out.append((tok, []))
         elif not (after_that or (tok in ("that", "this") and toks[i - 1:i] == ["after"])):

@@ -128,6 +128,7 @@ class ClauseView:
     statement: bool = False  # "there is...", "the crate is padlocked": says, does not ask
     there: bool = False  # "... it there": at the place named before
     before: bool = False  # "once it has been unwrapped": happens before the clause it qualifies
+    subordinate: bool = False  # opened by once/when/after/before/until
     negated: bool = False  # "don't bring notes 1", "leave the cup where it is": not to be done
 
 
@@ -291,8 +292,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
         elif tok in L.STATE_SKILLS or tok in ("padlocked", "screwed"):
             view.states.append(tok)
-        elif tok in PARTICLES and prev_verb and tokens[i + 1:i + 2] and tokens[i + 1] in L.DETERMINERS:
-            pass  # "take out the trash", "pick up the cup": a particle of the verb, no preposition
+        elif tok in PARTICLES and prev_verb and tokens[i + 1:i + 2] and (
+                tokens[i + 1] in L.DETERMINERS or tokens[i + 1] in nouns):
+            pass  # "take out the trash", "lay out notes 1": a particle of the verb, no preposition
         elif tok in L.PREPS:
             close()
             prep = tok
@@ -310,7 +312,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             if close() or prep == "to":
                 prep = None  # "possible to have the drive": an infinitive, no preposition
             view.need = True
-        elif tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one"):
+        elif tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one") and \
+                prev not in _PLACE_PREPS:  # "those printouts next to it": where, not what
             view.pronoun = True
         elif tok in ("should", "must") and tokens[i + 1:i + 2] == ["be"] and (words or view.spans):
             view.need = True  # "the paper should be on my desk": a wish, not a narration
@@ -360,6 +363,7 @@ def _negated(tokens: list[str]) -> bool:
     return bool(re.match(r"^(please |just |but )*leave\b.*" + stay, text))
 
 
+_PLACE_PREPS = L._w("to beside near by next on onto under behind into in at")
 _COUNTS = L._w("two three four five six seven eight nine ten twenty dozen")  # "make ten copies"
 _OBJECT_LEADS = L.DETERMINERS | L.PRONOUNS | L.REQUESTER_WORDS | {"any", "every", "all", "both"}
 _NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | set(L.ORDINALS)

@@ -8,7 +8,9 @@ was changed against it (built into `dev_b.jsonl` / `heldout_b.jsonl`, ids `human
 out (`heldout_c.jsonl`, ids `humanc-...`; no dev part), and `human/tasks_d.txt`, a fourth batch
 that is ALL development (`dev_d.jsonl`, ids `humand-...`; no held-out part), and
 `human/tasks_e.txt`, a fifth batch written by a writer who had seen neither the parser nor the
-earlier batches (`dev_e.jsonl` / `heldout_e.jsonl`, ids `humane-...`).
+earlier batches (`dev_e.jsonl` / `heldout_e.jsonl`, ids `humane-...`); `human/tasks_f.txt` and
+`human/tasks_g.txt`, written the same way by two more such writers after the inference changes
+that dev_e drove: tasks_f ALL held out (`heldout_f.jsonl`), tasks_g ALL development (`dev_g.jsonl`).
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -44,9 +46,10 @@ SIGNALS = {"LoO": "LoOError", "LoS": "LoSError", "LoL": "LoLError", "LoA": "LoAE
 HELD_OUT_EVERY = 4  # task k (0-based) with k % 4 == 3 is held out
 BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_c": ("tasks_c.txt", "humanc"), "_d": ("tasks_d.txt", "humand"),
-           "_e": ("tasks_e.txt", "humane")}  # suffix: file, id prefix
-HELD_OUT_ONLY = {"_c"}  # batches held out whole: no dev part, nothing tuned on them
-DEV_ONLY = {"_d"}  # batches that are development whole (written to find failure classes)
+           "_e": ("tasks_e.txt", "humane"), "_f": ("tasks_f.txt", "humanf"),
+           "_g": ("tasks_g.txt", "humang")}  # suffix: file, id prefix
+HELD_OUT_ONLY = {"_c", "_f"}  # batches held out whole: no dev part, nothing tuned on them
+DEV_ONLY = {"_d", "_g"}  # batches that are development whole (written to find failure classes)
 
 
 class HumanSetError(FleetError):

@@ -106,6 +106,36 @@ def _best_of(a: list[Scored], b: list[Scored]) -> list[Scored]:
     return sorted((Scored(n, v) for n, v in best.items()), key=lambda c: -c.score)
 
 
+def _said_need(toks: list[str]) -> bool:
+    since = len(toks) - toks[::-1].index(".") if "." in toks else 0
+    return any(t in NEED_WORDS for t in toks[since:])
+
+
+_OWN = L._w("my our")
+_THEIRS = L._w("her his their")
+
+
+def _possessed_places(toks: list[str], state: WorldState, requester: str | None) -> list[str]:
+    """"our table": the requester's own workspace when its name has that word; "her table"
+    after "the lady at table two": the one named before with that word."""
+    mine = state.workspace_of(state.user_position(requester) or "") if requester else None
+    out = list(toks)
+    for i, t in enumerate(toks[:-1]):
+        noun = toks[i + 1]
+        if t in _OWN and mine and noun in name_words(mine):
+            out[i] = mine
+            out[i + 1] = ""
+        elif t in _THEIRS:
+            named = [toks[k + 1] for k in range(i) if toks[k] == noun and k + 1 < i]
+            if named and (named[-1].isdigit() or named[-1] in L.ORDINALS or named[-1] in _NUMBERS):
+                out[i] = ""
+                out[i + 1] = f"{noun} {named[-1]}"
+    return [w for t in out for w in t.split()]
+
+
+_NUMBERS = L._w("one two three four five six seven eight nine")
+
+
 def _lettered(task: str, state: WorldState) -> str:
     """"rack A", "Bay B": a name whose last word is a capital letter (lower case it would be an
     article) is written as the name itself."""
@@ -123,7 +153,7 @@ def site_nouns(state: WorldState) -> frozenset[str]:
                      for w in name_words(n))
 
 
-def views(task: str, state: WorldState) -> list[ClauseView]:
+def views(task: str, state: WorldState, requester: str | None = None) -> list[ClauseView]:
     skills = {s for r in state.robots.values() for s in r.skills} - {"moveto", "pick", "place"}
     nouns = site_nouns(state)
     targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | skills | nouns
@@ -135,6 +165,11 @@ def views(task: str, state: WorldState) -> list[ClauseView]:
     # "... so I can rinse it", "... if not, put it there": a new clause
     toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
             else t for i, t in enumerate(toks)]
+    toks = ["." if t == "so" and toks[i + 1:i + 2] and L.verb_stem(toks[i + 1]) in L.TRANSPORT_VERBS
+            and not _said_need(toks[:i]) else t for i, t in enumerate(toks)]
+    # "it's historical fiction so put it with...": a new clause; "it needs washing, so drop it
+    # in the sink": the transport is what the need asks for
+    toks = _possessed_places(toks, state, requester)
     # "I was told that the paper should be...": what was said is a clause of its own
     toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in REPORTING else t
             for i, t in enumerate(toks)]

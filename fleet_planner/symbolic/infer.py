@@ -180,13 +180,13 @@ class Chooser:
             return self.users[0], 0.9
         return self.requester, 0.45
 
-    def _ranked_places(self, objs: list[str], spans: list[Span]) -> list[Scored]:
+    def _ranked_places(self, view: ClauseView, objs: list[str], spans: list[Span]) -> list[Scored]:
         here = {self.state.workspace_of(self.state.where(o)) for o in objs}
         ranked: dict[str, float] = {}
         for s in spans:
             if s.prep in SOURCE_PREPS or s.prep == "not" or s.person or s.speaker:
                 continue
-            weight = 1.0 if s.prep in DEST_PREPS else 0.85
+            weight = 1.0 if s.prep in DEST_PREPS or _beside(view, s) else 0.85
             for c in s.places:
                 if c.name in here and not N.is_position(c.name):
                     continue  # where it is now: a source phrase, not where it goes
@@ -197,9 +197,9 @@ class Chooser:
                     ) -> tuple[str | None, float, list[Scored], str]:
         """(place name, score, runner-ups, why) for objects, from the spans that may name it:
         those after the object phrase first, then the others of the clause."""
-        best = self._ranked_places(objs, own)
+        best = self._ranked_places(view, objs, own)
         if not best or best[0].score < PLACE_MATCH:
-            best = self._ranked_places(objs, others) or best
+            best = self._ranked_places(view, objs, others) or best
         if (not best or best[0].score < PLACE_MATCH) and view.there and self.last_place:
             return self.last_place, 0.8, best, "named place (there)"
         person = next((s for s in view.spans if s.person), None)
@@ -263,6 +263,8 @@ class Chooser:
                 continue
             if _part_only(s):
                 continue  # "take the screws out of it": the hinge is unscrewed, not the screws
+            if _beside(view, s):
+                continue
             better = s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score - 0.05
             if better and (s.prep is None or (s.prep in OBJECT_PREPS and s.obj_score >= 0.7)):
                 out.append(s)
@@ -487,6 +489,15 @@ _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
 _PARTS = frozenset(w for parts in PART_WORDS.values() for w in parts)
 
 
+_KEEPING = L._w("put place set leave keep store file shelve stack")
+
+
+def _beside(view: ClauseView, span: Span) -> bool:
+    """"put it with the history books": where those stand, once the object is said ("it")."""
+    return span.prep == "with" and view.pronoun and view.verb in _KEEPING and \
+        span.place_score >= PLACE_MATCH
+
+
 def _part_only(span: Span) -> bool:
     """A span naming only a part ("the screws", "the lid") that its best object is not named by."""
     return bool(span.words) and set(span.words) <= _PARTS and bool(span.objects) and \
@@ -532,7 +543,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     """The goals of `task`; `rank=False` keeps the rules' choice even where a ranker is cached."""
     scorer = Scorer(state, embedder)
     chooser = Chooser(state, scorer, requester)
-    views = clause_views(task, state)
+    views = clause_views(task, state, chooser.requester)
     for v in views:
         for s in v.spans:
             scorer.score_span(s)

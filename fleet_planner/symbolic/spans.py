@@ -321,6 +321,10 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 prep = None
         elif tok == "there" and i == 1 and prev in ("is", "are"):
             view.need = True  # "is there any water in the minibar?": a request
+        elif tok == "no" and (prev == "there" or tokens[max(0, i - 2):i] in (
+                ["there", "is"], ["there", "are"])):
+            view.need = True  # "there's no salt at our table": a want
+            copula = True
         elif tok == "there" and (view.verb is not None or view.need) and \
                 tokens[i + 1:i + 2] not in (["is"], ["are"], ["was"]):
             view.there = True  # "unwrap it there": at the place named before

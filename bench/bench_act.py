@@ -14,7 +14,7 @@ evaluation seeds): the evaluation seeds' rate is then that checkpoint's.
 
     nice -n 10 .venv/bin/python bench/bench_act.py [--skills pick,place] [--seeds 50]
         [--episodes 150] [--steps 1000,2000] [--work DIR] [--validate-every 250]
-        [--actions absolute|delta|relative|object|goal]
+        [--actions absolute|delta|relative|object|goal] [--seed 0]
 """
 
 from __future__ import annotations
@@ -60,7 +60,8 @@ def evaluate(factory: EpisodeFactory, seeds: range, who: str, policy=None) -> di
 
 
 def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work: Path,
-                noise: float, validate_every: int = 0, actions: str = "relative") -> None:
+                noise: float, validate_every: int = 0, actions: str = "relative",
+                seed: int = 0) -> None:
     from robot_agent.policies.act_train import ActTrainConfig, train_act
     from robot_agent.policies.lerobot_runner import LerobotPolicy
 
@@ -75,7 +76,7 @@ def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work:
     train_s = 0.0
     for steps in budgets:
         cfg = ActTrainConfig(dataset=demos, out=work / f"{skill}_act", steps=steps, device="cpu",
-                             validate_every=validate_every, actions=actions)
+                             validate_every=validate_every, actions=actions, seed=seed)
         trained = train_act(cfg, validate=check if validate_every else None)
         train_s += trained.seconds
         if trained.selected_step is not None:
@@ -90,7 +91,7 @@ def bench_skill(skill: str, seeds: int, episodes: int, budgets: list[int], work:
         print(f"{skill}: ACT {100 * got['rate']:.0f}% vs scripted {100 * scripted['rate']:.0f}% "
               f"over {seeds} seeds (ratio {ratio:.2f}, target >= 0.90) after {trained.steps} "
               f"steps (batch {cfg.batch_size}, chunk {cfg.chunk_size}, ensembling "
-              f"{cfg.temporal_ensemble_coeff}, {actions} actions), {train_s:.0f} s of CPU "
+              f"{cfg.temporal_ensemble_coeff}, {actions} actions, seed {seed}), {train_s:.0f} s of CPU "
               f"training in all; held-out "
               f"L1 {trained.eval_loss_before:.3f} -> {trained.eval_loss_after:.3f}; policy step "
               f"{statistics.median(step_ms):.2f} ms median, "
@@ -132,6 +133,7 @@ def main() -> None:
     ap.add_argument("--actions", default="relative",
                     choices=["absolute", "delta", "relative", "object", "goal"],
                     help="the policy's action frame (fleet train act --actions)")
+    ap.add_argument("--seed", type=int, default=0, help="training seed (the variance between runs)")
     args = ap.parse_args()
     budgets = sorted(int(s) for s in args.steps.split(","))
     with tempfile.TemporaryDirectory() as tmp:
@@ -139,7 +141,7 @@ def main() -> None:
         work.mkdir(parents=True, exist_ok=True)
         for skill in args.skills.split(","):
             bench_skill(skill, args.seeds, args.episodes, budgets, work, args.noise,
-                        args.validate_every, args.actions)
+                        args.validate_every, args.actions, args.seed)
 
 
 if __name__ == "__main__":

@@ -210,3 +210,14 @@ def test_numbers_in_words_time_phrases_and_the_spill_a_wipe_means():
     assert goals("ugh, could one of you mop that up before it gets to notes 1")[0] == [
         "wipe:obj_coffee_spill"]  # the one spill; the thing "it" does is no task
     assert goals("bring notes 2 to seat 1 before the lecture")[0] == ["obj_notes_2@ws_seat_1"]
+
+
+def test_object_first_wording_numbered_steps_and_possessed_places():
+    assert goals("notes 1 from the shelf, put on seat 2")[0] == ["obj_notes_1@ws_seat_2"]
+    assert goals("1) notes 1 to seat 1 2) notes 2 to seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+    assert goals("to seat 1 bring notes 1, plus notes 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
+    assert goals("there's no usb drive on seat 1")[0] == ["obj_usb_drive@ws_seat_1"]
+    assert goals("the lady at seat 2 wants notes 1, and put notes 2 on her seat")[0] == [
+        "obj_notes_1@user#2", "obj_notes_2@ws_seat_2"]

@@ -245,7 +245,7 @@ class Chooser:
         plural = span.plural or span.category is not None or any(
             L.is_plural_word(w) and w not in named for w in span.words[-1:])
         if not plural:
-            return span.objects[:1]
+            return self._where_said(span, view)
         cut = max(OBJ_MATCH, span.obj_score - PLURAL_MARGIN)
         chosen = [c for c in span.objects if c.score >= cut]
         # "the trash from the dining table": the ones standing where the source phrase says
@@ -253,6 +253,15 @@ class Chooser:
                    and s is not span and s.place_score >= PLACE_MATCH}
         there = [c for c in chosen if self.state.workspace_of(self.state.where(c.name)) in sources]
         return there or chosen
+
+    def _where_said(self, span: Span, view: ClauseView) -> list[Scored]:
+        """Of near-tied objects, the one standing where a source phrase says ("the device
+        from my desk": the laptop there, not the stapler in the cupboard)."""
+        near = [c for c in span.objects if c.score >= span.obj_score - 0.05 and c.score >= OBJ_MATCH]
+        sources = {s.places[0].name for s in view.spans if s.prep in SOURCE_PREPS | AT_PREPS
+                   and s is not span and s.place_score >= PLACE_MATCH}
+        there = [c for c in near if self.state.workspace_of(self.state.where(c.name)) in sources]
+        return there[:1] if len(near) > 1 and len(there) == 1 else span.objects[:1]
 
     def object_spans(self, view: ClauseView) -> list[Span]:
         """Spans that name what is acted on: no preposition (or "for"/"of"/"with", or a source
@@ -511,6 +520,17 @@ def _recipient_pronoun(view: ClauseView) -> bool:
                for i, w in enumerate(t))
 
 
+def _names_object(s: Span) -> bool:
+    return s.prep is None and not s.person and s.obj_score >= OBJ_MATCH and \
+        s.obj_score >= s.place_score - 0.05 and not _part_only(s)
+
+
+def _topic(v: ClauseView) -> bool:
+    """A verbless clause that names an object and asks nothing by itself."""
+    return v.verb is None and not (v.need or v.requester or v.statement or v.subordinate) and \
+        any(s.prep is None and not s.person for s in v.spans)
+
+
 def _merge(views: list[ClauseView]) -> list[ClauseView]:
     """A verbless bit joins the clause before: place words ("(operating room)") as its
     destination, and the objects of "lay the table: a plate and a mug" as its objects."""
@@ -522,13 +542,21 @@ def _merge(views: list[ClauseView]) -> list[ClauseView]:
             v.spans = merged.pop().spans + v.spans
             for i, s in enumerate(v.spans):
                 s.index = i
+        elif merged and _topic(merged[-1]) and v.verb is not None and not v.statement and \
+                not any(_names_object(s) for s in v.spans):
+            # "the pot from the bench, put it in the shed", "the hair dryer bring me": what is
+            # acted on is said first
+            v.spans = merged.pop().spans + v.spans
+            for i, s in enumerate(v.spans):
+                s.index = i
         verbless = v.verb is None and not v.need and not v.requester and not v.pronoun
         if verbless and v.subordinate and merged:
             continue  # "polish it up before the concert": when, not what
         has_objects = any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score for s in v.spans)
         prev_objects = merged and any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score
                                       for s in merged[-1].spans)
-        if merged and verbless and (not has_objects or (not prev_objects and merged[-1].verb)):
+        more = v.tokens[:1] in (["and"], ["also"]) and merged and merged[-1].verb is not None
+        if merged and verbless and (not has_objects or (not prev_objects and merged[-1].verb) or more):
             for s in v.spans:
                 s.index = len(merged[-1].spans)
                 s.prep = s.prep or (None if has_objects else "to")

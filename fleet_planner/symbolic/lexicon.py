@@ -66,6 +66,8 @@ IRREGULAR = {"brought": "bring", "took": "take", "taken": "take", "gave": "give"
              "placed": "place", "returned": "return", "delivered": "deliver"}
 # Written shorthand for words ("->" is "to", "&" is "and") and titles whose dot ends no sentence.
 _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+]\s*"), " and "),
+              (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
+              (re.compile(r"(?:^|(?<=\s))\d{1,2}\)(?=\s)"), " . "),  # "1) ... 2) ...": steps
               (re.compile(r"\b(dr|mr|mrs|ms|st|prof)\.", re.IGNORECASE), r"\1"))
 _POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
 _USER = re.compile(r"\buser\s*#?\s*(\d+)\b")

@@ -91,8 +91,9 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
     if i >= len(toks) or not (toks[i] in L.DETERMINERS or toks[i] in nouns):
         return False
     for k in range(i + 1, min(i + 7, len(toks))):
-        if toks[k] in _RELATIVE or toks[k] in HARD_BREAKS or toks[k] in (",", "and"):
-            return False
+        if toks[k] in _RELATIVE or toks[k] in HARD_BREAKS or toks[k] in (",", "and") or \
+                toks[k] in SUBORDINATORS or toks[k] in _SUBJECTS:
+            return False  # "... and the rosin before she goes on": not its subject
         if toks[k] in _PREDICATE:
             return k > i + (1 if toks[i] in L.DETERMINERS else 0)
     return False

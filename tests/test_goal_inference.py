@@ -221,3 +221,10 @@ def test_object_first_wording_numbered_steps_and_possessed_places():
     assert goals("there's no usb drive on seat 1")[0] == ["obj_usb_drive@ws_seat_1"]
     assert goals("the lady at seat 2 wants notes 1, and put notes 2 on her seat")[0] == [
         "obj_notes_1@user#2", "obj_notes_2@ws_seat_2"]
+
+
+def test_first_before_a_verb_orders_steps_and_after_before_a_verb_is_then():
+    assert goals("first bring notes 2 to seat 1")[0] == ["obj_notes_2@ws_seat_1"]
+    assert goals("bring me the first cup")[0] == ["obj_cup_1@user#1"]
+    assert goals("notes 1: first take it to seat 1, after bring notes 2 to seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]

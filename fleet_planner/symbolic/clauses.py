@@ -106,6 +106,12 @@ def _best_of(a: list[Scored], b: list[Scored]) -> list[Scored]:
     return sorted((Scored(n, v) for n, v in best.items()), key=lambda c: -c.score)
 
 
+def _verb_word(tok: str) -> bool:
+    verbs = wordnet.default("verb")
+    return tok in L.TRANSPORT_VERBS or tok in L.SKILL_WORDS or (
+        verbs is not None and bool(verbs.lemmas(tok)) and not wordnet.default().lemmas(tok))
+
+
 def _said_need(toks: list[str]) -> bool:
     since = len(toks) - toks[::-1].index(".") if "." in toks else 0
     return any(t in NEED_WORDS for t in toks[since:])
@@ -174,6 +180,9 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in REPORTING else t
             for i, t in enumerate(toks)]
     toks = ["1" if t == "one" and i and toks[i - 1] in nouns else t for i, t in enumerate(toks)]
+    # "first open the cap": the order of steps, not the first of a kind
+    toks = [t for i, t in enumerate(toks) if not (t == "first" and toks[i + 1:i + 2]
+                                                  and _verb_word(toks[i + 1]))]
     toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
                                                  or (t == "mean" and toks[i - 1:i] == ["i"]))]
     views = []

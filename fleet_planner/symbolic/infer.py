@@ -63,7 +63,7 @@ ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
 MAX_CHOICES = 4
 # The part a gating skill removes, when a task names the part: "take the wrapping off".
 PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil"),
-              "unscrew": ("cap", "lid", "top", "screws"), "unlock": ("lock", "padlock", "latch")}
+              "unscrew": ("cap", "lid", "top", "screw", "screws"), "unlock": ("lock", "padlock", "latch")}
 
 
 @dataclass(slots=True)
@@ -279,7 +279,7 @@ class Chooser:
                 out.append(s)
         if not out:  # "pour from one beaker to the other"
             out = [s for s in view.spans if s.prep in SOURCE_PREPS | {"on", "in", "at"}
-                   and not s.person and not s.category
+                   and not s.person and not s.category and s.place_score < 0.95
                    and s.obj_score >= 0.7 and s.obj_score >= s.place_score - 0.05]
         return out
 
@@ -338,7 +338,9 @@ class Chooser:
                 self.out.chosen.append(GoalChoice(goal, span.obj_score if span else 0.8, obj_conf,
                                                   phrase, alts))
                 self.skills.append(goal)
-            if not any(s.prep in DEST_PREPS and s.place_score >= 0.7 for s in dest_spans):
+            here = {self.state.workspace_of(self.state.where(o)) for o in objs}
+            if not any(s.prep in DEST_PREPS and s.place_score >= 0.7 and s.places[0].name not in here
+                       for s in dest_spans):  # "the lock on the packing table, unlock it"
                 return
         objs = [o for o in objs if not self._spill(o)]  # a spill is wiped, never carried
         if not objs:
@@ -495,7 +497,7 @@ def _resolve_everything(view: ClauseView, state: WorldState) -> None:
 
 
 _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
-_PARTS = frozenset(w for parts in PART_WORDS.values() for w in parts)
+_PARTS = frozenset(PART_WORDS["unwrap"] + PART_WORDS["unscrew"])  # a lock is the object itself
 
 
 _KEEPING = L._w("put place set leave keep store file shelve stack")

@@ -151,6 +151,10 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
                 verb_at(toks, j, nouns) or (subject_at(toks, j, nouns) and _predicated(out[-1][1]))
                 or ("then" in toks[i:j] and _any_verb(toks[j:j + 1])))):  # "and then pour it"
             out.append((None, []))
+        elif tok == "after" and toks[i + 1:i + 2] and is_verb(toks[i + 1]):
+            out.append((None, []))  # "first open the cap, after pour it": then
+        elif tok == "," and toks[i + 1:i + 2] == ["also"]:
+            out.append((None, []))  # "give me the stapler, also the papers ... put near printer"
         elif tok in SUBORDINATORS and _time_noun(toks[i + 1:i + 3], nouns):
             skip = i + 1  # "after rehearsal the sheet music goes back": a time, no clause
         elif tok in SUBORDINATORS and not after_that:

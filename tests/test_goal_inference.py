@@ -228,3 +228,13 @@ def test_first_before_a_verb_orders_steps_and_after_before_a_verb_is_then():
     assert goals("bring me the first cup")[0] == ["obj_cup_1@user#1"]
     assert goals("notes 1: first take it to seat 1, after bring notes 2 to seat 2")[0] == [
         "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+
+
+def test_a_phrase_is_read_against_the_definitions_only_when_one_stands_clear():
+    from fleet_planner.symbolic.clauses import DEFINED_SCORE, Scorer
+    from fleet_planner.symbolic.spans import Scored
+    scorer = Scorer(OFFICE, LEX)
+    low = [Scored(o, 0.1) for o in OFFICE.objects]
+    found = scorer._by_definition("small open container used for drinking".split(), low)
+    assert found[0] == Scored("obj_cup", DEFINED_SCORE)  # "cup: a small open container ..."
+    assert scorer._by_definition(["hammer"], low) == low  # no definition stands out

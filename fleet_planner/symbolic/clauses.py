@@ -30,6 +30,9 @@ from .spans import (
     name_words,
 )
 
+# A definition "stands clear" at this similarity and margin over the next one (calibrated on the
+# development batches: no absent object's phrase reached both there); it then names the object.
+DEFINED_MIN, DEFINED_MARGIN, DEFINED_SCORE = 0.38, 0.12, 0.62
 REPORTING = frozenset({"told", "said", "says", "say", "think", "thought", "know", "heard", "hear"})
 
 
@@ -58,6 +61,23 @@ class Scorer:
             clash = digits and own and not digits & own
             kin = 0.0 if clash or named else self._kin(words, name)
             out.append(Scored(name, x if clash else max(x, e, kin)))
+        out.sort(key=lambda c: -c.score)
+        if out[0].score < DEFINED_SCORE and all(N.is_object(n) for n in names) and len(names) > 1:
+            out = self._by_definition(words, out)
+        return out
+
+    def _by_definition(self, words: list[str], ranked: list[Scored]) -> list[Scored]:
+        """A word for an object that neither its name nor WordNet's relations give ("a
+        needle" for the syringe, "the blade" for the scalpel), read against each object's
+        definition; taken only when one definition stands clear of the rest."""
+        defs = [wordnet.definition(self.wordnet, name_words(c.name)) for c in ranked]
+        sims = self.embedder.similarity([" ".join(words)], defs)[0]
+        order = sorted(range(len(ranked)), key=lambda i: -sims[i])
+        top, nxt = sims[order[0]], sims[order[1]]
+        if top < DEFINED_MIN or top - nxt < DEFINED_MARGIN:
+            return ranked
+        best = ranked[order[0]]
+        out = [Scored(best.name, DEFINED_SCORE), *(c for c in ranked if c is not best)]
         return sorted(out, key=lambda c: -c.score)
 
     def is_person(self, word: str) -> bool:

@@ -76,7 +76,7 @@ def _rank(words: list[str], scorer: Scorer) -> tuple[list[Scored], dict[str, int
              and wordnet.is_thing(scorer.wordnet, name_words(o), made=tool)]
     if not names:
         return [], {}
-    defs = [definition(scorer.wordnet, name_words(o)) for o in names]
+    defs = [wordnet.definition(scorer.wordnet, name_words(o)) for o in names]
     sims = scorer.embedder.similarity([" ".join(words)], defs)[0]
     content = [w for w in words if w not in _STOP and w not in GENERIC and len(w) >= 4]
     out, hits = [], {}
@@ -85,11 +85,3 @@ def _rank(words: list[str], scorer: Scorer) -> tuple[list[Scored], dict[str, int
         hits[name] = sum(1 for w in content if w[:4] in tokens)
         out.append(Scored(name, float(sim) + WORD_BONUS * min(2, hits[name])))
     return sorted(out, key=lambda c: -c.score), hits
-
-
-def definition(db: wordnet.WordNet | None, name: list[str]) -> str:
-    """"stapler: a machine that inserts staples ..." (its two commonest senses' first
-    sentences), or the name alone when WordNet lacks it."""
-    senses = wordnet.senses(db, name)
-    text = "; ".join(s.gloss.split(";")[0] for s in senses[:2])
-    return f"{' '.join(name)}: {text}" if text else " ".join(name)

@@ -307,6 +307,13 @@ def is_thing(db: WordNet | None, name: list[str], made: bool = False) -> bool:
     return not found or any(top in _closure(db, [s], 16) for s in found)
 
 
+def definition(db: WordNet | None, name: list[str]) -> str:
+    """"stapler: a machine that inserts staples ..." (its two commonest senses' first
+    sentences), or the name alone when WordNet lacks it."""
+    text = "; ".join(s.gloss.split(";")[0] for s in senses(db, name)[:2])
+    return f"{' '.join(name)}: {text}" if text else " ".join(name)
+
+
 def senses(db: WordNet | None, words: list[str]) -> list[Synset]:
     """The senses of the longest trailing compound of `words` that WordNet knows."""
     return _senses(db, words)[0] if db is not None else []

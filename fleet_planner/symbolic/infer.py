@@ -522,6 +522,18 @@ def _recipient_pronoun(view: ClauseView) -> bool:
                for i, w in enumerate(t))
 
 
+def _join_of(view: ClauseView, scorer: Scorer) -> None:
+    """"on the shelf of science": one place phrase when the two name a workspace together."""
+    for a, b in zip(view.spans, view.spans[1:], strict=False):
+        if b.prep == "of" and a.prep is not None and a.words and b.words:
+            both = scorer.rank(a.words + b.words, scorer.spaces)
+            if both and both[0].score >= 0.9 and both[0].score > a.place_score:
+                a.words, a.places, b.words, b.objects, b.places = a.words + b.words, both, [], [], []
+    view.spans = [s for s in view.spans if s.words]
+    for i, s in enumerate(view.spans):
+        s.index = i
+
+
 def _names_object(s: Span) -> bool:
     return s.prep is None and not s.person and s.obj_score >= OBJ_MATCH and \
         s.obj_score >= s.place_score - 0.05 and not _part_only(s)
@@ -581,6 +593,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
         for s in v.spans:
             if not s.objects and not s.places:
                 scorer.score_span(s)
+        _join_of(v, scorer)
         descriptions.resolve(v, scorer, OBJ_MATCH, PLACE_MATCH)
     views = _merge(views)
     for v in views:

@@ -92,7 +92,7 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
         return False
     for k in range(i + 1, min(i + 7, len(toks))):
         if toks[k] in _RELATIVE or toks[k] in HARD_BREAKS or toks[k] in (",", "and") or \
-                toks[k] in SUBORDINATORS or toks[k] in _SUBJECTS:
+                toks[k] in SUBORDINATORS or (toks[k] in _SUBJECTS and toks[k - 1] not in L.PREPS):
             return False  # "... and the rosin before she goes on": not its subject
         if toks[k] in _PREDICATE:
             return k > i + (1 if toks[i] in L.DETERMINERS else 0)

@@ -235,6 +235,12 @@ def test_a_phrase_is_read_against_the_definitions_only_when_one_stands_clear():
     from fleet_planner.symbolic.spans import Scored
     scorer = Scorer(OFFICE, LEX)
     low = [Scored(o, 0.1) for o in OFFICE.objects]
-    found = scorer._by_definition("small open container used for drinking".split(), low)
+    found = scorer._by_definition(["small", "open", "container", "used", "for", "drinking"], low)
     assert found[0] == Scored("obj_cup", DEFINED_SCORE)  # "cup: a small open container ..."
     assert scorer._by_definition(["hammer"], low) == low  # no definition stands out
+
+
+def test_there_is_where_the_speaker_said_and_reading_aloud_is_an_action_nobody_has():
+    assert goals("I'm moving to seat 1: bring notes 2 there")[0] == ["obj_notes_2@ws_seat_1"]
+    read = goals("read notes 1 aloud to me")[1]
+    assert assess(STATE, read.goals).signal == "LoSError"

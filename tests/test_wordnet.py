@@ -30,6 +30,7 @@ def test_the_reader_finds_senses_base_forms_and_pointers_in_the_crlf_files():
     ("box", "crate", "a kind of it"), ("dropper", "pipette", "it is a kind of that"),
     ("phillips", "screwdriver", "a phillips screwdriver is a kind of it"),
     ("walkie talkie", "radio", "the phrase's definition names it"),  # WordNet's hyphen
+    ("erlenmeyer", "flask", "a erlenmeyer flask is a kind of it"),  # also a chemist's name
     ("temp gauge", "thermometer", "a kind next to it, as described"),  # "...temperature"
 ])
 def test_other_names_categories_and_kinds_relate(phrase, name, why):

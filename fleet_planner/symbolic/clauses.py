@@ -109,9 +109,9 @@ class Scorer:
             span.objects = [Scored(w, 1.0) for w in explicit if w in self.state.objects]
             span.places = [Scored(w, 1.0) for w in explicit if not N.is_object(w)]
             return
-        if span.person and (named := self.rank(span.words, self.objects)) and \
-                named[0].score >= wordnet.SYNONYM:
-            span.person, content = False, span.words  # "the pruners": pruning shears here
+        if span.person and not set(span.words) & PERSON_WORDS and \
+                (named := self.rank(span.words, self.objects)) and named[0].score >= 0.7:
+            span.person, content = False, span.words  # "the Erlenmeyer": a flask here, no chemist
         span.objects = self.rank(content, self.objects)
         span.places = self.rank(content, self.spaces)
         if content != span.words and not span.person:  # a "temp gauge" is no person's gauge,

@@ -612,8 +612,10 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                                     or (i > 1 and v.tokens[i - 2] in L.DETERMINERS))}
     for v in views:
         chooser.clause(v)
+        # where "there" is: the place named last, the speaker's own too ("I'm moving to the
+        # hood: bring the dropper there")
         named = [s.places[0].name for s in v.spans if s.place_score >= PLACE_MATCH
-                 and not s.person and not s.speaker and not N.is_user(s.places[0].name)]
+                 and not s.person and not N.is_user(s.places[0].name)]
         chooser.last_place = named[-1] if named else chooser.last_place
     out = chooser.out
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:

@@ -261,8 +261,11 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         verb, skill = (None, None) if nounish else _verb_of(tok, skills)
         if skill in ACTION_VERBS and skill not in skills and i and prev not in VERB_LEAD | NEED_WORDS:
             verb = skill = None  # "ugly water spots": a noun here, not the action "water"
+        imperative = tok == "read" and not view.need and tokens[i + 1:i + 2] and \
+            (tokens[i + 1] in L.DETERMINERS or tokens[i + 1] in nouns) and (not i or prev in VERB_LEAD)
+        # "read the novel to me": the action, not a need
         if verb is None and view.verb is None and not view.spans and not words and \
-                not view.subject_i and _unknown_verb(tokens, i, nouns):
+                not view.subject_i and (imperative or _unknown_verb(tokens, i, nouns)):
             verb, skill = _dictionary_verb(tok, skills)  # "shred the documents", "shelve it"
         elif verb is None and view.verb is None and view.need and prev == "be" and \
                 tok.endswith("ed") and _dictionary_verb_known(tok):
@@ -429,8 +432,8 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     if tokens[i].endswith("ing") and i + 1 < len(tokens) and _compound(tokens[i], tokens[i + 1]):
         return True  # "chopping board's done drying": a noun WordNet knows, not "chop"
     prev = tokens[i - 1] if i > 0 else ""
-    if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns
-                               or prev in ("any", "no", "more")):
+    if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns or prev in L.PREPS
+                               or prev in ("any", "no", "more")):  # "drop it at returns"
         return True
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS
 

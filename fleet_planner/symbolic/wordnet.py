@@ -276,7 +276,9 @@ def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[f
         return 0.0, ""
     # a word that is no noun names a kind of the object: "the phillips" (a Phillips
     # screwdriver), "the Erlenmeyer" (an Erlenmeyer flask); "the coffee" is not a coffee cup
-    kinds = db.synsets(f"{phrase[-1]} {name[-1]}") if exact and not mine else []
+    # ("the Erlenmeyer" is also a chemist: a name's person sense does not stop it)
+    named = not mine or is_person(db, phrase[-1])
+    kinds = db.synsets(f"{phrase[-1]} {name[-1]}") if exact and named else []
     if kinds and {s.offset for s in theirs} & _closure(db, kinds, 1):
         return NARROWER, f"a {phrase[-1]} {name[-1]} is a kind of it"
     if not mine:

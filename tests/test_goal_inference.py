@@ -244,3 +244,9 @@ def test_there_is_where_the_speaker_said_and_reading_aloud_is_an_action_nobody_h
     assert goals("I'm moving to seat 1: bring notes 2 there")[0] == ["obj_notes_2@ws_seat_1"]
     read = goals("read notes 1 aloud to me")[1]
     assert assess(STATE, read.goals).signal == "LoSError"
+
+
+def test_a_verb_with_only_a_destination_acts_on_what_was_said_before():
+    assert goals("notes 1 take from the shelf and put on seat 2")[0] == ["obj_notes_1@ws_seat_2"]
+    assert goals("1) notes 1 take off the shelf and store on seat 1 2) notes 2 to seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]

@@ -294,7 +294,7 @@ class Chooser:
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
-        if not groups and view.pronoun and self.previous:
+        if not groups and (view.pronoun or _elliptic(view)) and self.previous:
             groups = [(None, list(self.previous))]
         if not groups and view.skill == "wipe" and (spills := self._spills(view)):
             groups = [(None, spills)]  # "could one of you mop that up": the spill here
@@ -534,6 +534,13 @@ def _join_of(view: ClauseView, scorer: Scorer) -> None:
         s.index = i
 
 
+def _elliptic(view: ClauseView) -> bool:
+    """"take the toner out of the printer and store in the cupboard": a verb with only a
+    destination acts on the objects said before."""
+    return view.verb in L.TRANSPORT_VERBS and L.verb_stem(view.tokens[0]) == view.verb \
+        and any(s.prep in DEST_PREPS and s.place_score >= PLACE_MATCH for s in view.spans)
+
+
 def _names_object(s: Span) -> bool:
     return s.prep is None and not s.person and s.obj_score >= OBJ_MATCH and \
         s.obj_score >= s.place_score - 0.05 and not _part_only(s)
@@ -570,7 +577,8 @@ def _merge(views: list[ClauseView]) -> list[ClauseView]:
         prev_objects = merged and any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score
                                       for s in merged[-1].spans)
         more = v.tokens[:1] in (["and"], ["also"]) and merged and merged[-1].verb is not None
-        if merged and verbless and (not has_objects or (not prev_objects and merged[-1].verb) or more):
+        if merged and verbless and (not has_objects or more or (
+                not prev_objects and merged[-1].verb and not _elliptic(merged[-1]))):
             for s in v.spans:
                 s.index = len(merged[-1].spans)
                 s.prep = s.prep or (None if has_objects else "to")

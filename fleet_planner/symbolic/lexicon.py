@@ -28,6 +28,7 @@ SKILL_WORDS: dict[str, str] = {
     "wipe": "wipe", "clean": "wipe", "mop": "wipe", "scrub": "wipe", "dust": "wipe",
     "polish": "polish", "shine": "polish", "buff": "polish",
     "unlock": "unlock", "unscrew": "unscrew", "unwrap": "unwrap",
+    "unpack": "unwrap", "unbox": "unwrap", "uncap": "unscrew",
     "fold": "foldsheet", "foldsheet": "foldsheet",
     "open": "open", "press": "press",
 }

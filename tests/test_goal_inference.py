@@ -250,3 +250,15 @@ def test_a_verb_with_only_a_destination_acts_on_what_was_said_before():
     assert goals("notes 1 take from the shelf and put on seat 2")[0] == ["obj_notes_1@ws_seat_2"]
     assert goals("1) notes 1 take off the shelf and store on seat 1 2) notes 2 to seat 2")[0] == [
         "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+
+
+def test_a_category_word_with_a_description_takes_the_object_the_words_fit():
+    workshop = WorldState.build(Site.model_validate({
+        "workspaces": [{"name": "ws_ground", "positions": ["position#1"]},
+                       {"name": "ws_tool_wall", "positions": ["position#2", "position#3"]},
+                       {"name": "ws_workbench", "positions": ["position#4"]}],
+        "objects": [{"name": "obj_wrench", "position": "position#2", "weight": 500},
+                    {"name": "obj_screwdriver", "position": "position#3", "weight": 200}],
+        "users": [{"name": "user#1", "position": "position#1"}]}), [HUMAN])
+    found = infer("the tool for driving screws, from the wall to the workbench", workshop, LEX)
+    assert found.goals.describe() == ["obj_screwdriver@ws_workbench"]

@@ -22,6 +22,9 @@ from .spans import SPILL_WORDS, ClauseView, Scored, Span, name_words
 
 GENERIC = L._w("thing things something stuff gadget gizmo device contraption thingy doohickey "
                "whatsit thingamajig widget item object")
+# Category words whose several fitting objects the words around them tell apart.
+CATEGORY_HEADS = L._w("tool tools device instrument container machine appliance implement utensil "
+                      "equipment vessel")
 MIN_SIMILARITY = 0.3  # the description resembles the best object's definition this much, or
 MIN_MARGIN = 0.05  # shares a word with it; and it beats the next object by this much
 WORD_BONUS = 0.1  # per description word that the definition has (two at most)
@@ -34,9 +37,14 @@ def resolve(view: ClauseView, scorer: Scorer, match: float, place_match: float) 
     for the chosen one) and empty the phrases that are part of its description (which ends
     at a span naming a place at `place_match`)."""
     for span in view.spans:
-        if span.words and span.words[-1] in GENERIC and span.obj_score < match and not span.person:
+        head = span.words[-1] if span.words else ""
+        kinds = [c.name for c in span.objects if c.score >= match]
+        generic = head in GENERIC and span.obj_score < match
+        # "the turning tool for screws": which of the tools here the words after it say
+        category = head in CATEGORY_HEADS and bool(kinds) and _described_after(view, span)
+        if (generic or category) and not span.person:
             words, inside = _description(view, span, place_match)
-            found, hits = _rank(words, scorer)
+            found, hits = _rank(words, scorer, physical=not category)
             if len(found) > 1 and found[0].score - found[1].score >= MIN_MARGIN and (
                     found[0].score >= MIN_SIMILARITY or hits.get(found[0].name)):
                 margin = found[0].score - found[1].score
@@ -44,6 +52,12 @@ def resolve(view: ClauseView, scorer: Scorer, match: float, place_match: float) 
                 for t in inside:
                     t.objects, t.places = [], []
             return
+
+
+def _described_after(view: ClauseView, span: Span) -> bool:
+    toks = view.tokens
+    at = next((i for i, t in enumerate(toks) if t == span.words[-1]), len(toks))
+    return toks[at + 1:at + 2] in (["for"], ["that"], ["which"], ["to"], ["with"]) or len(span.words) > 1
 
 
 def _description(view: ClauseView, span: Span, place_match: float
@@ -69,11 +83,13 @@ def _position(toks: list[str], span: Span, after: int) -> int:
     return len(toks)
 
 
-def _rank(words: list[str], scorer: Scorer) -> tuple[list[Scored], dict[str, int]]:
-    """Objects by how well their definitions fit, and how many description words each has."""
+def _rank(words: list[str], scorer: Scorer, physical: bool = True
+          ) -> tuple[list[Scored], dict[str, int]]:
+    """Objects by how well their definitions fit, and how many description words each has;
+    only things (artifacts for "... with") unless a category word said what they are."""
     tool = "with" in words  # "something to write with": an instrument, not what is written
     names = [o for o in scorer.objects if not set(name_words(o)) & SPILL_WORDS
-             and wordnet.is_thing(scorer.wordnet, name_words(o), made=tool)]
+             and (not physical or wordnet.is_thing(scorer.wordnet, name_words(o), made=tool))]
     if not names:
         return [], {}
     defs = [wordnet.definition(scorer.wordnet, name_words(o)) for o in names]

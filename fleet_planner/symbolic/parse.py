@@ -115,9 +115,12 @@ def _time_noun(toks: list[str], names: frozenset[str]) -> bool:
 _SUBJECTS = L._w("i you we he she they it everyone someone")
 
 
-def _predicated(toks: list[str]) -> bool:
-    """The clause so far says something (not "stapler and documents both need to go")."""
-    return any(is_verb(t) or t in _PREDICATE for t in toks)
+def _predicated(toks: list[str], nouns: frozenset[str]) -> bool:
+    """The clause so far says something (not "stapler and documents both need to go", nor
+    "both the chess set and ...": a verb-looking word inside a name)."""
+    return any(t in _PREDICATE or (is_verb(t) and not (k and (toks[k - 1] in L.DETERMINERS
+                                                              or toks[k - 1] in nouns)))
+               for k, t in enumerate(toks))
 
 
 def _any_verb(toks: list[str]) -> bool:
@@ -148,7 +151,7 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
                  len(toks))
         after_that = tok == "after" and toks[i + 1:i + 2] in (["that"], ["this"])
         if tok in HARD_BREAKS or (tok in (",", "and", "then", "but") and (
-                verb_at(toks, j, nouns) or (subject_at(toks, j, nouns) and _predicated(out[-1][1]))
+                verb_at(toks, j, nouns) or (subject_at(toks, j, nouns) and _predicated(out[-1][1], nouns))
                 or ("then" in toks[i:j] and _any_verb(toks[j:j + 1])))):  # "and then pour it"
             out.append((None, []))
         elif tok == "after" and toks[i + 1:i + 2] and is_verb(toks[i + 1]):

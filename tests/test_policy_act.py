@@ -253,3 +253,14 @@ def test_bad_input_on_the_policy_path(tmp_path):
         SimDriver(policies=["pick"])
     with pytest.raises(ValueError, match="skill"):
         EpisodeFactory(SITE, "juggle")
+
+
+@pytest.mark.slow
+def test_a_policy_can_leave_out_the_cameras_of_a_dataset(trained):
+    """`use_images=False` builds the inputs from lerobot's own feature mapping (0.6's path)."""
+    from robot_agent.policies.act_train import ActTrainConfig, _policy_config, load_dataset
+
+    _, _, _, base = trained
+    cfg = ActTrainConfig(dataset=base.dataset, out=base.out, use_images=False)
+    act = _policy_config(cfg, "cpu", load_dataset(base.dataset).meta)
+    assert sorted(act.input_features) == [ENV, STATE]

@@ -160,7 +160,7 @@ def _policy_config(cfg: ActTrainConfig, device: str, meta):
     # centimetre differences are too faint a signal for a precise grasp
     act.normalization_mapping = {**act.normalization_mapping, "ENV": NormalizationMode.MEAN_STD}
     if not cfg.use_images:
-        from lerobot.datasets.feature_utils import dataset_to_policy_features
+        from lerobot.utils.feature_utils import dataset_to_policy_features  # lerobot 0.6
 
         feats = dataset_to_policy_features(meta.features)
         act.input_features = {k: f for k, f in feats.items()

@@ -264,3 +264,35 @@ def test_a_policy_can_leave_out_the_cameras_of_a_dataset(trained):
     cfg = ActTrainConfig(dataset=base.dataset, out=base.out, use_images=False)
     act = _policy_config(cfg, "cpu", load_dataset(base.dataset).meta)
     assert sorted(act.input_features) == [ENV, STATE]
+
+
+@pytest.mark.slow
+def test_another_lerobot_policy_type_loads_and_runs_the_same_way(trained, tmp_path):
+    """A Diffusion policy built and saved by lerobot's own API (not by fleet train act) runs
+    closed loop through the same runner: the type comes from its folder."""
+    pytest.importorskip("diffusers")
+    from lerobot.policies.diffusion.configuration_diffusion import DiffusionConfig
+    from lerobot.policies.factory import make_policy, make_pre_post_processors
+    from lerobot.utils.feature_utils import dataset_to_policy_features
+
+    from robot_agent.policies.act_train import load_dataset
+    from robot_agent.policies.lerobot_runner import LerobotPolicy
+
+    factory, _, _, base = trained
+    meta = load_dataset(base.dataset).meta
+    feats = dataset_to_policy_features(meta.features)
+    cfg = DiffusionConfig(n_obs_steps=1, horizon=16, n_action_steps=8, down_dims=(32, 64),
+                          num_inference_steps=2, device="cpu", push_to_hub=False)
+    cfg.input_features = {k: f for k, f in feats.items() if k != ACTION}
+    cfg.output_features = {ACTION: feats[ACTION]}
+    pre, post = make_pre_post_processors(cfg, dataset_stats=meta.stats)
+    for part in (make_policy(cfg, ds_meta=meta), pre, post):
+        part.save_pretrained(tmp_path / "diffusion")
+    policy = LerobotPolicy(tmp_path / "diffusion")
+    assert policy.type == "diffusion" and policy.action_dim == 7
+    policy.max_steps = 5
+    ep = factory.build(7)
+    tick0 = ep.world.tick
+    out = ep.run_policy(policy)
+    assert not out.ok and out.code.value == "grasp_failed"  # untrained: it moves, cannot grasp
+    assert ep.world.tick - tick0 >= 5

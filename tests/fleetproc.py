@@ -175,9 +175,13 @@ class Fleet:
         """A planner; `standby`: one started while another is active (ready once it says it
         stands by: only the active planner declares itself ready)."""
         # Missions in these tests give structured goals: loading MiniLM would only burn CPU.
+        # Ready means a planner token that was not there before: a killed planner's token can
+        # outlive it for a moment, and a restarted planner must not be taken for ready by it.
+        before = set() if standby else set(self.ready_now("planner"))
         proc = self.spawn("planner", "planner", "--site", str(site), "--connect", self.endpoint,
                           "--namespace", self.namespace, "--no-warm-up", *extra,
-                          ready_check=None if standby else lambda: bool(self.ready_now("planner")))
+                          ready_check=None if standby else
+                          lambda: bool(set(self.ready_now("planner")) - before))
         if standby:
             proc.ready_text = "standing by"
         return proc.ready() if wait else proc

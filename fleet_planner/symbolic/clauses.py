@@ -30,6 +30,8 @@ from .spans import (
     name_words,
 )
 
+OBJ_MATCH = 0.6  # an object span names an object at or above this score
+PLACE_MATCH = 0.55  # a place span names a workspace at or above this score
 # A definition "stands clear" at this similarity and margin over the next one (calibrated on the
 # development batches: no absent object's phrase reached both there); it then names the object.
 DEFINED_MIN, DEFINED_MARGIN, DEFINED_SCORE = 0.38, 0.12, 0.62
@@ -44,6 +46,13 @@ class Scorer:
         self.spaces = [w.name for w in state.site.workspaces]
         self.wordnet = wordnet.default()
         self.nouns = site_nouns(state)
+        self._definitions: dict[str, str] = {}
+
+    def definition(self, name: str) -> str:
+        """The object's WordNet definition after its name (remembered: ranking asks often)."""
+        if name not in self._definitions:
+            self._definitions[name] = wordnet.definition(self.wordnet, name_words(name))
+        return self._definitions[name]
 
     def rank(self, words: list[str], names: list[str]) -> list[Scored]:
         words = [L.ORDINALS.get(w, w) for w in words]
@@ -70,7 +79,7 @@ class Scorer:
         """A word for an object that neither its name nor WordNet's relations give ("a
         needle" for the syringe, "the blade" for the scalpel), read against each object's
         definition; taken only when one definition stands clear of the rest."""
-        defs = [wordnet.definition(self.wordnet, name_words(c.name)) for c in ranked]
+        defs = [self.definition(c.name) for c in ranked]
         sims = self.embedder.similarity([" ".join(words)], defs)[0]
         order = sorted(range(len(ranked)), key=lambda i: -sims[i])
         top, nxt = sims[order[0]], sims[order[1]]
@@ -101,7 +110,7 @@ class Scorer:
         # "Nurse Kim", "Dr Patel": a role or title, then a name that is no word
         span.person = self.is_person(head) or (
             len(span.words) == 2 and self.is_person(span.words[0]) and head.isalpha()
-            and head not in self.nouns and not wordnet.is_word(self.wordnet, head))
+            and head not in self.nouns and not wordnet.is_word(head))
         span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)
         # "engine bay crew": the place words of a person phrase; "toddler spilled": the spill
         content = [w for w in span.words if not self.is_person(w)]
@@ -127,9 +136,8 @@ def _best_of(a: list[Scored], b: list[Scored]) -> list[Scored]:
 
 
 def _verb_word(tok: str) -> bool:
-    verbs = wordnet.default("verb")
     return tok in L.TRANSPORT_VERBS or tok in L.SKILL_WORDS or (
-        verbs is not None and bool(verbs.lemmas(tok)) and not wordnet.default().lemmas(tok))
+        wordnet.knows(tok, "verb") and not wordnet.knows(tok))
 
 
 def _said_need(toks: list[str]) -> bool:

@@ -17,8 +17,8 @@ from __future__ import annotations
 
 from . import lexicon as L
 from . import wordnet
-from .clauses import Scorer
-from .spans import SPILL_WORDS, ClauseView, Scored, Span, name_words
+from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
+from .spans import ClauseView, Scored, Span, is_spill, name_words
 
 GENERIC = L._w("thing things something stuff gadget gizmo device contraption thingy doohickey "
                "whatsit thingamajig widget item object")
@@ -32,23 +32,23 @@ _STOP = L._w("the a an my your our his her their this that which who i you we it
              "out in on at from up off some one any can could would will me thing things")
 
 
-def resolve(view: ClauseView, scorer: Scorer, match: float, place_match: float) -> None:
-    """Give a described object phrase of this clause its objects (scored at `match` or more
-    for the chosen one) and empty the phrases that are part of its description (which ends
-    at a span naming a place at `place_match`)."""
+def resolve(view: ClauseView, scorer: Scorer) -> None:
+    """Give a described object phrase of this clause its objects (the chosen one named, at
+    OBJ_MATCH or more) and empty the phrases that are part of its description (which ends at
+    a span naming a place)."""
     for span in view.spans:
         head = span.words[-1] if span.words else ""
-        kinds = [c.name for c in span.objects if c.score >= match]
-        generic = head in GENERIC and span.obj_score < match
+        kinds = [c.name for c in span.objects if c.score >= OBJ_MATCH]
+        generic = head in GENERIC and span.obj_score < OBJ_MATCH
         # "the turning tool for screws": which of the tools here the words after it say
         category = head in CATEGORY_HEADS and bool(kinds) and _described_after(view, span)
         if (generic or category) and not span.person:
-            words, inside = _description(view, span, place_match)
+            words, inside = _description(view, span)
             found, hits = _rank(words, scorer, physical=not category)
             if len(found) > 1 and found[0].score - found[1].score >= MIN_MARGIN and (
                     found[0].score >= MIN_SIMILARITY or hits.get(found[0].name)):
                 margin = found[0].score - found[1].score
-                span.objects = [Scored(found[0].name, min(0.9, match + margin)), *found[1:]]
+                span.objects = [Scored(found[0].name, min(0.9, OBJ_MATCH + margin)), *found[1:]]
                 for t in inside:
                     t.objects, t.places = [], []
             return
@@ -60,8 +60,7 @@ def _described_after(view: ClauseView, span: Span) -> bool:
     return toks[at + 1:at + 2] in (["for"], ["that"], ["which"], ["to"], ["with"]) or len(span.words) > 1
 
 
-def _description(view: ClauseView, span: Span, place_match: float
-                 ) -> tuple[list[str], list[Span]]:
+def _description(view: ClauseView, span: Span) -> tuple[list[str], list[Span]]:
     """The span's words and the clause's tokens after its head, up to a place phrase; and
     the spans that those tokens make."""
     toks = view.tokens
@@ -69,7 +68,7 @@ def _description(view: ClauseView, span: Span, place_match: float
     inside: list[Span] = []
     stop = len(toks)
     for t in view.spans[span.index + 1:]:
-        if t.prep is not None and (t.place_score >= place_match or t.person):
+        if t.prep is not None and (t.place_score >= PLACE_MATCH or t.person):
             stop = _position(toks, t, start)
             break
         inside.append(t)
@@ -88,11 +87,11 @@ def _rank(words: list[str], scorer: Scorer, physical: bool = True
     """Objects by how well their definitions fit, and how many description words each has;
     only things (artifacts for "... with") unless a category word said what they are."""
     tool = "with" in words  # "something to write with": an instrument, not what is written
-    names = [o for o in scorer.objects if not set(name_words(o)) & SPILL_WORDS
+    names = [o for o in scorer.objects if not is_spill(o)
              and (not physical or wordnet.is_thing(scorer.wordnet, name_words(o), made=tool))]
     if not names:
         return [], {}
-    defs = [wordnet.definition(scorer.wordnet, name_words(o)) for o in names]
+    defs = [scorer.definition(o) for o in names]
     sims = scorer.embedder.similarity([" ".join(words)], defs)[0]
     content = [w for w in words if w not in _STOP and w not in GENERIC and len(w) >= 4]
     out, hits = [], {}

@@ -7,7 +7,8 @@ plural- and stem-tolerant, initials "the OR", category words "the trash"; and Mi
 similarity, or a WordNet relation: wordnet.py, "spanner" for the wrench, whichever is higher),
 and the clause keeps its markers: the verb, a need ("needs",
 "I'd like", "could I have", "where is"), the requester ("me", "I need"), person words (roles:
-"the surgeon", "the crew at the engine"), a pronoun, a throw-away verb.
+"the surgeon", "the crew at the engine"), a pronoun, a throw-away verb. discourse.py reads
+the clauses against each other first (topics, lists, "the other one", described objects).
 
 Candidate goals are then enumerated per object span: the best objects (all within a margin for
 plurals and categories) times the destinations this site has (every workspace, every user,
@@ -36,10 +37,9 @@ from typing import Any
 from protocol import names as N
 
 from ..world import WorldState
-from . import calibration, descriptions, ranker
+from . import calibration, discourse, ranker
 from . import lexicon as L
-from .clauses import Scorer, split_trailing_place
-from .clauses import views as clause_views
+from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .embeddings import Embedder
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
 from .spans import (
@@ -49,21 +49,16 @@ from .spans import (
     LOCK_WORDS,
     OBJECT_PREPS,
     SOURCE_PREPS,
-    SPILL_WORDS,
     ClauseView,
     Scored,
     Span,
+    is_spill,
     name_words,
 )
 
-OBJ_MATCH = 0.6  # an object span names an object at or above this score
-PLACE_MATCH = 0.55  # a place span names a workspace at or above this score
 PLURAL_MARGIN = 0.12  # plurals and category words take every object this close to the best
 ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
 MAX_CHOICES = 4
-# The part a gating skill removes, when a task names the part: "take the wrapping off".
-PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil"),
-              "unscrew": ("cap", "lid", "top", "screw", "screws"), "unlock": ("lock", "padlock", "latch")}
 
 
 @dataclass(slots=True)
@@ -231,7 +226,7 @@ class Chooser:
             if bins and bins[0].score >= PLACE_MATCH:
                 return bins[0].name, 0.8, bins[1:], "thrown away"
         fetch = view.need or view.verb in L.TO_REQUESTER_VERBS or view.verb in ("find", None, "rush")
-        if view.verb is None and not view.need and all(self._spill(o) for o in objs):
+        if view.verb is None and not view.need and all(is_spill(o) for o in objs):
             fetch = False  # "sticky juice all over the table": nobody fetches a spill
         if fetch and self.requester:
             return self.requester, 0.7, best, "fetched for the requester"
@@ -270,7 +265,7 @@ class Chooser:
         for s in view.spans:
             if s.person and s.obj_score < 0.8:
                 continue
-            if _part_only(s):
+            if discourse.part_only(s):
                 continue  # "take the screws out of it": the hinge is unscrewed, not the screws
             if _beside(view, s):
                 continue
@@ -294,7 +289,7 @@ class Chooser:
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
-        if not groups and (view.pronoun or _elliptic(view)) and self.previous:
+        if not groups and (view.pronoun or discourse.elliptic(view)) and self.previous:
             groups = [(None, list(self.previous))]
         if not groups and view.skill == "wipe" and (spills := self._spills(view)):
             groups = [(None, spills)]  # "could one of you mop that up": the spill here
@@ -342,7 +337,7 @@ class Chooser:
             if not any(s.prep in DEST_PREPS and s.place_score >= 0.7 and s.places[0].name not in here
                        for s in dest_spans):  # "the lock on the packing table, unlock it"
                 return
-        objs = [o for o in objs if not self._spill(o)]  # a spill is wiped, never carried
+        objs = [o for o in objs if not is_spill(o)]  # a spill is wiped, never carried
         if not objs:
             return
         name, score, ranked, why = self.destination(view, objs, own, others)
@@ -416,33 +411,28 @@ class Chooser:
                 skill = state_skill
         if skill == "open" and self.locked:
             skill = "unlock"
-        if view.dispose and any(w in SPILL_WORDS for o in objs for w in name_words(o)):
+        if view.dispose and any(map(is_spill, objs)):
             return "wipe"  # "clean up the spilled coffee"
-        if skill is not None and skill not in self.skills_here and objs and all(map(self._spill, objs)):
+        if skill is not None and skill not in self.skills_here and objs and all(map(is_spill, objs)):
             return "wipe"  # "sort it out", "deal with it": what is done to a spill is wiping
         if (skill is None and {"off", "out"} & set(view.tokens)) or (
                 skill is not None and skill not in self.skills_here):
             # "take the wrapping off", "twist the cap off", "take the screws out of the hinge":
             # the part named says which skill
-            for sk, parts in PART_WORDS.items():
+            for sk, parts in L.PART_WORDS.items():
                 if self.task_parts & set(parts) and not any(set(parts) & set(name_words(o)) for o in objs):
                     return sk
-        if skill is None and view.verb in ("clean", "clear") and any(
-                w in SPILL_WORDS for o in objs for w in name_words(o)):
+        if skill is None and view.verb in ("clean", "clear") and any(map(is_spill, objs)):
             return "wipe"
         return skill
 
     def _spills(self, view: ClauseView) -> list[str]:
         """The one spill on this site, or the one where the task names a place."""
-        spills = [o for o in self.state.objects if self._spill(o)]
+        spills = [o for o in self.state.objects if is_spill(o)]
         named = {s.places[0].name for s in view.spans if s.place_score >= PLACE_MATCH} | (
             {self.last_place} if self.last_place else set())
         there = [o for o in spills if self.state.workspace_of(self.state.where(o)) in named]
         return there[:1] if len(there) == 1 else spills if len(spills) == 1 else []
-
-    @staticmethod
-    def _spill(obj: str) -> bool:
-        return any(w in SPILL_WORDS for w in name_words(obj))
 
     def _already_there(self, objs: list[str], spans: list[Span]) -> bool:
         """"leave the drive on the lectern" when it is on the lectern: nothing to do, said so."""
@@ -459,61 +449,14 @@ class Chooser:
         return info is not None and info.held_by is None and self.state.where(goal.object) in goal.targets
 
 
-def _resolve_others(views: list[ClauseView], state: WorldState, scorer: Scorer) -> None:
-    """"notes 1 to seat 2 and the other one to seat 1", "the other notes, not notes 1": an
-    object of the kind named (or of the kind named before, for "one") that the task does not
-    name elsewhere."""
-    spans = [s for v in views for s in v.spans]
-    named = {s.objects[0].name for s in spans if s.objects and s.obj_score >= 0.9
-             and not set(s.words) & L.OTHER_WORDS}
-    before: list[str] = []
-    for s in spans:
-        if set(s.words) & L.OTHER_WORDS and not s.person:
-            kind = [w for w in s.words if w not in L.OTHER_WORDS and not w.isdigit()]
-            if not kind:  # "the other one": another of what was named just before
-                kind = [w for o in before[-1:] for w in name_words(o) if not w.isdigit()]
-            pool = [o for o in state.objects if o not in named]
-            found = [c for c in scorer.rank(kind, pool) if c.score >= OBJ_MATCH] if kind else []
-            if found:
-                s.objects = [Scored(c.name, max(c.score, 0.9)) for c in found]
-        elif s.objects and s.obj_score >= OBJ_MATCH:
-            before.append(s.objects[0].name)
-
-
-_EVERYTHING = L._w("everything stuff things items")
-
-
-def _resolve_everything(view: ClauseView, state: WorldState) -> None:
-    """"put everything from the shelf on seat 1": every object (not a spill) standing where the
-    clause's source phrase says."""
-    sources = [s.places[0].name for s in view.spans if s.prep in SOURCE_PREPS | AT_PREPS
-               and s.places and s.place_score >= PLACE_MATCH and N.is_workspace(s.places[0].name)]
-    for s in view.spans:
-        if s.prep is None and s.words and set(s.words) <= _EVERYTHING and sources[:1]:
-            here = [o for o in state.objects if state.workspace_of(state.where(o)) == sources[0]
-                    and not Chooser._spill(o)]
-            if here:
-                s.objects, s.plural = [Scored(o, 0.9) for o in here], True
-
-
 _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
-_PARTS = frozenset(PART_WORDS["unwrap"] + PART_WORDS["unscrew"])  # a lock is the object itself
-
 
 _KEEPING = L._w("put place set leave keep store file shelve stack")
-
 
 def _beside(view: ClauseView, span: Span) -> bool:
     """"put it with the history books": where those stand, once the object is said ("it")."""
     return span.prep == "with" and view.pronoun and view.verb in _KEEPING and \
         span.place_score >= PLACE_MATCH
-
-
-def _part_only(span: Span) -> bool:
-    """A span naming only a part ("the screws", "the lid") that its best object is not named by."""
-    return bool(span.words) and set(span.words) <= _PARTS and bool(span.objects) and \
-        not set(span.words) & set(name_words(span.objects[0].name))
-
 
 def _recipient_pronoun(view: ClauseView) -> bool:
     """"give her the clicker", "hand him one": the recipient is a person named before."""
@@ -522,97 +465,12 @@ def _recipient_pronoun(view: ClauseView) -> bool:
                for i, w in enumerate(t))
 
 
-def _join_of(view: ClauseView, scorer: Scorer) -> None:
-    """"on the shelf of science": one place phrase when the two name a workspace together."""
-    for a, b in zip(view.spans, view.spans[1:], strict=False):
-        if b.prep == "of" and a.prep is not None and a.words and b.words:
-            both = scorer.rank(a.words + b.words, scorer.spaces)
-            if both and both[0].score >= 0.9 and both[0].score > a.place_score:
-                a.words, a.places, b.words, b.objects, b.places = a.words + b.words, both, [], [], []
-    view.spans = [s for s in view.spans if s.words]
-    for i, s in enumerate(view.spans):
-        s.index = i
-
-
-def _elliptic(view: ClauseView) -> bool:
-    """"take the toner out of the printer and store in the cupboard": a verb with only a
-    destination acts on the objects said before."""
-    return view.verb in L.TRANSPORT_VERBS and L.verb_stem(view.tokens[0]) == view.verb \
-        and any(s.prep in DEST_PREPS and s.place_score >= PLACE_MATCH for s in view.spans)
-
-
-def _names_object(s: Span) -> bool:
-    return s.prep is None and not s.person and s.obj_score >= OBJ_MATCH and \
-        s.obj_score >= s.place_score - 0.05 and not _part_only(s)
-
-
-def _topic(v: ClauseView) -> bool:
-    """A verbless clause that names an object and asks nothing by itself."""
-    return v.verb is None and not (v.need or v.requester or v.statement or v.subordinate) and \
-        any(s.prep is None and not s.person for s in v.spans)
-
-
-def _merge(views: list[ClauseView]) -> list[ClauseView]:
-    """A verbless bit joins the clause before: place words ("(operating room)") as its
-    destination, and the objects of "lay the table: a plate and a mug" as its objects."""
-    merged: list[ClauseView] = []
-    for v in views:
-        if merged and merged[-1].spans and all(s.person for s in merged[-1].spans) and \
-                merged[-1].verb is None and not merged[-1].need:
-            # "Engine bay crew: extinguisher, quick!": whom the request is addressed to
-            v.spans = merged.pop().spans + v.spans
-            for i, s in enumerate(v.spans):
-                s.index = i
-        elif merged and _topic(merged[-1]) and v.verb is not None and not v.statement and \
-                not any(_names_object(s) for s in v.spans):
-            # "the pot from the bench, put it in the shed", "the hair dryer bring me": what is
-            # acted on is said first
-            v.spans = merged.pop().spans + v.spans
-            for i, s in enumerate(v.spans):
-                s.index = i
-        verbless = v.verb is None and not v.need and not v.requester and not v.pronoun
-        if verbless and v.subordinate and merged:
-            continue  # "polish it up before the concert": when, not what
-        has_objects = any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score for s in v.spans)
-        prev_objects = merged and any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score
-                                      for s in merged[-1].spans)
-        more = v.tokens[:1] in (["and"], ["also"]) and merged and merged[-1].verb is not None
-        if merged and verbless and (not has_objects or more or (
-                not prev_objects and merged[-1].verb and not _elliptic(merged[-1]))):
-            for s in v.spans:
-                s.index = len(merged[-1].spans)
-                s.prep = s.prep or (None if has_objects else "to")
-                merged[-1].spans.append(s)
-            continue
-        merged.append(v)
-    return merged
-
-
 def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None,
           rank: bool = True) -> Inference:
     """The goals of `task`; `rank=False` keeps the rules' choice even where a ranker is cached."""
     scorer = Scorer(state, embedder)
     chooser = Chooser(state, scorer, requester)
-    views = clause_views(task, state, chooser.requester)
-    for v in views:
-        for s in v.spans:
-            scorer.score_span(s)
-        split_trailing_place(v, scorer)
-        for s in v.spans:
-            if not s.objects and not s.places:
-                scorer.score_span(s)
-        _join_of(v, scorer)
-        descriptions.resolve(v, scorer, OBJ_MATCH, PLACE_MATCH)
-    views = _merge(views)
-    for v in views:
-        if v.subordinate and v.tokens[:1] in (["it"], ["they"]) and v.verb in L.TRANSPORT_VERBS:
-            v.statement = True  # "mop it up before it gets to the keyboard": what it does
-    for v, nxt in zip(views, views[1:], strict=False):
-        if v.verb is None and not (v.need or v.requester or v.pronoun) and nxt.pronoun and nxt.verb:
-            v.statement = True  # "That old hinge on the bench, take the screws out of it": a topic
-    _resolve_others(views, state, scorer)
-    for v in views:
-        _resolve_everything(v, state)
+    views = discourse.read(task, state, scorer, chooser.requester)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
     # a noun phrase's first two words: "the cap", "the screw cap" (not the verb "shrink wrap")
     chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)

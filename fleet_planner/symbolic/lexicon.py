@@ -34,6 +34,9 @@ SKILL_WORDS: dict[str, str] = {
 }
 # Adjectives that imply a gating skill on the thing they describe ("the locked drawer").
 STATE_SKILLS: dict[str, str] = {"locked": "unlock", "wrapped": "unwrap", "screwed": "unscrew"}
+# The part a gating skill removes, when a task names the part: "take the wrapping off".
+PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil"),
+              "unscrew": ("cap", "lid", "top", "screw", "screws"), "unlock": ("lock", "padlock", "latch")}
 # What a gating skill's object is usually called, when the text names the container instead.
 SKILL_OBJECT_WORDS: dict[str, tuple[str, ...]] = {
     "unlock": ("lock", "padlock", "latch"), "unscrew": ("lid", "cap", "screw", "bolt"),

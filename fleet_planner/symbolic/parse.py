@@ -102,14 +102,13 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
 def _time_noun(toks: list[str], names: frozenset[str]) -> bool:
     """"after rehearsal", "after lunch notes 1 goes...": a bare noun (not "once unwrapped",
     "after you", "before leaving"); one that is also a verb only before a noun phrase."""
-    nouns, verbs = wordnet.default(), wordnet.default("verb")
-    if not toks or nouns is None or verbs is None:
+    if not toks:
         return False
     word, nxt = toks[0], (toks[1:2] or [""])[0]
     if not word.isalpha() or word in L.DETERMINERS | L.PRONOUNS | _SUBJECTS or \
-            word.endswith(("ed", "ing", "en")) or not nouns.lemmas(word):
+            word.endswith(("ed", "ing", "en")) or not wordnet.knows(word):
         return False
-    return not verbs.lemmas(word) or nxt in L.DETERMINERS or nxt in names or nxt in ("", ",")
+    return not wordnet.knows(word, "verb") or nxt in L.DETERMINERS or nxt in names or nxt in ("", ",")
 
 
 _SUBJECTS = L._w("i you we he she they it everyone someone")
@@ -121,11 +120,6 @@ def _predicated(toks: list[str], nouns: frozenset[str]) -> bool:
     return any(t in _PREDICATE or (is_verb(t) and not (k and (toks[k - 1] in L.DETERMINERS
                                                               or toks[k - 1] in nouns)))
                for k, t in enumerate(toks))
-
-
-def _any_verb(toks: list[str]) -> bool:
-    db = wordnet.default("verb")
-    return bool(toks) and toks[0] not in L.DETERMINERS and db is not None and bool(db.lemmas(toks[0]))
 
 
 def verb_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
@@ -152,7 +146,8 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
         after_that = tok == "after" and toks[i + 1:i + 2] in (["that"], ["this"])
         if tok in HARD_BREAKS or (tok in (",", "and", "then", "but") and (
                 verb_at(toks, j, nouns) or (subject_at(toks, j, nouns) and _predicated(out[-1][1], nouns))
-                or ("then" in toks[i:j] and _any_verb(toks[j:j + 1])))):  # "and then pour it"
+                or ("then" in toks[i:j] and j < len(toks) and toks[j] not in L.DETERMINERS
+                    and wordnet.knows(toks[j], "verb")))):  # "and then pour it"
             out.append((None, []))
         elif tok == "after" and toks[i + 1:i + 2] and is_verb(toks[i + 1]):
             out.append((None, []))  # "first open the cap, after pour it": then

@@ -142,6 +142,11 @@ def name_words(name: str) -> list[str]:
     return out
 
 
+def is_spill(name: str) -> bool:
+    """A spill, a stain, a mess: wiped, never carried, never "a thing"."""
+    return any(w in SPILL_WORDS for w in name_words(name))
+
+
 def _edit1(a: str, b: str) -> bool:
     """One insertion, deletion, substitution or swap apart."""
     if abs(len(a) - len(b)) > 1 or a == b:
@@ -268,7 +273,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 not view.subject_i and (imperative or _unknown_verb(tokens, i, nouns)):
             verb, skill = _dictionary_verb(tok, skills)  # "shred the documents", "shelve it"
         elif verb is None and view.verb is None and view.need and prev == "be" and \
-                tok.endswith("ed") and _dictionary_verb_known(tok):
+                tok.endswith("ed") and wordnet.knows(tok, "verb"):
             base = _wordnet_base(wordnet.default("verb"), tok)  # "the cup should be washed"
             verb, skill = _verb_of(base, skills)
             verb, skill = (verb, skill) if verb is not None else _dictionary_verb(base, skills)
@@ -389,7 +394,7 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
             return True
         if j == i + 1 and nxt in PARTICLES:
             continue  # "warm up the milk", "tidy up the desk"
-        if j == i + 1 and nxt in nouns and _dictionary_verb_known(tok):
+        if j == i + 1 and nxt in nouns and wordnet.knows(tok, "verb"):
             return True  # "laminate notes 2": a verb before a name (not "red cup": no verb)
         if j == i + 2 or not nxt.isalpha() or nxt in nouns or nxt in _NOT_VERBS or \
                 _verb_of(nxt, set())[0] is not None:
@@ -412,11 +417,6 @@ def _dictionary_verb(tok: str, skills: set[str]) -> tuple[str, str | None]:
     if wordnet.verb_kin(db, stem, set(_PLACING)) is not None:
         return "put", None
     return stem, stem
-
-
-def _dictionary_verb_known(tok: str) -> bool:
-    db = wordnet.default("verb")
-    return db is not None and bool(db.lemmas(tok))
 
 
 def _wordnet_base(db: wordnet.WordNet | None, tok: str) -> str:

@@ -219,10 +219,15 @@ def is_person(db: WordNet | None, word: str) -> bool:
                              or senses[0].gloss.lower().startswith(_AGENT_GLOSS))
 
 
-def is_word(db: WordNet | None, word: str) -> bool:
+def knows(word: str, pos: str = "noun") -> bool:
+    """WordNet has the word (any inflection) as a `pos`; False without the dictionary."""
+    db = default(pos)
+    return db is not None and bool(db.lemmas(word))
+
+
+def is_word(word: str) -> bool:
     """WordNet knows the word as a noun or a verb (else it may be a name: "Nurse Kim")."""
-    verbs = default("verb")
-    return (db is not None and bool(db.lemmas(word))) or (verbs is not None and bool(verbs.lemmas(word)))
+    return knows(word) or knows(word, "verb")
 
 
 def synonym(db: WordNet | None, phrase: list[str], name: list[str]) -> bool:

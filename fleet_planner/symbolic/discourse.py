@@ -1,0 +1,164 @@
+"""The task read as clauses in context, before any goal is chosen (infer.py chooses): each
+clause's spans scored (clauses.Scorer), then what one clause says about another.
+
+- A phrase split or joined where together its words name a place ("move the piano backstage",
+  "on the shelf of science"); an object described instead of named (descriptions.py).
+- Verbless bits joined to the clause they belong to: a destination or a list after a verb
+  ("lay the table: a plate and a mug"), a topic said before its verb ("the pot from the bench,
+  put it in the shed"), the addressee ("Engine bay crew: extinguisher!"); time phrases dropped
+  ("before the concert").
+- Clauses that only say something marked as statements ("... before it gets to the keyboard").
+- References across clauses: "the other one", "everything from the shelf".
+"""
+
+from __future__ import annotations
+
+from protocol import names as N
+
+from ..world import WorldState
+from . import descriptions
+from . import lexicon as L
+from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer, split_trailing_place
+from .clauses import views as clause_views
+from .spans import AT_PREPS, DEST_PREPS, SOURCE_PREPS, ClauseView, Scored, Span, is_spill, name_words
+
+
+def read(task: str, state: WorldState, scorer: Scorer, requester: str | None) -> list[ClauseView]:
+    """The task's clause views, scored, merged and resolved against each other."""
+    views = clause_views(task, state, requester)
+    for v in views:
+        for s in v.spans:
+            scorer.score_span(s)
+        split_trailing_place(v, scorer)
+        for s in v.spans:
+            if not s.objects and not s.places:
+                scorer.score_span(s)
+        _join_of(v, scorer)
+        descriptions.resolve(v, scorer)
+    views = _merge(views)
+    _mark_statements(views)
+    _resolve_others(views, state, scorer)
+    for v in views:
+        _resolve_everything(v, state)
+    return views
+
+
+def _mark_statements(views: list[ClauseView]) -> None:
+    for v in views:
+        if v.subordinate and v.tokens[:1] in (["it"], ["they"]) and v.verb in L.TRANSPORT_VERBS:
+            v.statement = True  # "mop it up before it gets to the keyboard": what it does
+    for v, nxt in zip(views, views[1:], strict=False):
+        if v.verb is None and not (v.need or v.requester or v.pronoun) and nxt.pronoun and nxt.verb:
+            v.statement = True  # "That old hinge on the bench, take the screws out of it": a topic
+
+
+def _resolve_others(views: list[ClauseView], state: WorldState, scorer: Scorer) -> None:
+    """"notes 1 to seat 2 and the other one to seat 1", "the other notes, not notes 1": an
+    object of the kind named (or of the kind named before, for "one") that the task does not
+    name elsewhere."""
+    spans = [s for v in views for s in v.spans]
+    named = {s.objects[0].name for s in spans if s.objects and s.obj_score >= 0.9
+             and not set(s.words) & L.OTHER_WORDS}
+    before: list[str] = []
+    for s in spans:
+        if set(s.words) & L.OTHER_WORDS and not s.person:
+            kind = [w for w in s.words if w not in L.OTHER_WORDS and not w.isdigit()]
+            if not kind:  # "the other one": another of what was named just before
+                kind = [w for o in before[-1:] for w in name_words(o) if not w.isdigit()]
+            pool = [o for o in state.objects if o not in named]
+            found = [c for c in scorer.rank(kind, pool) if c.score >= OBJ_MATCH] if kind else []
+            if found:
+                s.objects = [Scored(c.name, max(c.score, 0.9)) for c in found]
+        elif s.objects and s.obj_score >= OBJ_MATCH:
+            before.append(s.objects[0].name)
+
+
+_EVERYTHING = L._w("everything stuff things items")
+
+
+def _resolve_everything(view: ClauseView, state: WorldState) -> None:
+    """"put everything from the shelf on seat 1": every object (not a spill) standing where the
+    clause's source phrase says."""
+    sources = [s.places[0].name for s in view.spans if s.prep in SOURCE_PREPS | AT_PREPS
+               and s.places and s.place_score >= PLACE_MATCH and N.is_workspace(s.places[0].name)]
+    for s in view.spans:
+        if s.prep is None and s.words and set(s.words) <= _EVERYTHING and sources[:1]:
+            here = [o for o in state.objects if state.workspace_of(state.where(o)) == sources[0]
+                    and not is_spill(o)]
+            if here:
+                s.objects, s.plural = [Scored(o, 0.9) for o in here], True
+
+
+_PARTS = frozenset(L.PART_WORDS["unwrap"] + L.PART_WORDS["unscrew"])  # a lock is the object itself
+
+
+def part_only(span: Span) -> bool:
+    """A span naming only a part ("the screws", "the lid") that its best object is not named by."""
+    return bool(span.words) and set(span.words) <= _PARTS and bool(span.objects) and \
+        not set(span.words) & set(name_words(span.objects[0].name))
+
+
+def _join_of(view: ClauseView, scorer: Scorer) -> None:
+    """"on the shelf of science": one place phrase when the two name a workspace together."""
+    for a, b in zip(view.spans, view.spans[1:], strict=False):
+        if b.prep == "of" and a.prep is not None and a.words and b.words:
+            both = scorer.rank(a.words + b.words, scorer.spaces)
+            if both and both[0].score >= 0.9 and both[0].score > a.place_score:
+                a.words, a.places, b.words, b.objects, b.places = a.words + b.words, both, [], [], []
+    view.spans = [s for s in view.spans if s.words]
+    for i, s in enumerate(view.spans):
+        s.index = i
+
+
+def elliptic(view: ClauseView) -> bool:
+    """"take the toner out of the printer and store in the cupboard": a verb with only a
+    destination acts on the objects said before."""
+    return view.verb in L.TRANSPORT_VERBS and L.verb_stem(view.tokens[0]) == view.verb \
+        and any(s.prep in DEST_PREPS and s.place_score >= PLACE_MATCH for s in view.spans)
+
+
+def _names_object(s: Span) -> bool:
+    return s.prep is None and not s.person and s.obj_score >= OBJ_MATCH and \
+        s.obj_score >= s.place_score - 0.05 and not part_only(s)
+
+
+def _topic(v: ClauseView) -> bool:
+    """A verbless clause that names an object and asks nothing by itself."""
+    return v.verb is None and not (v.need or v.requester or v.statement or v.subordinate) and \
+        any(s.prep is None and not s.person for s in v.spans)
+
+
+def _merge(views: list[ClauseView]) -> list[ClauseView]:
+    """A verbless bit joins the clause before: place words ("(operating room)") as its
+    destination, and the objects of "lay the table: a plate and a mug" as its objects."""
+    merged: list[ClauseView] = []
+    for v in views:
+        if merged and merged[-1].spans and all(s.person for s in merged[-1].spans) and \
+                merged[-1].verb is None and not merged[-1].need:
+            # "Engine bay crew: extinguisher, quick!": whom the request is addressed to
+            v.spans = merged.pop().spans + v.spans
+            for i, s in enumerate(v.spans):
+                s.index = i
+        elif merged and _topic(merged[-1]) and v.verb is not None and not v.statement and \
+                not any(_names_object(s) for s in v.spans):
+            # "the pot from the bench, put it in the shed", "the hair dryer bring me": what is
+            # acted on is said first
+            v.spans = merged.pop().spans + v.spans
+            for i, s in enumerate(v.spans):
+                s.index = i
+        verbless = v.verb is None and not v.need and not v.requester and not v.pronoun
+        if verbless and v.subordinate and merged:
+            continue  # "polish it up before the concert": when, not what
+        has_objects = any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score for s in v.spans)
+        prev_objects = merged and any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score
+                                      for s in merged[-1].spans)
+        more = v.tokens[:1] in (["and"], ["also"]) and merged and merged[-1].verb is not None
+        if merged and verbless and (not has_objects or more or (
+                not prev_objects and merged[-1].verb and not elliptic(merged[-1]))):
+            for s in v.spans:
+                s.index = len(merged[-1].spans)
+                s.prep = s.prep or (None if has_objects else "to")
+                merged[-1].spans.append(s)
+            continue
+        merged.append(v)
+    return merged

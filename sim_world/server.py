@@ -137,12 +137,14 @@ class WorldServer:
         return self
 
     def close(self) -> None:
-        self._entities.close()
-        self._controls.clear()
+        # the media first: they need no bus (a fresh clone's demo test once lost them all: the
+        # world, silent after SIGTERM, was killed at the 10 s stop timeout during its close)
         if self._recorder is not None:
             self._finish_recording()
             self._recorder.close()
             self._recorder = None
+        self._entities.close()
+        self._controls.clear()
 
     def __enter__(self) -> WorldServer:
         return self.start()

@@ -37,6 +37,7 @@ MODE_NAMES = {STABILIZE: "STABILIZE", AUTO: "AUTO", GUIDED: "GUIDED", LOITER: "L
 FLYABLE = {GUIDED, LOITER, RTL, LAND, BRAKE}  # STABILIZE needs a pilot's sticks: ground only
 ARMABLE = {STABILIZE, GUIDED, LOITER}
 FORCE_DISARM = 21196
+LAND_THRUST = 0.8  # of the airframe's weight: below it, a hovering vehicle would sink fast
 ACCEL = 0.5  # m/s^2 of the position reference (ArduCopter WPNAV_ACCEL 50 cm/s/s: indoors)
 
 # name: (value, ArduCopter meaning). Units as ArduCopter's: cm, cm/s, volts, seconds.
@@ -80,10 +81,12 @@ class Copter(TelemetryMixin):
     AUTOPILOT = mav.MAV_AUTOPILOT_ARDUPILOTMEGA
 
     def __init__(self, out: mav.MAVLink, controller_factory: Callable[[], object],
-                 control_dt: float, max_thrust: float, params: dict[str, float] | None = None,
+                 control_dt: float, max_thrust: float, weight_n: float,
+                 params: dict[str, float] | None = None,
                  wall: Callable[[], float] = time.monotonic) -> None:
         self.out = out
         self.max_thrust = max_thrust
+        self.weight_n = weight_n  # the empty airframe's weight: the land detector's thrust scale
         self.new_controller = controller_factory
         self.dt = control_dt
         self.params = {**DEFAULT_PARAMS, **(params or {})}
@@ -364,7 +367,13 @@ class Copter(TelemetryMixin):
         self.ref = Ref(pos=pos, vel=vel if brake else [0.0, 0.0, 0.0], target=stop)
 
     def _land_detector(self, obs) -> None:
-        pressing = self.ref.pos[2] < obs.base[2] - 0.12 and abs(obs.base_vel[2]) < 0.08
+        # ArduCopter's test: the motors near their lower limit yet no descent. Thrust well under
+        # the airframe's weight with no vertical motion is only possible on a surface; the
+        # reference alone is not enough (a hover that overshot its altitude after a climb sits
+        # above its reference, slowly, and was once taken for a landing mid-air).
+        low_thrust = sum(self._last_rotors) < LAND_THRUST * self.weight_n
+        pressing = (self.ref.pos[2] < obs.base[2] - 0.12 and abs(obs.base_vel[2]) < 0.08
+                    and low_thrust)
         if not pressing:
             self._touch_since = None
             return

@@ -39,6 +39,7 @@ from protocol.sim import SpawnRequest
 from protocol.site import RobotKind
 
 from .mavlink_copter import Copter
+from .robots import G
 
 log = logging.getLogger(__name__)
 
@@ -304,7 +305,8 @@ class SimVehicle:
         if self.spec.autopilot == "px4":
             from .mavlink_px4 import PX4Copter as firmware
         self.copter = firmware(out, lambda: self.controller(desc.drone), desc.control_dt,
-                               desc.drone.max_thrust, {"SYSID_THISMAV": self.spec.sysid})
+                               desc.drone.max_thrust, desc.drone.mass * G,
+                               {"SYSID_THISMAV": self.spec.sysid})
         ends = ", ".join(f"{k}:{h}:{p}" for k, h, p in self.spec.endpoints)
         log.info("%s: MAVLink vehicle (%s semantics, system %d) at %s on %s", self.spec.robot,
                  "PX4" if self.spec.autopilot == "px4" else "ArduCopter", self.spec.sysid,

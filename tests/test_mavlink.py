@@ -86,6 +86,11 @@ class Relay:
                 s.close()
 
 
+def _text_of(m) -> str:
+    raw = m.text
+    return (raw.decode(errors="replace") if isinstance(raw, bytes) else str(raw)).split("\x00")[0]
+
+
 class GroundStation:
     """The test's own MAVLink connection to a vehicle (a plain socket, parsed in bulk so it never
     falls behind the stream): reads its telemetry, sets parameters and modes. It sends no
@@ -95,6 +100,7 @@ class GroundStation:
         self.sock = socket.create_connection(("127.0.0.1", port))
         self.out = mav.MAVLink(None, srcSystem=250, srcComponent=190)
         self.latest: dict[str, object] = {}
+        self.texts: list[str] = []  # every STATUSTEXT, for what a failed test says happened
         threading.Thread(target=self._read, daemon=True).start()
         assert wait_until(lambda: "HEARTBEAT" in self.latest and
                           "LOCAL_POSITION_NED" in self.latest, 20)
@@ -112,6 +118,8 @@ class GroundStation:
             for m in parser.parse_buffer(data) or []:
                 if m.get_type() != "BAD_DATA" and m.get_srcSystem() == 1:
                     self.latest[m.get_type()] = m
+                    if m.get_type() == "STATUSTEXT":
+                        self.texts.append(_text_of(m))
 
     @property
     def armed(self) -> bool:
@@ -407,7 +415,7 @@ def test_heartbeat_loss_in_flight_ends_the_skill_and_the_vehicle_fails_safe(worl
         # the vehicle heard no GCS heartbeat for FS_GCS_TIMEOUT: RTL, then it lands at home
         assert wait_until(lambda: gcs.mode == 6, 30), (  # what the vehicle did instead
             f"mode {gcs.mode}, armed {gcs.armed}, altitude {gcs.altitude:.2f} m, "
-            f"last text {getattr(gcs.latest.get('STATUSTEXT'), 'text', None)!r}")
+            f"texts {gcs.texts}")
         gcs.grounded(90)
     finally:
         relay.cut.clear()

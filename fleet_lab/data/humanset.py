@@ -10,7 +10,9 @@ that is ALL development (`dev_d.jsonl`, ids `humand-...`; no held-out part), and
 `human/tasks_e.txt`, a fifth batch written by a writer who had seen neither the parser nor the
 earlier batches (`dev_e.jsonl` / `heldout_e.jsonl`, ids `humane-...`); `human/tasks_f.txt` and
 `human/tasks_g.txt`, written the same way by two more such writers after the inference changes
-that dev_e drove: tasks_f ALL held out (`heldout_f.jsonl`), tasks_g ALL development (`dev_g.jsonl`).
+that dev_e drove: tasks_f ALL held out (`heldout_f.jsonl`), tasks_g ALL development (`dev_g.jsonl`);
+`human/tasks_h.txt` (ALL development, `dev_h.jsonl`) and `human/tasks_i.txt` (ALL held out,
+`heldout_i.jsonl`), two more such writers after the inference changes that dev_g drove.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -47,9 +49,10 @@ HELD_OUT_EVERY = 4  # task k (0-based) with k % 4 == 3 is held out
 BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_c": ("tasks_c.txt", "humanc"), "_d": ("tasks_d.txt", "humand"),
            "_e": ("tasks_e.txt", "humane"), "_f": ("tasks_f.txt", "humanf"),
-           "_g": ("tasks_g.txt", "humang")}  # suffix: file, id prefix
-HELD_OUT_ONLY = {"_c", "_f"}  # batches held out whole: no dev part, nothing tuned on them
-DEV_ONLY = {"_d", "_g"}  # batches that are development whole (written to find failure classes)
+           "_g": ("tasks_g.txt", "humang"), "_h": ("tasks_h.txt", "humanh"),
+           "_i": ("tasks_i.txt", "humani")}  # suffix: file, id prefix
+HELD_OUT_ONLY = {"_c", "_f", "_i"}  # batches held out whole: no dev part, nothing tuned on them
+DEV_ONLY = {"_d", "_g", "_h"}  # batches that are development whole (written to find failure classes)
 
 
 class HumanSetError(FleetError):

@@ -108,7 +108,7 @@ class Scorer:
                     or N.is_user(w)]
         head = span.words[-1] if span.words else ""
         # "Nurse Kim", "Dr Patel": a role or title, then a name that is no word
-        span.person = self.is_person(head) or (
+        span.person = (self.is_person(head) and not (span.theme and head not in PERSON_WORDS)) or (
             len(span.words) == 2 and self.is_person(span.words[0]) and head.isalpha()
             and head not in self.nouns and not wordnet.is_word(head))
         span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)
@@ -170,6 +170,9 @@ def _possessed_places(toks: list[str], state: WorldState, requester: str | None)
 _NUMBERS = L._w("one two three four five six seven eight nine")
 
 
+_NO_NOUN = "and|or|then|please|pls|to|into|onto|on|in|from|so|but|thanks|thank|too|also|now"
+
+
 def _lettered(task: str, state: WorldState) -> str:
     """"rack A", "Bay B": a name whose last word is a capital letter (lower case it would be an
     article) is written as the name itself."""
@@ -178,13 +181,18 @@ def _lettered(task: str, state: WorldState) -> str:
         if len(words) > 1 and len(words[-1]) == 1 and words[-1].isalpha():
             head = r"\s+".join(map(re.escape, words[:-1]))
             task = re.sub(rf"(?i:\b{head})\s+{words[-1].upper()}\b", name, task)
+            # lower case too where no noun follows it: "the one on rack a", "rack b and..."
+            task = re.sub(rf"(?i:\b{head}\s+{words[-1]})(?=\s*$|\s*[,.;:!?)]|\s+(?:{_NO_NOUN})\b)",
+                          name, task)
     return task
 
 
 def site_nouns(state: WorldState) -> frozenset[str]:
-    """The words of this site's object and workspace names."""
-    return frozenset(w for n in (*state.objects, *(w.name for w in state.site.workspaces))
-                     for w in name_words(n))
+    """The words of this site's object and workspace names, and each name's word pairs
+    ("paint tube": a name, so "paint" there is no verb)."""
+    names = [name_words(n) for n in (*state.objects, *(w.name for w in state.site.workspaces))]
+    return frozenset([w for ws in names for w in ws] +
+                     [f"{a} {b}" for ws in names for a, b in zip(ws, ws[1:], strict=False)])
 
 
 def views(task: str, state: WorldState, requester: str | None = None) -> list[ClauseView]:
@@ -192,7 +200,7 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     nouns = site_nouns(state)
     targets = set(L.TRANSPORT_VERBS) | set(L.SKILL_WORDS) | skills | nouns
     known = targets | ACTION_VERBS | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE
-    known |= L.FILLER | L.PRONOUNS
+    known |= L.FILLER | L.PRONOUNS | {L.CORRECTION}
     known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
     db = wordnet.default()
     toks = correct(L.tokens(_lettered(task, state)), known, targets, lambda t: bool(db and db.lemmas(t)))

@@ -148,14 +148,19 @@ def build(places: Iterable[PlaceGoal], skills: Iterable[SkillGoal], state: World
     out_skills: dict[tuple[str, str], SkillGoal] = {}
     for g in skills:
         if g.skill in GATING_SKILLS and not g.gates and not g.at_goal:
-            g = SkillGoal(g.object, g.skill, default_gates(state, g.object, moved), g.at_goal)
+            g = SkillGoal(g.object, g.skill, default_gates(state, g.object, moved, g.skill),
+                          g.at_goal)
         out_skills.setdefault((g.skill, g.object), g)
     return GoalSet(tuple(by_obj.values()), tuple(out_skills.values()),
                    tuple(dict.fromkeys(missing)))
 
 
-def default_gates(state: WorldState, obj: str, moved: Iterable[str]) -> tuple[str, ...]:
-    """A lock guards itself and what stands with it: the objects to move at its position."""
+def default_gates(state: WorldState, obj: str, moved: Iterable[str], skill: str) -> tuple[str, ...]:
+    """A lock guards itself and what stands with it: the objects to move at its position. It
+    guards itself only where the skill can be done as it stands: "unwrap the bandage and hand
+    it over", with the only unwrapping arm in the operating room, carries it there first."""
     here = state.where(obj)
-    return tuple(o for o in moved if o == obj or (here is not None and state.where(o) == here))
-
+    in_place = any(skill in r.skills and ("moveto" in r.skills or state.reaches(r, here))
+                   for r in state.robots.values())
+    return tuple(o for o in moved if (o == obj and in_place) or
+                 (o != obj and here is not None and state.where(o) == here))

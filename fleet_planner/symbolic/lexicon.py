@@ -59,6 +59,10 @@ DETERMINERS = _w("the a an my your our his her their its some this that these th
 POLITE = _w("please kindly can could would will you robot robots i we need want like to "
             "go and help let's lets now just quickly carefully also")
 FILLER = _w("up down away back over again there here please now just too")
+# said, not meant: never an object phrase ("yo toss me...", "um so basically...", "...ok lol")
+INTERJECTIONS = _w("yo hey hi hello hiya ok okay um umm uh uhh er erm hmm hmmm oh ah ahh lol omg "
+                   "btw ugh yeah yep yup nope alright basically literally actually honestly "
+                   "anyway anyways guys mate dude bro thx ty cheers")
 ORDINALS = {"first": "1", "second": "2", "third": "3", "fourth": "4", "fifth": "5", "sixth": "6",
             "one": "1", "two": "2", "three": "3", "four": "4", "five": "5", "six": "6"}
 OTHER_WORDS = frozenset({"other", "another"})
@@ -68,14 +72,22 @@ IRREGULAR = {"brought": "bring", "took": "take", "taken": "take", "gave": "give"
              "sent": "send", "threw": "throw", "thrown": "throw", "laid": "lay", "got": "get",
              "gotten": "get", "put": "put", "carried": "carry", "stored": "store", "moved": "move",
              "placed": "place", "returned": "return", "delivered": "deliver"}
+CORRECTION = "_instead_"  # the token that a spoken self-correction becomes (see tokens())
 # Written shorthand for words ("->" is "to", "&" is "and") and titles whose dot ends no sentence.
 _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+]\s*"), " and "),
               (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
               (re.compile(r"(?:^|(?<=\s))\d{1,2}\)(?=\s)"), " . "),  # "1) ... 2) ...": steps
-              (re.compile(r"\b(dr|mr|mrs|ms|st|prof)\.", re.IGNORECASE), r"\1"))
+              (re.compile(r"\b(dr|mr|mrs|ms|st|prof)\.", re.IGNORECASE), r"\1"),
+              # contractions typed without the apostrophe: "im at the easel", "wheres my key"
+              (re.compile(r"\b(i)(m|ve)\b", re.IGNORECASE), r"\1 \2"),
+              (re.compile(r"\b(where|what|there|that)s\b", re.IGNORECASE), r"\1 is"),
+              # a correction said on the fly: what follows replaces the phrase before it
+              (re.compile(r"(?:,\s*)?\b(?:no,? wait|wait,? no|no,? sorry|sorry,? i mean|i mean|"
+                          r"or rather|scratch that|actually no|no no)\b,?", re.IGNORECASE),
+               f" {CORRECTION} "))
 _POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
 _USER = re.compile(r"\buser\s*#?\s*(\d+)\b")
-_TOKEN = re.compile(r"[a-z0-9_#]+|[,;.:()!?]")
+_TOKEN = re.compile(r"_instead_|[a-z0-9_#]+|[,;.:()!?]")
 
 
 def tokens(text: str) -> list[str]:

@@ -99,6 +99,22 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
     return False
 
 
+_COPULAS = L._w("is are was were s")
+
+
+def aside_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
+    """After a comma, a clause of its own that says how something is: "..., sun is nice",
+    ", coffee is too near of it", ", it is fragile" (a noun or "it", then a copula)."""
+    k = i + 1 if i < len(toks) and toks[i] in L.DETERMINERS else i
+    if k + 1 >= len(toks) or toks[k + 1] not in _COPULAS:
+        return False
+    word = toks[k]
+    if any(t in L.STATE_SKILLS or t in ("screwed", "padlocked") for t in toks[k + 2:k + 6]):
+        return False  # "open the bottle, the cap is screwed on tight": it says what to do
+    return word in ("it", "this", "that", "they") or word in nouns or (
+        word.isalpha() and wordnet.knows(word) and not is_verb(word))
+
+
 def _time_noun(toks: list[str], names: frozenset[str]) -> bool:
     """"after rehearsal", "after lunch notes 1 goes...": a bare noun (not "once unwrapped",
     "after you", "before leaving"); one that is also a verb only before a noun phrase."""
@@ -151,6 +167,11 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
             out.append((None, []))
         elif tok == "after" and toks[i + 1:i + 2] and is_verb(toks[i + 1]):
             out.append((None, []))  # "first open the cap, after pour it": then
+        elif tok == "if" and toks[i + 1:i + 2] in (["so"], ["yes"]):
+            out.append((None, []))  # "is the thermometer still there if so send it to the OR"
+            skip = i + 1
+        elif tok == "," and aside_at(toks, i + 1, nouns):
+            out.append((None, []))  # "the orchid and the pot out to the patio, sun is nice"
         elif tok == "," and toks[i + 1:i + 2] == ["also"]:
             out.append((None, []))  # "give me the stapler, also the papers ... put near printer"
         elif tok in SUBORDINATORS and _time_noun(toks[i + 1:i + 3], nouns):

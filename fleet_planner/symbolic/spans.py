@@ -63,7 +63,8 @@ MORE_TRANSPORT = L._w("find distribute ship rush file reshelve return lay hang r
                       "swing bring")
 SPILL_WORDS = L._w("spill spilled spilt stain drip mess puddle")
 LOCK_WORDS = L._w("lock padlock latch")
-STOP = (L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.POLITE | L.PRONOUNS | L.REQUESTER_WORDS
+STOP = (L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.INTERJECTIONS | L.POLITE | L.PRONOUNS
+        | L.REQUESTER_WORDS
         | L._w("is are was were be been being should must has have had will would can could "
                "may might do does did not no yes if so asap please pls thanks thank sorry mean "
                "think there here where what which who whose why how when it's its i'd i'll i'm "
@@ -97,6 +98,7 @@ class Span:
     category: str | None = None
     plural: bool = False  # "each seat", "all the cups", "both"
     speaker: bool = False  # "I'm at the bench", "I'm outside on the patio": where the requester is
+    theme: bool = False  # right after "hand me", "toss her": what is handed over, never a person
 
     @property
     def text(self) -> str:
@@ -241,13 +243,16 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     quantified = False
 
     speaking = False  # after "I'm" / "I am" / "we are": the spans say where the speaker is
+    recipient_at = -99  # where the verb's recipient ("pass me", "give her") was said
+    at_recipient = False  # just said "to me"
+    theme = False
 
     def close() -> bool:
-        nonlocal quantified
+        nonlocal quantified, theme
         if words:
             view.spans.append(Span(prep, list(words), len(view.spans), plural=quantified,
-                                   speaker=speaking))
-            quantified = False
+                                   speaker=speaking, theme=theme))
+            quantified = theme = False
             words.clear()
             return True
         return False
@@ -303,15 +308,32 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif tok in PARTICLES and prev_verb and tokens[i + 1:i + 2] and (
                 tokens[i + 1] in L.DETERMINERS or tokens[i + 1] in nouns):
             pass  # "take out the trash", "lay out notes 1": a particle of the verb, no preposition
+        elif tok == L.CORRECTION:
+            close()
+            after = tokens[i + 1] if i + 1 < len(tokens) else ","
+            if after in (",", ".", "!", "?", ";") or _verb_of(after, skills)[0] is not None:
+                said = view.spans[-1] if view.spans else None  # "the key for the bolts, wrench
+                same = [sp for sp in view.spans[:-1] if said and (sp.prep is None) == (said.prep is None)]
+                if same:  # i mean, give me": the wrench instead of the key (for the bolts)
+                    del view.spans[view.spans.index(same[-1]):-1]
+                    for k, sp in enumerate(view.spans):
+                        sp.index = k
+            elif view.spans:  # "on the printer no wait in the cupboard": the cupboard instead
+                view.spans.pop()
+            prep = None
         elif tok in L.PREPS:
             close()
             prep = tok
+            # "bring them to me on stage": where the requester is, not another destination
+            speaking = speaking or (at_recipient and prev in ("me", "us") and tok in _WHERE_ONE_IS)
         elif tok in (",", "and", "or", "not", "but") and not (tok == "or" and prev in L.DETERMINERS):
             close()
             prep = "not" if tok == "not" else None
         elif tok in REQUESTER_SUBJECTS or tok in L.REQUESTER_WORDS:
             if close():
                 prep = None
+            at_recipient = (prev in ("to", "for") or prev_verb) and tok in ("me", "us")
+            recipient_at = i if prev_verb and tok in _RECIPIENTS else recipient_at
             view.requester = view.requester or tok in L.REQUESTER_WORDS
             view.subject_i = view.subject_i or tok in REQUESTER_SUBJECTS
             asked = prev in ("could", "can", "may", "might", "shall")  # "could I get the pillow"
@@ -323,6 +345,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one") and \
                 prev not in _PLACE_PREPS:  # "those printouts next to it": where, not what
             view.pronoun = True
+            recipient_at = i if prev_verb and tok in _RECIPIENTS else recipient_at
         elif tok in ("should", "must") and tokens[i + 1:i + 2] == ["be"] and (words or view.spans):
             view.need = True  # "the paper should be on my desk": a wish, not a narration
             if close():
@@ -333,10 +356,11 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 ["there", "is"], ["there", "are"])):
             view.need = True  # "there's no salt at our table": a want
             copula = True
-        elif tok == "there" and (view.verb is not None or view.need) and \
+        elif tok == "there" and (view.verb is not None or view.need or i == len(tokens) - 1) and \
                 tokens[i + 1:i + 2] not in (["is"], ["are"], ["was"]):
             view.there = True  # "unwrap it there": at the place named before
-        elif tok == "there" or (tok in ("is", "are", "was", "has") and (view.spans or words)):
+        elif tok == "there" or (tok in ("is", "are", "was", "has") and (
+                view.spans or words or prev in ("it", "this", "that", "they"))):
             copula = True  # "there is a ream in the cupboard", "the crate is padlocked"
             if close():
                 prep = None  # "table 2 | is out of napkins": the subject ends here
@@ -344,15 +368,27 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.need = True  # "the soup for table 2 is ready"
         elif tok == "of":
             pass
-        elif tok in L.PLURAL_QUANTIFIERS and tok != "any":
+        elif tok in L.PLURAL_QUANTIFIERS and tok != "any" and tokens[i + 1:i + 2] != ["over"]:
             quantified = True
+        elif tok == "one" and words and prep is None and not set(words) & (nouns | _PICKING) and \
+                any(sp.prep is None for sp in view.spans):
+            words.clear()  # "brush please, the small one": the brush again, described
         elif tok in STOP and not (tok in nouns and prev in L.DETERMINERS):  # "the can" is a can
             if close():
                 prep = None
+        elif words and (words[-1].isdigit() or words[-1] in L.ORDINALS) and prep is not None and \
+                tok in nouns and tokens[i + 1:i + 2] != ["of"] and _opens_name(tok, nouns):
+            close()  # "notes 1 on seat 1 notes 2 on seat 2": a name after a number starts anew
+            prep = None
+            words.append(tok)
         else:
+            theme = theme or (not words and prep is None and 0 < i - recipient_at <= 2)
             words.append(tok)
         prev = tok
     close()
+    if view.verb is None and not view.need and {"please", "pls", "plz"} & set(tokens) and \
+            any(sp.prep is None and not sp.person for sp in view.spans):
+        view.need = True  # "water from the minibar please", "brush please": asked for
     view.requester = view.requester or (view.subject_i and (
         view.need or (view.verb in L.TO_REQUESTER_VERBS and not view.subject_first)))
     view.skill = view.skill or view.action
@@ -366,6 +402,11 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     return view
 
 
+def _opens_name(tok: str, nouns: frozenset[str]) -> bool:
+    """The first word of a two-word name of this site ("notes" of notes 1, "seat" of seat 2)."""
+    return any(n.startswith(tok + " ") for n in nouns)
+
+
 def _negated(tokens: list[str]) -> bool:
     """"don't / do not / never / dont + verb", "leave X where it is / alone / as it is"."""
     text = " ".join(tokens)
@@ -377,6 +418,11 @@ def _negated(tokens: list[str]) -> bool:
 
 _PLACE_PREPS = L._w("to beside near by next on onto under behind into in at")
 _COUNTS = L._w("two three four five six seven eight nine ten twenty dozen")  # "make ten copies"
+# words that pick one of several ("the other one", "the second one"), not describe it
+_PICKING = L.OTHER_WORDS | set(L.ORDINALS) | L._w("same last next previous left right top bottom "
+                                                  "middle front back first final")
+_WHERE_ONE_IS = AT_PREPS | L._w("under behind over")  # "give me under the car": where I am
+_RECIPIENTS = L._w("me us him her them")  # "pass me the pruners": the next phrase is handed over
 _OBJECT_LEADS = L.DETERMINERS | L.PRONOUNS | L.REQUESTER_WORDS | {"any", "every", "all", "both"}
 _NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | set(L.ORDINALS)
               | L._w("hi hey hello ok okay oops ugh yo dear sir madam excuse pardon sorry thanks"))
@@ -432,6 +478,12 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     if tokens[i].endswith("ing") and i + 1 < len(tokens) and _compound(tokens[i], tokens[i + 1]):
         return True  # "chopping board's done drying": a noun WordNet knows, not "chop"
     prev = tokens[i - 1] if i > 0 else ""
+    if f"{tokens[i]} {(tokens[i + 1:i + 2] or [''])[0]}" in nouns:
+        return True  # "paint tube and brush onto the easel": the paint tube
+    if i + 1 < len(tokens) and tokens[i + 1] in SOURCE_PREPS and i + 2 < len(tokens) and \
+            tokens[i + 2] in L.DETERMINERS | L.REQUESTER_WORDS and tokens[i] not in L.TRANSPORT_VERBS \
+            and tokens[i] not in L.SKILL_WORDS and wordnet.knows(tokens[i]):
+        return True  # "water from the minibar please": what comes from there, no watering
     if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns or prev in L.PREPS
                                or prev in ("any", "no", "more")):  # "drop it at returns"
         return True

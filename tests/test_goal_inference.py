@@ -1,9 +1,12 @@
 """Goal inference on requests worded as people write them (symbolic/infer.py), with the lexical
-similarity only (no model load): roles, sources, needs, several goals, unknown verbs, ties."""
+similarity (no model load) but for one case with the packaged MiniLM: roles, sources, needs, several
+goals, unknown verbs, ties, spoken wording."""
+
+import pytest
 
 from fleet_planner.loop import InProcessExecutor, Mission, PlanningLoop
 from fleet_planner.symbolic.backend import SymbolicBackend
-from fleet_planner.symbolic.embeddings import LexicalEmbedder
+from fleet_planner.symbolic.embeddings import LexicalEmbedder, MiniLMEmbedder, minilm_installed
 from fleet_planner.symbolic.feasibility import assess
 from fleet_planner.symbolic.infer import infer
 from fleet_planner.symbolic.spans import correct
@@ -262,3 +265,41 @@ def test_a_category_word_with_a_description_takes_the_object_the_words_fit():
         "users": [{"name": "user#1", "position": "position#1"}]}), [HUMAN])
     found = infer("the tool for driving screws, from the wall to the workbench", workshop, LEX)
     assert found.goals.describe() == ["obj_screwdriver@ws_workbench"]
+
+
+def test_spoken_wording_fillers_corrections_and_asides():
+    # fillers and interjections are no object phrases
+    assert goals("um so basically i need notes 2 lol")[0] == ["obj_notes_2@user#1"]
+    # a correction replaces what it corrects, before or after it
+    assert goals("put notes 1 on seat 1 no wait on seat 2")[0] == ["obj_notes_1@ws_seat_2"]
+    assert goals("bring me cup 1, cup 2 i mean, thanks")[0] == ["obj_cup_2@user#1"]
+    # an aside after a comma says how things are, it asks for nothing
+    assert goals("put notes 1 on seat 2, it is fragile")[0] == ["obj_notes_1@ws_seat_2"]
+    # no apostrophes: where the speaker is, is no destination
+    assert goals("could you bring notes 1 to me im at seat 2")[0] == ["obj_notes_1@user#1"]
+    assert goals("cup 2, give me under the lectern")[0] == ["obj_cup_2@user#1"]
+    # a verbless step goes where the step before said; a number ends a name
+    assert goals("1) notes 1 to seat 1 2) also cup 1 there")[0] == [
+        "obj_cup_1@ws_seat_1", "obj_notes_1@ws_seat_1"]
+    assert goals("hand out notes 1 on seat 1 notes 2 on seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+    # "X please" asks for X
+    assert goals("notes 2 from the shelf please")[0] == ["obj_notes_2@user#1"]
+
+
+@pytest.mark.skipif(not minilm_installed(), reason="the [planning] extra is not installed")
+def test_a_word_no_dictionary_has_names_the_closest_object_and_a_dictionary_word_stays_absent():
+    classroom = Site.model_validate({
+        "workspaces": [{"name": "ws_lectern", "positions": ["position#1"]},
+                       {"name": "ws_shelf", "positions": ["position#2"]}],
+        "objects": [{"name": "obj_remote", "position": "position#2", "weight": 100},
+                    {"name": "obj_marker", "position": "position#2", "weight": 20},
+                    {"name": "obj_usb_drive", "position": "position#2", "weight": 20}],
+        "users": [{"name": "user#1", "position": "position#1"}]})
+    state = WorldState.build(classroom, [HUMAN.model_copy(update={"position": "position#1"})])
+    minilm = MiniLMEmbedder()
+    found = infer("toss me the clicker", state, minilm)  # slang, in no dictionary
+    assert sorted(found.goals.describe()) == ["obj_remote@user#1"]
+    for absent in ("bring me the scissors", "bring me the scisors", "hand me the kettle"):
+        found = infer(absent, state, minilm)  # dictionary words (a slip away) for absent things
+        assert not found.goals.places and found.goals.missing, absent

@@ -52,6 +52,25 @@ def test_unlock_gates_what_stands_with_the_lock():
     assert [g.skill for g in goals.gates_of("obj_doc")] == ["unlock"] and not goals.gates_of("obj_pen")
 
 
+def test_a_skill_gates_its_own_object_only_where_it_can_be_done_as_it_stands():
+    from fleet_planner.symbolic.feasibility import assess
+
+    goals = from_specs(specs("obj_lock@ws_ground", "unlock:obj_lock"), state())
+    assert goals.skills[0].gates == ("obj_lock",)  # the arm unlocks it on the desk, then moves it
+    # the only unlocking arm stands on the ground: the lock goes there first, then is unlocked
+    far = RobotCard(name="ro_arm2", kind="arm", skills=["pick(name)", "place(position#x)",
+                                                         "unlock(name)"],
+                    workload=100, position="position#1")
+    carrier = RobotCard(name="ro_arm", kind="arm", skills=["pick(name)", "place(position#x)"],
+                        workload=100, position="position#3")
+    dog = RobotCard(name="ro_dog", kind="dog", skills=["moveto(name, position#x)"], workload=500,
+                    position="position#2")
+    s = WorldState.build(SITE, [carrier, far, dog])
+    goals = from_specs(specs("obj_lock@ws_ground", "unlock:obj_lock"), s)
+    assert goals.skills[0].gates == ()
+    assert assess(s, goals).ok  # it was LoA: "no robot can bring obj_lock within its reach"
+
+
 def test_satisfied_needs_placement_not_holding_and_skills():
     s = state()
     goals = from_specs(specs("obj_pen@ws_desk", "unlock:obj_lock"), s)

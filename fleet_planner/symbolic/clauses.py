@@ -35,6 +35,10 @@ PLACE_MATCH = 0.55  # a place span names a workspace at or above this score
 # A definition "stands clear" at this similarity and margin over the next one (calibrated on the
 # development batches: no absent object's phrase reached both there); it then names the object.
 DEFINED_MIN, DEFINED_MARGIN, DEFINED_SCORE = 0.38, 0.12, 0.62
+# A phrase no dictionary has names the closest name at this similarity and margin (calibrated on
+# the development batches: no absent object's phrase there reached both); scored just above
+# OBJ_MATCH, so it is taken with a low confidence.
+RESEMBLED_MIN, RESEMBLED_MARGIN, RESEMBLED_SCORE = 0.35, 0.10, 0.61
 REPORTING = frozenset({"told", "said", "says", "say", "think", "thought", "know", "heard", "hear"})
 
 
@@ -73,7 +77,25 @@ class Scorer:
         out.sort(key=lambda c: -c.score)
         if out[0].score < DEFINED_SCORE and all(N.is_object(n) for n in names) and len(names) > 1:
             out = self._by_definition(words, out)
+        if out[0].score < RESEMBLED_SCORE and len(names) > 1 and max(lex) < 1.0:
+            out = self._by_resemblance(words, names, emb, out)
         return out
+
+    def _by_resemblance(self, words: list[str], names: list[str], sims: list[float],
+                        ranked: list[Scored]) -> list[Scored]:
+        """A phrase that is no dictionary entry ("the clicker", "the barcode gun", "the spinning
+        world"): someone's own words for a thing, so the name the sentence model finds closest
+        names it when it stands clear of the rest. A dictionary noun unrelated to every name
+        ("the kettle", "scisors") stays an absent thing."""
+        if wordnet.names_a_thing(words):
+            return ranked
+        order = sorted(range(len(names)), key=lambda i: -sims[i])
+        top, nxt = sims[order[0]], sims[order[1]]
+        if top < RESEMBLED_MIN or top - nxt < RESEMBLED_MARGIN:
+            return ranked
+        best = names[order[0]]
+        out = [Scored(best, RESEMBLED_SCORE), *(c for c in ranked if c.name != best)]
+        return sorted(out, key=lambda c: -c.score)
 
     def _by_definition(self, words: list[str], ranked: list[Scored]) -> list[Scored]:
         """A word for an object that neither its name nor WordNet's relations give ("a

@@ -82,9 +82,10 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"\b(i)(m|ve)\b", re.IGNORECASE), r"\1 \2"),
               (re.compile(r"\b(where|what|there|that)s\b", re.IGNORECASE), r"\1 is"),
               # a correction said on the fly: what follows replaces the phrase before it
-              (re.compile(r"(?:,\s*)?\b(?:no,? wait|wait,? no|no,? sorry|sorry,? i mean|i mean|"
-                          r"or rather|scratch that|actually no|no no)\b,?", re.IGNORECASE),
-               f" {CORRECTION} "))
+              (re.compile(r"(?:,\s*)?\b(?:no,? wait|wait,? no|no,? sorry|or rather|scratch that|"
+                          r"actually no|no no)\b,?", re.IGNORECASE), f" {CORRECTION} "),
+              # "i mean" corrects what comes next, or (before a comma) what came before
+              (re.compile(r"(?:,\s*)?\b(?:sorry,? )?i mean\b", re.IGNORECASE), f" {CORRECTION} "))
 _POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
 _USER = re.compile(r"\buser\s*#?\s*(\d+)\b")
 _TOKEN = re.compile(r"_instead_|[a-z0-9_#]+|[,;.:()!?]")

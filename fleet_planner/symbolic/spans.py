@@ -311,7 +311,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif tok == L.CORRECTION:
             close()
             after = tokens[i + 1] if i + 1 < len(tokens) else ","
-            if after in (",", ".", "!", "?", ";") or _verb_of(after, skills)[0] is not None:
+            if after in (",", ".", "!", "?", ";") or after in L.POLITE | {"thanks", "thank"} or \
+                    _verb_of(after, skills)[0] is not None:
                 said = view.spans[-1] if view.spans else None  # "the key for the bolts, wrench
                 same = [sp for sp in view.spans[:-1] if said and (sp.prep is None) == (said.prep is None)]
                 if same:  # i mean, give me": the wrench instead of the key (for the bolts)

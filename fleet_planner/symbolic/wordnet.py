@@ -225,6 +225,40 @@ def knows(word: str, pos: str = "noun") -> bool:
     return db is not None and bool(db.lemmas(word))
 
 
+def names_a_thing(words: list[str]) -> bool:
+    """WordNet has the phrase as a noun, whole ("hair dryer", "scissors"), one typing slip away
+    ("scisors"), or as nouns that name a kind of the last ("gift bag": a bag); "clicker",
+    "whiteboard pen", "spinning world" are no entries: words of their own for something that
+    may be here under another name."""
+    db = default()
+    if db is None or not words:
+        return True  # without the dictionary, every phrase is taken for a name
+    while len(words) > 1 and (words[0] in _PARTITIVE or words[0] in _DESCRIBING):
+        words = words[1:]  # "a piece of chalk", "the small red kettle": chalk, a kettle
+    phrase = " ".join(words)
+    if db.lemmas(phrase):
+        return True
+    if len(words) > 1:  # "gift bag", "table leg": nouns naming a kind of their last one
+        return all(db.lemmas(w) and not w.endswith("ing") for w in words)
+    return len(phrase) >= 4 and any(db.lemmas(v) for v in _slips(phrase))
+
+
+_PARTITIVE = L._w("piece pieces bit bits pair couple bunch stack pile sheet sheets")
+_DESCRIBING = L._w("small big little large tiny huge tall short long heavy light red blue green "
+                   "yellow black white grey gray brown pink purple orange silver gold old new "
+                   "clean dirty spare empty full broken wooden metal plastic glass")
+
+
+def _slips(word: str) -> set[str]:
+    """A letter left out, doubled in, two swapped or a space left out (not one replaced: that
+    makes other words: "clicker" is no "clinker")."""
+    out = {word[:i] + word[i + 1:] for i in range(len(word))}
+    out |= {word[:i] + word[i + 1] + word[i] + word[i + 2:] for i in range(len(word) - 1)}
+    out |= {word[:i] + c + word[i:] for i in range(len(word) + 1) for c in "abcdefghijklmnopqrstuvwxyz"}
+    out |= {word[:i] + " " + word[i:] for i in range(2, len(word) - 1)}
+    return out - {word}
+
+
 def is_word(word: str) -> bool:
     """WordNet knows the word as a noun or a verb (else it may be a name: "Nurse Kim")."""
     return knows(word) or knows(word, "verb")

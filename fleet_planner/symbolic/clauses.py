@@ -89,13 +89,19 @@ class Scorer:
         ("the kettle", "scisors") stays an absent thing."""
         if wordnet.names_a_thing(words):
             return ranked
-        order = sorted(range(len(names)), key=lambda i: -sims[i])
-        top, nxt = sims[order[0]], sims[order[1]]
-        if top < RESEMBLED_MIN or top - nxt < RESEMBLED_MARGIN:
-            return ranked
-        best = names[order[0]]
-        out = [Scored(best, RESEMBLED_SCORE), *(c for c in ranked if c.name != best)]
-        return sorted(out, key=lambda c: -c.score)
+        # the whole phrase, else its own word alone ("the projector clicker": the clicker)
+        own = [w for w in words if len(words) > 1 and not wordnet.names_a_thing([w])]
+        for k, phrase in enumerate([words, *([w] for w in own[-1:])]):
+            if k:
+                sims = self.embedder.similarity([" ".join(phrase)], [" ".join(name_words(n))
+                                                                     for n in names])[0]
+            order = sorted(range(len(names)), key=lambda i: -sims[i])
+            top, nxt = sims[order[0]], sims[order[1]]
+            if top >= RESEMBLED_MIN and top - nxt >= RESEMBLED_MARGIN:
+                best = names[order[0]]
+                out = [Scored(best, RESEMBLED_SCORE), *(c for c in ranked if c.name != best)]
+                return sorted(out, key=lambda c: -c.score)
+        return ranked
 
     def _by_definition(self, words: list[str], ranked: list[Scored]) -> list[Scored]:
         """A word for an object that neither its name nor WordNet's relations give ("a

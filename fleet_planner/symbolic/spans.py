@@ -303,7 +303,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 view.dispose = True
         elif tok == "out" and prev in ("run", "is", "are"):
             view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
-        elif tok in L.STATE_SKILLS or tok in ("padlocked", "screwed"):
+        elif (tok in L.STATE_SKILLS or tok in ("padlocked", "screwed")) and \
+                tokens[i + 1:i + 2] not in (["myself"], ["ourselves"], ["himself"], ["herself"]):
             view.states.append(tok)
         elif tok in PARTICLES and prev_verb and tokens[i + 1:i + 2] and (
                 tokens[i + 1] in L.DETERMINERS or tokens[i + 1] in nouns):

@@ -187,7 +187,7 @@ SIBLING = 0.6  # another kind of the same thing, only with describing words that
 GLOSS = 0.7  # the object's definition names the phrase: "wooden box" / crate ("a rugged box")
 PHRASE_SENSES = 3  # what a word in a request means: its commonest senses ("can" is no toilet)
 DESCRIBED = 0.1  # the definition also has the phrase's describing words
-KIND_DEPTH = 3  # "container" / jar: jar -> vessel -> container
+KIND_DEPTH = 6  # "device" / laptop: laptop -> portable computer -> ... -> machine -> device
 _GLOSS_STOP = L._w("a an the of or and to in on for with by as that which is are used usually "
                    "one any something thing things kind type")
 

@@ -100,7 +100,6 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
 
 
 _COPULAS = L._w("is are was were s")
-_ASKING = L._w("can could would will")
 
 
 def aside_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
@@ -168,8 +167,6 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
             out.append((None, []))
         elif tok == "after" and toks[i + 1:i + 2] and is_verb(toks[i + 1]):
             out.append((None, []))  # "first open the cap, after pour it": then
-        elif tok == "," and toks[i + 1:i + 2] and toks[i + 1] in _ASKING and toks[i + 2:i + 3] == ["you"]:
-            out.append((None, []))  # "I locked myself out lol, can you bring my room key"
         elif tok == "if" and toks[i + 1:i + 2] in (["so"], ["yes"]):
             out.append((None, []))  # "is the thermometer still there if so send it to the OR"
             skip = i + 1

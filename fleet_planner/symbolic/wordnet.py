@@ -187,7 +187,7 @@ SIBLING = 0.6  # another kind of the same thing, only with describing words that
 GLOSS = 0.7  # the object's definition names the phrase: "wooden box" / crate ("a rugged box")
 PHRASE_SENSES = 3  # what a word in a request means: its commonest senses ("can" is no toilet)
 DESCRIBED = 0.1  # the definition also has the phrase's describing words
-KIND_DEPTH = 6  # "device" / laptop: laptop -> portable computer -> ... -> machine -> device
+KIND_DEPTH = 3  # "container" / jar: jar -> vessel -> container
 _GLOSS_STOP = L._w("a an the of or and to in on for with by as that which is are used usually "
                    "one any something thing things kind type")
 
@@ -227,9 +227,9 @@ def knows(word: str, pos: str = "noun") -> bool:
 
 def names_a_thing(words: list[str]) -> bool:
     """WordNet has the phrase as a noun, whole ("hair dryer", "scissors"), one typing slip away
-    ("scisors"), or as nouns that name a kind of the last ("gift bag": a bag); "clicker",
-    "whiteboard pen", "spinning world" are no entries: words of their own for something that
-    may be here under another name."""
+    ("scisors"), or its head ("gift bag", "Logitech wireless mouse": a bag, a mouse); "clicker"
+    and "the projector clicker" are no entries: someone's own word for something that may be
+    here under another name."""
     db = default()
     if db is None or not words:
         return True  # without the dictionary, every phrase is taken for a name
@@ -238,8 +238,8 @@ def names_a_thing(words: list[str]) -> bool:
     phrase = " ".join(words)
     if db.lemmas(phrase):
         return True
-    if len(words) > 1:  # "gift bag", "table leg": nouns naming a kind of their last one
-        return all(db.lemmas(w) and not w.endswith("ing") for w in words)
+    if len(words) > 1:  # "gift bag", "Logitech mouse": a kind of the last one, a known thing
+        return bool(db.lemmas(words[-1]))
     return len(phrase) >= 4 and any(db.lemmas(v) for v in _slips(phrase))
 
 

@@ -59,7 +59,9 @@ class Scorer:
         return self._definitions[name]
 
     def rank(self, words: list[str], names: list[str]) -> list[Scored]:
-        words = [L.ORDINALS.get(w, w) for w in words]
+        # "notes three" names notes 3; "all three lots of notes" counts them
+        words = [L.ORDINALS.get(w, w) for k, w in enumerate(words)
+                 if not (w in L.CARDINALS and k + 1 < len(words))]
         if not words or not names:
             return []
         lex = [lexical(words, n) for n in names]

@@ -47,6 +47,7 @@ from .spans import (
     CATEGORIES,
     DEST_PREPS,
     LOCK_WORDS,
+    MORE_TRANSPORT,
     OBJECT_PREPS,
     SOURCE_PREPS,
     ClauseView,
@@ -351,6 +352,9 @@ class Chooser:
                        and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH]
             if skill is None and unknown:  # "put the remote in the fridge", and no fridge here
                 self.out.missing.append(" ".join(unknown[-1].words))
+            elif skill is None and "up" in view.tokens and view.verb in MORE_TRANSPORT and \
+                    view.verb not in L.TRANSPORT_VERBS:
+                self.actions.append(f"{view.verb} up")  # "roll the hose up": shaping, no move
             elif skill is None:
                 self.out.notes.append(f"no destination for {', '.join(objs)}")
             return

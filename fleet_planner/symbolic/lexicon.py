@@ -65,6 +65,7 @@ INTERJECTIONS = _w("yo hey hi hello hiya ok okay um umm uh uhh er erm hmm hmmm o
                    "anyway anyways guys mate dude bro thx ty cheers")
 ORDINALS = {"first": "1", "second": "2", "third": "3", "fourth": "4", "fifth": "5", "sixth": "6",
             "one": "1", "two": "2", "three": "3", "four": "4", "five": "5", "six": "6"}
+CARDINALS = frozenset({"one", "two", "three", "four", "five", "six"})
 OTHER_WORDS = frozenset({"other", "another"})
 
 # Past forms a suffix rule cannot undo ("could the atlas be brought to me").

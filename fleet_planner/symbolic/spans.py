@@ -325,7 +325,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             prep = None
         elif tok in L.PREPS:
             close()
-            prep = tok
+            prep = "to" if tok == "with" and prev in ("belong", "belongs", "go", "goes") else tok
             # "bring them to me on stage": where the requester is, not another destination
             speaking = speaking or (at_recipient and prev in ("me", "us") and tok in _WHERE_ONE_IS)
         elif tok in (",", "and", "or", "not", "but") and not (tok == "or" and prev in L.DETERMINERS):
@@ -427,6 +427,7 @@ _WHERE_ONE_IS = AT_PREPS | L._w("under behind over")  # "give me under the car":
 _RECIPIENTS = L._w("me us him her them")  # "pass me the pruners": the next phrase is handed over
 _OBJECT_LEADS = L.DETERMINERS | L.PRONOUNS | L.REQUESTER_WORDS | {"any", "every", "all", "both"}
 _NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | set(L.ORDINALS)
+              | L.OTHER_WORDS
               | L._w("hi hey hello ok okay oops ugh yo dear sir madam excuse pardon sorry thanks"))
 
 
@@ -443,7 +444,9 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
         if j == i + 1 and nxt in PARTICLES:
             continue  # "warm up the milk", "tidy up the desk"
         if j == i + 1 and nxt in nouns and wordnet.knows(tok, "verb"):
-            return True  # "laminate notes 2": a verb before a name (not "red cup": no verb)
+            # "laminate notes 2": a verb before a name (not "red cup": no verb; not "pen drive
+            # to seat three": a noun of a name said on its way somewhere)
+            return not (wordnet.knows(tok) and tokens[i + 2:i + 3] in (["to"], ["onto"], ["into"]))
         if j == i + 2 or not nxt.isalpha() or nxt in nouns or nxt in _NOT_VERBS or \
                 _verb_of(nxt, set())[0] is not None:
             return False

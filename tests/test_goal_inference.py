@@ -162,6 +162,9 @@ def test_an_action_nobody_has_is_los_even_on_a_verb_before_a_name_or_on_nothing_
                  "vacuum the floor by seat 1"):
         assert assess(STATE, goals(task)[1].goals).signal == "LoSError", task
     assert goals("red cup to seat 2")[0] == ["obj_cup_1@ws_seat_2"]  # "red" is no verb
+    assert goals("cup drive to seat 2")[0] == ["obj_cup_1@ws_seat_2"]  # a noun on its way, no verb
+    rolled = goals("could you roll the usb drive up properly, it is all tangled")[1]
+    assert assess(STATE, rolled.goals).signal == "LoSError"  # shaping it; the drive is here
 
 
 def test_a_passive_need_names_its_action():
@@ -303,3 +306,14 @@ def test_a_word_no_dictionary_has_names_the_closest_object_and_a_dictionary_word
     for absent in ("bring me the scissors", "bring me the scisors", "hand me the kettle"):
         found = infer(absent, state, minilm)  # dictionary words (a slip away) for absent things
         assert not found.goals.places and found.goals.missing, absent
+
+
+def test_counts_and_where_things_belong():
+    assert goals("both lots of notes onto the lectern")[0] == [
+        "obj_notes_1@ws_lectern", "obj_notes_2@ws_lectern"]
+    assert goals("two lots of notes onto the lectern")[0] == [  # a count, not notes 2
+        "obj_notes_1@ws_lectern", "obj_notes_2@ws_lectern"]
+    assert goals("the usb drive belongs with the other notes on seat 1, put it back")[0] == [
+        "obj_usb_drive@ws_seat_1"]
+    assert goals("there is another one up on the shelf, chuck notes 2 to me")[0] == [
+        "obj_notes_2@user#1"]  # "another" is no verb

@@ -370,6 +370,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.need = True  # "the soup for table 2 is ready"
         elif tok == "of":
             pass
+        elif tok in _COUNTS and not words and tokens[i + 1:i + 2] and tokens[i + 1].isalpha() and \
+                tokens[i + 1] not in L.PREPS and tokens[i + 1] not in STOP:
+            quantified = True  # "two lots of notes", "bring two cups": a count, not notes 2
         elif tok in L.PLURAL_QUANTIFIERS and tok != "any" and tokens[i + 1:i + 2] != ["over"]:
             quantified = True
         elif tok == "one" and words and prep is None and not set(words) & (nouns | _PICKING) and \

@@ -129,6 +129,7 @@ class Chooser:
         self.skills: list[SkillGoal] = []
         self.actions: list[str] = []
         self.previous: list[str] = []
+        self.clause_objects: list[str] = []  # every object the clause being read names
         self.locked = False  # the task says something is locked: "open it" means unlock
         self.placed: set[str] = set()  # objects given a destination so far
         self.held: list[PlaceGoal] = []  # goals read from the text that hold already
@@ -178,13 +179,19 @@ class Chooser:
 
     def _ranked_places(self, view: ClauseView, objs: list[str], spans: list[Span]) -> list[Scored]:
         here = {self.state.workspace_of(self.state.where(o)) for o in objs}
+        # "the gown and the pillow on the bed both away in the wardrobe": where one of the
+        # clause's objects stands, when another place is named, says where it is for all
+        beside = {self.state.workspace_of(self.state.where(o)) for o in self.clause_objects} - here
+        elsewhere = any(c.score >= PLACE_MATCH and c.name not in here | beside
+                        for s in spans if s.prep in DEST_PREPS for c in s.places[:1])
         ranked: dict[str, float] = {}
         for s in spans:
             if s.prep in SOURCE_PREPS or s.prep == "not" or s.person or s.speaker:
                 continue
             weight = 1.0 if s.prep in DEST_PREPS or _beside(view, s) else 0.85
             for c in s.places:
-                if c.name in here and not N.is_position(c.name):
+                if (c.name in here or (elsewhere and s.prep in AT_PREPS and c.name in beside)) \
+                        and not N.is_position(c.name):
                     continue  # where it is now: a source phrase, not where it goes
                 ranked[c.name] = max(ranked.get(c.name, 0.0), c.score * weight)
         return sorted((Scored(n, v) for n, v in ranked.items()), key=lambda c: -c.score)
@@ -290,6 +297,7 @@ class Chooser:
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
+        self.clause_objects = [o for _, objs in groups for o in objs]
         if not groups and (view.pronoun or discourse.elliptic(view)) and self.previous:
             groups = [(None, list(self.previous))]
         if not groups and view.skill == "wipe" and (spills := self._spills(view)):

@@ -100,19 +100,20 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
 
 
 _COPULAS = L._w("is are was were s")
+_POSSESSIVES = L._w("my your his her our their")
 
 
 def aside_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
     """After a comma, a clause of its own that says how something is: "..., sun is nice",
     ", coffee is too near of it", ", it is fragile" (a noun or "it", then a copula)."""
-    k = i + 1 if i < len(toks) and toks[i] in L.DETERMINERS else i
+    k = i + 1 if i < len(toks) and (toks[i] in L.DETERMINERS or toks[i] in _POSSESSIVES) else i
     if k + 1 >= len(toks) or toks[k + 1] not in _COPULAS:
         return False
     word = toks[k]
     if any(t in L.STATE_SKILLS or t in ("screwed", "padlocked") for t in toks[k + 2:k + 6]):
         return False  # "open the bottle, the cap is screwed on tight": it says what to do
     return word in ("it", "this", "that", "they") or word in nouns or (
-        word.isalpha() and wordnet.knows(word) and not is_verb(word))
+        word.isalpha() and wordnet.knows(word) and (k > i or not is_verb(word)))
 
 
 def _time_noun(toks: list[str], names: frozenset[str]) -> bool:

@@ -285,6 +285,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         polishing = tok.endswith("ing") and skill  # "needs polishing"
         if skill is not None and prev == "to" and view.need and (words or view.spans):
             break  # "needs tape to seal the boxes": what it is for, not another goal
+        if verb is not None and (words or view.spans) and _in_relative(tokens, i):
+            verb = skill = None  # "a cap that nobody can shift": what the cap is, no request
         if verb is not None and not _noun_use(tokens, i, nouns):
             close()
             prep = None
@@ -405,6 +407,21 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     elif view.verb is None and not view.need and view.subject_i:
         view.statement = True  # "I knocked my coffee over on the desk"
     return view
+
+
+_SAYING = L._w("sure think thought know knew said say says hope mean means guess believe so such "
+                "see make check ensure remember told tell")
+
+
+def _in_relative(tokens: list[str], i: int) -> bool:
+    """The word follows "that" / "which" / "who" within three words, no comma between."""
+    for k in range(i - 1, max(-1, i - 4), -1):
+        if tokens[k] in (",", ".", ";", "and", "then"):
+            return False
+        if tokens[k] in ("that", "which", "who") and k > 0 and tokens[k - 1].isalpha() and \
+                tokens[k - 1] not in L.PREPS | _SAYING and tokens[k - 1] not in _NOT_VERBS - L.DETERMINERS:
+            return True  # not "make sure that you put...", "I think that..."
+    return False
 
 
 def _opens_name(tok: str, nouns: frozenset[str]) -> bool:

@@ -317,3 +317,10 @@ def test_counts_and_where_things_belong():
         "obj_usb_drive@ws_seat_1"]
     assert goals("there is another one up on the shelf, chuck notes 2 to me")[0] == [
         "obj_notes_2@user#1"]  # "another" is no verb
+
+
+def test_a_place_said_of_one_object_and_a_verb_in_a_relative_clause_ask_for_nothing():
+    # the usb drive stands on the lectern: that phrase says where it is, seat 2 is for both
+    assert goals("put notes 1 and the usb drive on the lectern both away on seat 2")[0] == [
+        "obj_notes_1@ws_seat_2", "obj_usb_drive@ws_seat_2"]
+    assert goals("cup 1 has a lid that nobody can shift")[0] == []  # what the lid is: no fetching

@@ -62,6 +62,8 @@ class Scorer:
         # "notes three" names notes 3; "all three lots of notes" counts them
         words = [L.ORDINALS.get(w, w) for k, w in enumerate(words)
                  if not (w in L.CARDINALS and k + 1 < len(words))]
+        if any(w.isdigit() for w in words):  # "the second pile": the one numbered 2
+            words = [w for w in words if w not in L.PARTITIVES] or words
         if not words or not names:
             return []
         lex = [lexical(words, n) for n in names]
@@ -89,8 +91,8 @@ class Scorer:
         world"): someone's own words for a thing, so the name the sentence model finds closest
         names it when it stands clear of the rest. A dictionary noun unrelated to every name
         ("the kettle", "scisors") stays an absent thing."""
-        if wordnet.names_a_thing(words):
-            return ranked
+        if wordnet.names_a_thing(words) or len(words[-1]) < 4 or words[-1] in _NO_THING:
+            return ranked  # a pronoun ("she's in the engine bay") resembles nothing
         # the whole phrase, else its own word alone ("the projector clicker": the clicker)
         own = [w for w in words if len(words) > 1 and not wordnet.names_a_thing([w])]
         for k, phrase in enumerate([words, *([w] for w in own[-1:])]):
@@ -200,6 +202,7 @@ def _possessed_places(toks: list[str], state: WorldState, requester: str | None)
 _NUMBERS = L._w("one two three four five six seven eight nine")
 
 
+_NO_THING = L.PRONOUNS | L._w("they them their theirs hers his yours ours mine")
 _NO_NOUN = "and|or|then|please|pls|to|into|onto|on|in|from|so|but|thanks|thank|too|also|now"
 
 

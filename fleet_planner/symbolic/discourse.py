@@ -93,9 +93,10 @@ _PARTS = frozenset(L.PART_WORDS["unwrap"] + L.PART_WORDS["unscrew"])  # a lock i
 
 
 def part_only(span: Span) -> bool:
-    """A span naming only a part ("the screws", "the lid") that its best object is not named by."""
-    return bool(span.words) and set(span.words) <= _PARTS and bool(span.objects) and \
-        not set(span.words) & set(name_words(span.objects[0].name))
+    """A span naming only a part ("the screws", "the lid", "the shrink wrap": its head) that
+    its best object is not named by."""
+    return bool(span.words) and (set(span.words) <= _PARTS or span.words[-1] in _PARTS) and \
+        bool(span.objects) and not set(span.words) & set(name_words(span.objects[0].name))
 
 
 def _join_of(view: ClauseView, scorer: Scorer) -> None:

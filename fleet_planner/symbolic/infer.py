@@ -300,6 +300,8 @@ class Chooser:
         self.clause_objects = [o for _, objs in groups for o in objs]
         if not groups and (view.pronoun or discourse.elliptic(view)) and self.previous:
             groups = [(None, list(self.previous))]
+        elif groups and view.pronoun and self.previous and all(s.prep == "with" for s, _ in groups):
+            groups = [(None, list(self.previous)), *groups]  # "bring it with some napkins"
         if not groups and view.skill == "wipe" and (spills := self._spills(view)):
             groups = [(None, spills)]  # "could one of you mop that up": the spill here
         if not groups:
@@ -485,9 +487,13 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     views = discourse.read(task, state, scorer, chooser.requester)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
     # a noun phrase's first two words: "the cap", "the screw cap" (not the verb "shrink wrap")
+    # or a sentence's first word before a copula ("Lid's seized": the lid; not "wrap it up")
     chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)
                           if i and (v.tokens[i - 1] in L.DETERMINERS
                                     or (i > 1 and v.tokens[i - 2] in L.DETERMINERS))}
+    said = L.tokens(task)
+    chooser.task_parts |= {t for i, t in enumerate(said) if (not i or said[i - 1] in ".?!,;")
+                           and said[i + 1:i + 2] in (["is"], ["are"])}
     for v in views:
         chooser.clause(v)
         # where "there" is: the place named last, the speaker's own too ("I'm moving to the

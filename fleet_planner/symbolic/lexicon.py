@@ -58,13 +58,16 @@ COLLECTIVE = _w("trash garbage litter rubbish dishes laundry toys waste clutter"
 DETERMINERS = _w("the a an my your our his her their its some this that these those")
 POLITE = _w("please kindly can could would will you robot robots i we need want like to "
             "go and help let's lets now just quickly carefully also")
-FILLER = _w("up down away back over again there here please now just too")
+FILLER = _w("up down away back over again there here please now just too across along around round")
 # said, not meant: never an object phrase ("yo toss me...", "um so basically...", "...ok lol")
 INTERJECTIONS = _w("yo hey hi hello hiya ok okay um umm uh uhh er erm hmm hmmm oh ah ahh lol omg "
                    "btw ugh yeah yep yup nope alright basically literally actually honestly "
                    "anyway anyways guys mate dude bro thx ty cheers")
 ORDINALS = {"first": "1", "second": "2", "third": "3", "fourth": "4", "fifth": "5", "sixth": "6",
             "one": "1", "two": "2", "three": "3", "four": "4", "five": "5", "six": "6"}
+# Words for a quantity or a batch of something: "a piece of chalk", "the second pile (of notes)"
+PARTITIVES = _w("piece pieces bit bits pair couple bunch stack stacks pile piles sheet sheets lot "
+                "lots set sets batch bundle copy copies")
 CARDINALS = frozenset({"one", "two", "three", "four", "five", "six"})
 OTHER_WORDS = frozenset({"other", "another"})
 
@@ -85,6 +88,7 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               # a correction said on the fly: what follows replaces the phrase before it
               (re.compile(r"(?:,\s*)?\b(?:no,? wait|wait,? no|no,? sorry|or rather|scratch that|"
                           r"actually no|no no)\b,?", re.IGNORECASE), f" {CORRECTION} "),
+              (re.compile(r",?\s*(?:and )?while you['’]?re at it,?", re.IGNORECASE), " , also "),
               # "i mean" corrects what comes next, or (before a comma) what came before
               (re.compile(r"(?:,\s*)?\b(?:sorry,? )?i mean\b", re.IGNORECASE), f" {CORRECTION} "))
 _POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
@@ -94,7 +98,11 @@ _TOKEN = re.compile(r"_instead_|[a-z0-9_#]+|[,;.:()!?]")
 
 def tokens(text: str) -> list[str]:
     """Lower-case words, with `position 3` and `user 2` joined into their names."""
-    text = text.lower().replace("'s ", " ").replace("’s ", " ")
+    # "it's", "lid's seized": is; "the chef's knife": a possessive, dropped
+    text = re.sub(r"\b(it|that|there|here|what|where|who|he|she)['’]s\b", r"\1 is", text.lower())
+    text = re.sub(r"['’]s (seized|stuck|jammed|broken|empty|full|done|ready|gone|dead|locked)\b",
+                  r" is \1", text)
+    text = text.replace("'s ", " ").replace("’s ", " ")
     for pattern, repl in _SHORTHAND:
         text = pattern.sub(repl, text)
     text = _POSITION.sub(lambda m: f" position#{m.group(1)} ", text)

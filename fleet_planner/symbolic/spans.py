@@ -277,6 +277,11 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         if verb is None and view.verb is None and not view.spans and not words and \
                 not view.subject_i and (imperative or _unknown_verb(tokens, i, nouns)):
             verb, skill = _dictionary_verb(tok, skills)  # "shred the documents", "shelve it"
+        elif view.verb is None and words and _robot_asked(tokens, i, words) and tok.isalpha() and \
+                tok not in _NOT_VERBS and tok not in nouns:
+            words.clear()  # "could housekeeping bot iron the sheet": the robot, then its verb
+            verb, skill = verb_of if (verb_of := _verb_of(tok, skills))[0] else \
+                _dictionary_verb(tok, skills)
         elif verb is None and view.verb is None and view.need and prev == "be" and \
                 tok.endswith("ed") and wordnet.knows(tok, "verb"):
             base = _wordnet_base(wordnet.default("verb"), tok)  # "the cup should be washed"
@@ -411,6 +416,15 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
 
 _SAYING = L._w("sure think thought know knew said say says hope mean means guess believe so such "
                 "see make check ensure remember told tell")
+
+
+_ROBOT_WORDS = L._w("bot bots robot robots arm arms drone drones dog dogs droid machine")
+
+
+def _robot_asked(tokens: list[str], i: int, words: list[str]) -> bool:
+    """Right after "can the bench arm", "could one of the bots": a robot asked to do something."""
+    return tokens[0] in ("can", "could", "would", "will") and (
+        words[-1] in _ROBOT_WORDS or words[-1].startswith("ro_")) and tokens[i - 1] == words[-1]
 
 
 def _in_relative(tokens: list[str], i: int) -> bool:

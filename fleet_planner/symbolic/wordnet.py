@@ -233,7 +233,7 @@ def names_a_thing(words: list[str]) -> bool:
     db = default()
     if db is None or not words:
         return True  # without the dictionary, every phrase is taken for a name
-    while len(words) > 1 and (words[0] in _PARTITIVE or words[0] in _DESCRIBING):
+    while len(words) > 1 and (words[0] in L.PARTITIVES or words[0] in _DESCRIBING):
         words = words[1:]  # "a piece of chalk", "the small red kettle": chalk, a kettle
     phrase = " ".join(words)
     if db.lemmas(phrase):
@@ -243,7 +243,6 @@ def names_a_thing(words: list[str]) -> bool:
     return len(phrase) >= 4 and any(db.lemmas(v) for v in _slips(phrase))
 
 
-_PARTITIVE = L._w("piece pieces bit bits pair couple bunch stack pile sheet sheets")
 _DESCRIBING = L._w("small big little large tiny huge tall short long heavy light red blue green "
                    "yellow black white grey gray brown pink purple orange silver gold old new "
                    "clean dirty spare empty full broken wooden metal plastic glass")
@@ -308,7 +307,8 @@ def _described(db: WordNet, phrase: list[str], name: list[str]) -> bool:
 def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[float, str]:
     if db is None or not phrase or not name:
         return 0.0, ""
-    mine = _senses(db, phrase)[0][:PHRASE_SENSES]
+    mine, whole = _senses(db, phrase)
+    mine = mine[:PHRASE_SENSES]
     theirs, exact = _senses(db, name)
     theirs = theirs if exact else theirs[:2]
     if not theirs:
@@ -330,7 +330,10 @@ def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[f
     if exact and {s.offset for s in theirs} & _closure(db, mine, 2):
         return NARROWER, "it is a kind of that"
     # the phrase's own noun only: a synonym of a rare sense ("table" ~ board) misleads here
-    if _defines(theirs[:2], set(db.lemmas(phrase[-1])) | set(phrase[-1:])):  # common senses
+    # (not for a compound with an entry of its own: a franking machine is no stapler, "a
+    # machine that inserts staples")
+    if not (whole and len(phrase) > 1) and \
+            _defines(theirs[:2], set(db.lemmas(phrase[-1])) | set(phrase[-1:])):  # common senses
         return GLOSS, "its definition says so"
     if exact and _defines(mine[:1], set(db.lemmas(name[-1])) | set(name[-1:])):
         return GLOSS, "the phrase's definition names it"  # a walkie-talkie: "portable radio link"

@@ -324,3 +324,17 @@ def test_a_place_said_of_one_object_and_a_verb_in_a_relative_clause_ask_for_noth
     assert goals("put notes 1 and the usb drive on the lectern both away on seat 2")[0] == [
         "obj_notes_1@ws_seat_2", "obj_usb_drive@ws_seat_2"]
     assert goals("cup 1 has a lid that nobody can shift")[0] == []  # what the lid is: no fetching
+
+
+def test_insider_wording_robots_asked_piles_and_things_brought_along():
+    # a robot asked by kind takes the next word as its verb: an action nobody here has
+    ironed = goals("could the housekeeping bot iron notes 1")[1]
+    assert assess(STATE, ironed.goals).signal == "LoSError"
+    # "it's ..." after a request is an aside, not a second request for the same thing
+    assert goals("put notes 1 on seat 2. It's all confidential.")[0] == ["obj_notes_1@ws_seat_2"]
+    assert goals("hand out the notes: first pile to seat 1, second pile to seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+    assert goals("notes 1 is on the shelf. Could you bring it with cup 2?")[0] == [
+        "obj_cup_2@user#1", "obj_notes_1@user#1"]
+    assert goals("take notes 1 to seat 1, and while you're at it cup 2 can go on seat 2")[0] == [
+        "obj_cup_2@ws_seat_2", "obj_notes_1@ws_seat_1"]

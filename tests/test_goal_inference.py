@@ -332,6 +332,7 @@ def test_insider_wording_robots_asked_piles_and_things_brought_along():
     assert assess(STATE, ironed.goals).signal == "LoSError"
     # "it's ..." after a request is an aside, not a second request for the same thing
     assert goals("put notes 1 on seat 2. It's all confidential.")[0] == ["obj_notes_1@ws_seat_2"]
+    assert goals("hand cup 2 to the person at seat 2, it's getting cold!")[0] == ["obj_cup_2@user#2"]
     assert goals("hand out the notes: first pile to seat 1, second pile to seat 2")[0] == [
         "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
     assert goals("notes 1 is on the shelf. Could you bring it with cup 2?")[0] == [

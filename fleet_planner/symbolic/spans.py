@@ -292,6 +292,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             break  # "needs tape to seal the boxes": what it is for, not another goal
         if verb is not None and (words or view.spans) and _in_relative(tokens, i):
             verb = skill = None  # "a cap that nobody can shift": what the cap is, no request
+        if verb is not None and tok.endswith("ing") and prev in ("is", "are", "was", "were", "am"):
+            verb = skill = None  # "it's getting cold": how things go, no request
         if verb is not None and not _noun_use(tokens, i, nouns):
             close()
             prep = None

@@ -39,7 +39,6 @@ DEFINED_MIN, DEFINED_MARGIN, DEFINED_SCORE = 0.38, 0.12, 0.62
 # the development batches: no absent object's phrase there reached both); scored just above
 # OBJ_MATCH, so it is taken with a low confidence.
 RESEMBLED_MIN, RESEMBLED_MARGIN, RESEMBLED_SCORE = 0.35, 0.10, 0.61
-REPORTING = frozenset({"told", "said", "says", "say", "think", "thought", "know", "heard", "hear"})
 
 
 class Scorer:
@@ -202,7 +201,7 @@ def _possessed_places(toks: list[str], state: WorldState, requester: str | None)
 _NUMBERS = L._w("one two three four five six seven eight nine")
 
 
-_NO_THING = L.PRONOUNS | L._w("they them their theirs hers his yours ours mine")
+_NO_THING = L.PRONOUNS | L._w("they their theirs hers his yours ours mine")
 _NO_NOUN = "and|or|then|please|pls|to|into|onto|on|in|from|so|but|thanks|thank|too|also|now"
 
 
@@ -246,7 +245,7 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     # in the sink": the transport is what the need asks for
     toks = _possessed_places(toks, state, requester)
     # "I was told that the paper should be...": what was said is a clause of its own
-    toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in REPORTING else t
+    toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in L.REPORTING else t
             for i, t in enumerate(toks)]
     toks = ["1" if t == "one" and i and toks[i - 1] in nouns else t for i, t in enumerate(toks)]
     # "first open the cap": the order of steps, not the first of a kind

@@ -68,6 +68,8 @@ ORDINALS = {"first": "1", "second": "2", "third": "3", "fourth": "4", "fifth": "
 # Words for a quantity or a batch of something: "a piece of chalk", "the second pile (of notes)"
 PARTITIVES = _w("piece pieces bit bits pair couple bunch stack stacks pile piles sheet sheets lot "
                 "lots set sets batch bundle copy copies")
+# Verbs that report what was said or thought: the "that" after them opens no relative clause.
+REPORTING = frozenset({"told", "said", "says", "say", "think", "thought", "know", "heard", "hear"})
 CARDINALS = frozenset({"one", "two", "three", "four", "five", "six"})
 OTHER_WORDS = frozenset({"other", "another"})
 

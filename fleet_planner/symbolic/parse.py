@@ -100,13 +100,12 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
 
 
 _COPULAS = L._w("is are was were s")
-_POSSESSIVES = L._w("my your his her our their")
 
 
 def aside_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:
     """After a comma, a clause of its own that says how something is: "..., sun is nice",
     ", coffee is too near of it", ", it is fragile" (a noun or "it", then a copula)."""
-    k = i + 1 if i < len(toks) and (toks[i] in L.DETERMINERS or toks[i] in _POSSESSIVES) else i
+    k = i + 1 if i < len(toks) and toks[i] in L.DETERMINERS else i  # "the", "my"...
     if k + 1 >= len(toks) or toks[k + 1] not in _COPULAS:
         return False
     word = toks[k]

@@ -416,8 +416,6 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     return view
 
 
-_SAYING = L._w("sure think thought know knew said say says hope mean means guess believe so such "
-                "see make check ensure remember told tell")
 
 
 _ROBOT_WORDS = L._w("bot bots robot robots arm arms drone drones dog dogs droid machine")
@@ -435,7 +433,7 @@ def _in_relative(tokens: list[str], i: int) -> bool:
         if tokens[k] in (",", ".", ";", "and", "then"):
             return False
         if tokens[k] in ("that", "which", "who") and k > 0 and tokens[k - 1].isalpha() and \
-                tokens[k - 1] not in L.PREPS | _SAYING and tokens[k - 1] not in _NOT_VERBS - L.DETERMINERS:
+                tokens[k - 1] not in _NO_RELATIVE_HEAD:
             return True  # not "make sure that you put...", "I think that..."
     return False
 
@@ -465,6 +463,10 @@ _OBJECT_LEADS = L.DETERMINERS | L.PRONOUNS | L.REQUESTER_WORDS | {"any", "every"
 _NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | set(L.ORDINALS)
               | L.OTHER_WORDS
               | L._w("hi hey hello ok okay oops ugh yo dear sir madam excuse pardon sorry thanks"))
+# what a "that" of a relative clause never follows: "make sure that", "I think that", "to that"
+_NO_RELATIVE_HEAD = (L.PREPS | L.REPORTING | (_NOT_VERBS - L.DETERMINERS)
+                     | L._w("sure knew hope mean means guess believe so such see make check ensure "
+                            "remember tell"))
 
 
 def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:

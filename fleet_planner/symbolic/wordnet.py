@@ -230,6 +230,11 @@ def names_a_thing(words: list[str]) -> bool:
     ("scisors"), or its head ("gift bag", "Logitech wireless mouse": a bag, a mouse); "clicker"
     and "the projector clicker" are no entries: someone's own word for something that may be
     here under another name."""
+    return _names_a_thing(tuple(words))
+
+
+@lru_cache(maxsize=4096)  # asked for a span's objects and again for its places
+def _names_a_thing(words: tuple[str, ...]) -> bool:
     db = default()
     if db is None or not words:
         return True  # without the dictionary, every phrase is taken for a name

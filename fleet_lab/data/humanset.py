@@ -15,7 +15,9 @@ that dev_e drove: tasks_f ALL held out (`heldout_f.jsonl`), tasks_g ALL developm
 `heldout_i.jsonl`), two more such writers after the inference changes that dev_g drove, and
 `human/tasks_j.txt` and `human/tasks_k.txt` (ALL development, `dev_j.jsonl`, `dev_k.jsonl`),
 two more after those that dev_h drove; `human/tasks_l.txt` (ALL held out, `heldout_l.jsonl`),
-written after every change of that session and evaluated once.
+written after every change of that session and evaluated once; `human/tasks_m.txt` (ALL
+development, `dev_m.jsonl`) and `human/tasks_n.txt` (ALL held out, `heldout_n.jsonl`), two more
+such writers at the start of the next session, before its changes.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -54,9 +56,10 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_e": ("tasks_e.txt", "humane"), "_f": ("tasks_f.txt", "humanf"),
            "_g": ("tasks_g.txt", "humang"), "_h": ("tasks_h.txt", "humanh"),
            "_i": ("tasks_i.txt", "humani"), "_j": ("tasks_j.txt", "humanj"),
-           "_k": ("tasks_k.txt", "humank"), "_l": ("tasks_l.txt", "humanl")}  # file, id prefix
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l"}  # batches held out whole: no dev part, nothing tuned on them
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k"}  # development whole (written to find failure classes)
+           "_k": ("tasks_k.txt", "humank"), "_l": ("tasks_l.txt", "humanl"),
+           "_m": ("tasks_m.txt", "humanm"), "_n": ("tasks_n.txt", "humann")}  # file, id prefix
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n"}  # batches held out whole: no dev part, nothing tuned on them
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m"}  # development whole (written to find failure classes)
 
 
 class HumanSetError(FleetError):

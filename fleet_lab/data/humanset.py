@@ -17,7 +17,8 @@ that dev_e drove: tasks_f ALL held out (`heldout_f.jsonl`), tasks_g ALL developm
 two more after those that dev_h drove; `human/tasks_l.txt` (ALL held out, `heldout_l.jsonl`),
 written after every change of that session and evaluated once; `human/tasks_m.txt` (ALL
 development, `dev_m.jsonl`) and `human/tasks_n.txt` (ALL held out, `heldout_n.jsonl`), two more
-such writers at the start of the next session, before its changes.
+such writers at the start of the next session, before its changes; `human/tasks_o.txt` (ALL
+development, `dev_o.jsonl`), harder styles, written after that session's first changes.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -57,9 +58,10 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_g": ("tasks_g.txt", "humang"), "_h": ("tasks_h.txt", "humanh"),
            "_i": ("tasks_i.txt", "humani"), "_j": ("tasks_j.txt", "humanj"),
            "_k": ("tasks_k.txt", "humank"), "_l": ("tasks_l.txt", "humanl"),
-           "_m": ("tasks_m.txt", "humanm"), "_n": ("tasks_n.txt", "humann")}  # file, id prefix
+           "_m": ("tasks_m.txt", "humanm"), "_n": ("tasks_n.txt", "humann"),
+           "_o": ("tasks_o.txt", "humano")}  # file, id prefix
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n"}  # batches held out whole: no dev part, nothing tuned on them
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m"}  # development whole (written to find failure classes)
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o"}  # development whole (written to find failure classes)
 
 
 class HumanSetError(FleetError):

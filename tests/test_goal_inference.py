@@ -339,3 +339,58 @@ def test_insider_wording_robots_asked_piles_and_things_brought_along():
         "obj_cup_2@user#1", "obj_notes_1@user#1"]
     assert goals("take notes 1 to seat 1, and while you're at it cup 2 can go on seat 2")[0] == [
         "obj_cup_2@ws_seat_2", "obj_notes_1@ws_seat_1"]
+
+
+def test_shortages_complaints_colleagues_and_reasons_that_name_no_thing():
+    # a shortage said of a place sends the thing there, also when the speaker says "we're"
+    assert goals("seat 1 has no usb drive, seriously?")[0] == ["obj_usb_drive@ws_seat_1"]
+    assert goals("we're out of usb drives over at seat 1, send the drive from the lectern")[0] == [
+        "obj_usb_drive@ws_seat_1"]
+    # a person word is someone other than the one asking
+    assert goals("pass notes 1 to my colleague, not to me")[0] == ["obj_notes_1@user#2"]
+    # a thing that has something is no need: only the wipe is asked for
+    assert goals("why does cup 1 always have those ugly stains? give it a wipe, would you")[0] == [
+        "wipe:obj_cup_1"]
+    # an object left without a place by its clause goes where the next one sends them both
+    assert goals("tidy the shelf a bit, cup 1 and notes 2 can both go on seat 1")[0] == [
+        "obj_cup_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
+    # a noun after "any" is no verb, and an abstraction ("chance") is no missing thing
+    found = goals("is there any chance one of you could find the stapler")[1]
+    assert found.goals.missing == ("stapler",)
+
+
+def test_an_object_no_robot_can_lift_is_lol_wherever_the_task_sends_it():
+    heavy = Site.model_validate({**SITE.model_dump(), "objects": [
+        *SITE.model_dump()["objects"],
+        {"name": "obj_suitcase", "position": "position#6", "weight": 9000}]})
+    state = WorldState.build(heavy, [HUMAN])
+    found = infer("lift my suitcase off the shelf and put it by the door", state, LEX)
+    assert not found.goals.missing  # "the door" is no place here, but that is not what stops it
+    assert assess(state, found.goals).signal == "LoLError"
+
+
+def test_voice_typed_numbers_and_asides_are_no_topic():
+    assert goals("put notes to on seat 1")[0] == ["obj_notes_2@ws_seat_1"]  # "two", voice-typed
+    # "it" is the thing talked about, not what the speaker's hands are full with
+    described = goals("cup 1 has a stain nobody can shift, my hands are full with notes 2. "
+                      "can you wipe it for me?")[0]
+    assert [d.split()[0] for d in described if d.startswith("wipe:")] == ["wipe:obj_cup_1"]
+    assert goals("I'm done with notes 1, take it to seat 2")[0] == ["obj_notes_1@ws_seat_2"]
+
+
+def test_a_name_word_after_a_colour_and_a_direction_word_after_a_name():
+    shed = Site.model_validate({
+        "workspaces": [{"name": "ws_shed", "positions": ["position#1"]},
+                       {"name": "ws_bench", "positions": ["position#2"]},
+                       {"name": "ws_wings", "positions": ["position#3"]}],
+        "objects": [{"name": "obj_watering_can", "position": "position#1", "weight": 500},
+                    {"name": "obj_grand_piano", "position": "position#2", "weight": 9000}],
+        "users": [{"name": "user#1", "position": "position#2"}]})
+    state = WorldState.build(shed, [HUMAN.model_copy(update={"position": "position#2"})])
+    # "can" closing a phrase is the watering can, not the modal; "green" says nothing against it
+    found = infer("the green can with the long spout in the shed, could it come to the bench?",
+                  state, LEX)
+    assert found.goals.describe() == ["obj_watering_can@ws_bench"]
+    found = infer("shove the grand offstage into the wings", state, LEX)  # too heavy: LoL, not LoO
+    assert found.goals.describe() == ["obj_grand_piano@ws_wings"]
+    assert assess(state, found.goals).signal == "LoLError"

@@ -176,6 +176,15 @@ def _place_verdict(state: WorldState, goal: PlaceGoal) -> Feasibility:
     return Feasibility(LOA, _no_agent(state, goal, caps), obj)
 
 
+def too_heavy_to_move(state: WorldState, obj: str) -> bool:
+    """Some robot could move `obj` off where it is if weights were ignored, none with them: every
+    placement of it is LoL, wherever the task meant it to go."""
+    caps = fleet_caps(state)
+    start = {_start(state, obj)}
+    return bool(reachable(state, obj, caps, None) - start) and not (
+        reachable(state, obj, caps, state.objects[obj].weight) - start)
+
+
 def _too_heavy(state: WorldState, obj: str, helpers: list[_Caps]) -> str:
     weight = state.objects[obj].weight
     light = sorted((c for c in helpers if c.workload < weight), key=lambda c: -c.workload)

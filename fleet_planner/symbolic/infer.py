@@ -37,10 +37,11 @@ from typing import Any
 from protocol import names as N
 
 from ..world import WorldState
-from . import calibration, discourse, ranker
+from . import calibration, discourse, ranker, wordnet
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .embeddings import Embedder
+from .feasibility import too_heavy_to_move
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
 from .spans import (
     AT_PREPS,
@@ -136,6 +137,7 @@ class Chooser:
         self.last_place: str | None = None  # the workspace named last: what "there" means
         self.last_person: str | None = None  # the user a located person word named last
         self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
+        self.dangling: list[str] = []  # objects the clause before left with nowhere to go
         self.skills_here = {s for r in state.robots.values() for s in r.skills}
 
     # destinations
@@ -175,6 +177,9 @@ class Chooser:
                         return here[0], 0.9
         if len(self.users) == 1:
             return self.users[0], 0.9
+        others = [u for u in self.users if u != self.requester]
+        if len(others) == 1 and span is not None and _possessed(view, span):
+            return others[0], 0.6  # "pass the knife to my colleague": not the one asking
         return self.requester, 0.45
 
     def _ranked_places(self, view: ClauseView, objs: list[str], spans: list[Span]) -> list[Scored]:
@@ -297,6 +302,11 @@ class Chooser:
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
+        dangling, self.dangling = self.dangling, []
+        dangling = [o for o in dangling if all(o not in objs for _, objs in groups)]
+        if groups and dangling and not view.statement and not view.skill:
+            # "tidy the bench, the flower pot and the bag of seeds can both go in the shed"
+            groups.insert(0, (None, dangling))
         self.clause_objects = [o for _, objs in groups for o in objs]
         if not groups and (view.pronoun or discourse.elliptic(view)) and self.previous:
             groups = [(None, list(self.previous))]
@@ -314,7 +324,8 @@ class Chooser:
             others = [s for s in view.spans if s not in spans and s not in own]
             if not view.statement:
                 self._goals(view, span, objs, own, others)
-            self.previous = objs
+            if not _about_the_speaker(view, self.scorer.nouns):
+                self.previous = objs
 
     def _nothing(self, view: ClauseView) -> None:
         """A clause that acts but names no object present: LoO for its best object phrase,
@@ -323,10 +334,14 @@ class Chooser:
         acting = view.verb is not None or view.need
         phrases = [s for s in view.spans if s.prep in (None, "for", "of") and not s.person
                    and s.place_score < PLACE_MATCH]
+        things = [s for s in phrases if wordnet.is_thing(wordnet.default(), s.words[-1:])]
+        phrases = things or phrases  # "any chance you could find the scissors": the scissors
         if view.action and view.action not in self.skills_here and not view.statement:
             self.actions.append(view.action)
-        elif acting and phrases:
+        elif acting and phrases and wordnet.is_thing(wordnet.default(), phrases[0].words[-1:]):
             self.out.missing.append(" ".join(phrases[0].words))
+        elif acting and phrases:  # "we need the space for the dancers": no thing to act on
+            self.out.notes.append(f"{' '.join(phrases[0].words)!r} names no thing")
 
     def _goals(self, view: ClauseView, span: Span | None, objs: list[str], own: list[Span],
                others: list[Span]) -> None:
@@ -360,13 +375,17 @@ class Chooser:
         if name is None:
             unknown = [s for s in dest_spans if s.prep in DEST_PREPS - {"for"} and not s.person
                        and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH]
-            if skill is None and unknown:  # "put the remote in the fridge", and no fridge here
+            heavy = [o for o in objs if too_heavy_to_move(self.state, o)]
+            if skill is None and unknown and heavy == objs:
+                self._too_heavy(objs, phrase, " ".join(unknown[-1].words))
+            elif skill is None and unknown:  # "put the remote in the fridge", and no fridge here
                 self.out.missing.append(" ".join(unknown[-1].words))
             elif skill is None and "up" in view.tokens and view.verb in MORE_TRANSPORT and \
                     view.verb not in L.TRANSPORT_VERBS:
                 self.actions.append(f"{view.verb} up")  # "roll the hose up": shaping, no move
             elif skill is None:
                 self.out.notes.append(f"no destination for {', '.join(objs)}")
+                self.dangling = [o for o in objs if o not in self.placed]
             return
         target = self.place_for(name)
         if target is None:
@@ -383,6 +402,19 @@ class Chooser:
                                               span.obj_score if span else 1.0))
             self.places.append(goal)
             self.placed.add(o)
+
+    def _too_heavy(self, objs: list[str], phrase: str, where: str) -> None:
+        """"lift my suitcase out and put it by the door", no door here: no robot can move the
+        suitcase anywhere, so that (LoL), not the place, is what makes the task impractical."""
+        self.out.notes.append(f"{where!r} names no place here, and no robot can move "
+                              f"{', '.join(objs)} anywhere")
+        for o in objs:
+            elsewhere = frozenset(p for w in self.state.site.workspaces for p in w.position_names
+                                  if p != self.state.where(o))
+            goal = PlaceGoal(o, elsewhere, "anywhere")
+            self.out.chosen.append(GoalChoice(goal, 0.0, 0.3, f"{phrase} -> anywhere ({where!r} "
+                                              "is no place here)"))
+            self.places.append(goal)
 
     def _joint(self, view, span, objs, own, others, first):
         """Object and destination chosen together: a near-tied object that the text sends
@@ -464,6 +496,21 @@ class Chooser:
 
 
 _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
+
+
+def _about_the_speaker(view: ClauseView, nouns: frozenset[str]) -> bool:
+    """"my hands are useless with these gloves on": an aside on the speaker's own body or
+    state; what it names is no topic for a later "it"."""
+    first = view.spans[0] if view.spans else None
+    return view.statement and view.tokens[:1] in (["my"], ["our"]) and first is not None and \
+        first.prep is None and first.words[-1] not in nouns and \
+        not wordnet.is_thing(wordnet.default(), first.words[-1:], made=True)
+
+
+def _possessed(view: ClauseView, span: Span) -> bool:
+    """"my colleague", "our boss": a person of the speaker's, so someone else."""
+    t = view.tokens
+    return any(t[i] in ("my", "our") and t[i + 1] in span.words for i in range(len(t) - 1))
 
 _KEEPING = L._w("put place set leave keep store file shelve stack")
 

@@ -58,7 +58,12 @@ COLLECTIVE = _w("trash garbage litter rubbish dishes laundry toys waste clutter"
 DETERMINERS = _w("the a an my your our his her their its some this that these those")
 POLITE = _w("please kindly can could would will you robot robots i we need want like to "
             "go and help let's lets now just quickly carefully also")
-FILLER = _w("up down away back over again there here please now just too across along around round")
+# size and colour: no part of a name here ("the green can" is the watering can)
+LOOKS = _w("small big little large tiny huge tall short long heavy red blue green yellow black "
+           "white grey gray brown pink purple orange silver gold")
+DESCRIBING = LOOKS | _w("light old new clean dirty spare empty full broken wooden metal plastic glass")
+FILLER = _w("up down away back over again there here please now just too across along around round "
+            "offstage onstage upstairs downstairs")  # "shove the grand offstage into the wings"
 # said, not meant: never an object phrase ("yo toss me...", "um so basically...", "...ok lol")
 INTERJECTIONS = _w("yo hey hi hello hiya ok okay um umm uh uhh er erm hmm hmmm oh ah ahh lol omg "
                    "btw ugh yeah yep yup nope alright basically literally actually honestly "
@@ -82,6 +87,8 @@ CORRECTION = "_instead_"  # the token that a spoken self-correction becomes (see
 # Written shorthand for words ("->" is "to", "&" is "and") and titles whose dot ends no sentence.
 _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+]\s*"), " and "),
               (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
+              # voice typing: "beaker to in the sink" is beaker two (no "to" before a preposition)
+              (re.compile(r"(?<=[a-z] )to(?= (?:in|on|into|onto|at|from)\b)", re.IGNORECASE), "two"),
               (re.compile(r"(?:^|(?<=\s))\d{1,2}\)(?=\s)"), " . "),  # "1) ... 2) ...": steps
               (re.compile(r"\b(dr|mr|mrs|ms|st|prof)\.", re.IGNORECASE), r"\1"),
               # contractions typed without the apostrophe: "im at the easel", "wheres my key"
@@ -90,7 +97,7 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               # a correction said on the fly: what follows replaces the phrase before it
               (re.compile(r"(?:,\s*)?\b(?:no,? wait|wait,? no|no,? sorry|or rather|scratch that|"
                           r"actually no|no no)\b,?", re.IGNORECASE), f" {CORRECTION} "),
-              (re.compile(r",?\s*(?:and )?while you['’]?re at it,?", re.IGNORECASE), " , also "),
+              (re.compile(r",?\s*(?:and )?while you(?:['’]?re| are) at it,?", re.IGNORECASE), " , also "),
               # "i mean" corrects what comes next, or (before a comma) what came before
               (re.compile(r"(?:,\s*)?\b(?:sorry,? )?i mean\b", re.IGNORECASE), f" {CORRECTION} "))
 _POSITION = re.compile(r"\b(?:position|pos|spot|location|place)\s*(?:#|number|no\.?)?\s*(\d+)\b")
@@ -102,8 +109,9 @@ def tokens(text: str) -> list[str]:
     """Lower-case words, with `position 3` and `user 2` joined into their names."""
     # "it's", "lid's seized": is; "the chef's knife": a possessive, dropped
     text = re.sub(r"\b(it|that|there|here|what|where|who|he|she)['’]s\b", r"\1 is", text.lower())
-    text = re.sub(r"['’]s (seized|stuck|jammed|broken|empty|full|done|ready|gone|dead|locked)\b",
-                  r" is \1", text)
+    text = re.sub(r"\b(we|you|they)['’]re\b", r"\1 are", text)  # "we're out of tape"
+    text = re.sub(r"['’]s (seized|stuck|jammed|broken|empty|full|done|ready|gone|dead|locked|out|"
+                  r"low|nearly|almost)\b", r" is \1", text)
     text = text.replace("'s ", " ").replace("’s ", " ")
     for pattern, repl in _SHORTHAND:
         text = pattern.sub(repl, text)

@@ -204,6 +204,10 @@ def lexical(words: list[str], name: str) -> float:
     plain = plain or target
     if not words or not plain:
         return 0.0
+    # a describing word the name lacks says nothing against its head: "the green can" (not
+    # "the purple flower": the flower pot's head is the pot)
+    if words[-1:] == target[-1:]:
+        words = [w for w in words if w not in L.LOOKS or w in target] or words
     hit_name = sum(max(_word_match(p, n) for p in words) for n in plain)
     hit_words = sum(max(_word_match(p, n) for n in plain) for p in words)
     score = 0.5 * hit_name / len(plain) + 0.5 * hit_words / len(words)
@@ -312,6 +316,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 view.dispose = True
         elif tok == "out" and prev in ("run", "is", "are"):
             view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
+            speaking = False  # "we're out of tape at rack A": where it is short, not who speaks
         elif (tok in L.STATE_SKILLS or tok in ("padlocked", "screwed")) and \
                 tokens[i + 1:i + 2] not in (["myself"], ["ourselves"], ["himself"], ["herself"]):
             view.states.append(tok)
@@ -349,7 +354,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.subject_i = view.subject_i or tok in REQUESTER_SUBJECTS
             asked = prev in ("could", "can", "may", "might", "shall")  # "could I get the pillow"
             last_i = i if tok in REQUESTER_SUBJECTS and not asked else last_i
-        elif tok in NEED_WORDS or tok == "where":
+        elif (tok in NEED_WORDS and not _thing_has(tokens, i)) or tok == "where":
             if close() or prep == "to":
                 prep = None  # "possible to have the drive": an infinitive, no preposition
             view.need = True
@@ -363,9 +368,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 prep = None
         elif tok == "there" and i == 1 and prev in ("is", "are"):
             view.need = True  # "is there any water in the minibar?": a request
-        elif tok == "no" and (prev == "there" or tokens[max(0, i - 2):i] in (
+        elif tok == "no" and (prev in ("there", "has", "have", "got") or tokens[max(0, i - 2):i] in (
                 ["there", "is"], ["there", "are"])):
-            view.need = True  # "there's no salt at our table": a want
+            view.need = True  # "there's no salt at our table", "table two has no napkins": a want
             copula = True
         elif tok == "there" and (view.verb is not None or view.need or i == len(tokens) - 1) and \
                 tokens[i + 1:i + 2] not in (["is"], ["are"], ["was"]):
@@ -387,7 +392,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif tok == "one" and words and prep is None and not set(words) & (nouns | _PICKING) and \
                 any(sp.prep is None for sp in view.spans):
             words.clear()  # "brush please, the small one": the brush again, described
-        elif tok in STOP and not (tok in nouns and prev in L.DETERMINERS):  # "the can" is a can
+        elif tok in STOP and not (tok in nouns and (prev in L.DETERMINERS or (
+                words and tokens[i + 1:i + 2] and tokens[i + 1] in _PHRASE_ENDS))):
+            # "the can", "the green can with the long spout" are a can ("can you" is no can)
             if close():
                 prep = None
         elif words and (words[-1].isdigit() or words[-1] in L.ORDINALS) and prep is not None and \
@@ -454,6 +461,8 @@ def _negated(tokens: list[str]) -> bool:
 
 _PLACE_PREPS = L._w("to beside near by next on onto under behind into in at")
 _COUNTS = L._w("two three four five six seven eight nine ten twenty dozen")  # "make ten copies"
+_QUANTIFIERS = L.PLURAL_QUANTIFIERS | L._w("no another")
+_PHRASE_ENDS = L._w("with in on from at of , . ? ! and")
 # words that pick one of several ("the other one", "the second one"), not describe it
 _PICKING = L.OTHER_WORDS | set(L.ORDINALS) | L._w("same last next previous left right top bottom "
                                                   "middle front back first final")
@@ -475,6 +484,8 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
     tok = tokens[i]
     if not tok.isalpha() or len(tok) < 3 or tok in nouns or tok in _NOT_VERBS:
         return False
+    if i and tokens[i - 1] in L.DETERMINERS | _QUANTIFIERS:
+        return False  # "is there any chance you could find it": a noun after a determiner
     for j in (i + 1, i + 2):
         nxt = tokens[j] if j < len(tokens) else ""
         if nxt in _OBJECT_LEADS or nxt.isdigit() or nxt in _COUNTS:
@@ -511,6 +522,17 @@ def _dictionary_verb(tok: str, skills: set[str]) -> tuple[str, str | None]:
 def _wordnet_base(db: wordnet.WordNet | None, tok: str) -> str:
     forms = db.lemmas(tok) if db is not None else []
     return forms[0] if forms else tok
+
+
+def _thing_has(tokens: list[str], i: int) -> bool:
+    """"why does my mug always have water spots": a thing has something, nobody wants it
+    ("could I have", "we have to have", and an imperative "have it sent" do)."""
+    before = set(tokens[:i])
+    return tokens[i] == "have" and bool(before & _COMPLAINING) and not before & _HAVERS
+
+
+_COMPLAINING = L._w("why does do did always never usually still")
+_HAVERS = REQUESTER_SUBJECTS | L._w("you u anyone anybody someone somebody")
 
 
 def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:

@@ -238,7 +238,7 @@ def _names_a_thing(words: tuple[str, ...]) -> bool:
     db = default()
     if db is None or not words:
         return True  # without the dictionary, every phrase is taken for a name
-    while len(words) > 1 and (words[0] in L.PARTITIVES or words[0] in _DESCRIBING):
+    while len(words) > 1 and (words[0] in L.PARTITIVES or words[0] in L.DESCRIBING):
         words = words[1:]  # "a piece of chalk", "the small red kettle": chalk, a kettle
     phrase = " ".join(words)
     if db.lemmas(phrase):
@@ -248,9 +248,6 @@ def _names_a_thing(words: tuple[str, ...]) -> bool:
     return len(phrase) >= 4 and any(db.lemmas(v) for v in _slips(phrase))
 
 
-_DESCRIBING = L._w("small big little large tiny huge tall short long heavy light red blue green "
-                   "yellow black white grey gray brown pink purple orange silver gold old new "
-                   "clean dirty spare empty full broken wooden metal plastic glass")
 
 
 def _slips(word: str) -> set[str]:

@@ -394,3 +394,51 @@ def test_a_name_word_after_a_colour_and_a_direction_word_after_a_name():
     found = infer("shove the grand offstage into the wings", state, LEX)  # too heavy: LoL, not LoO
     assert found.goals.describe() == ["obj_grand_piano@ws_wings"]
     assert assess(state, found.goals).signal == "LoLError"
+
+
+def test_obligations_due_things_and_gerunds_after_a_need_are_requests():
+    assert goals("cup 1 has to come off the shelf onto seat 2")[0] == ["obj_cup_1@ws_seat_2"]
+    assert goals("notes 1 and cup 2, each is to be stowed on the lectern")[0] == [
+        "obj_cup_2@ws_lectern", "obj_notes_1@ws_lectern"]
+    assert goals("notes 2 is due back on seat 1")[0] == ["obj_notes_2@ws_seat_1"]
+    # an action asked for in a gerund: a skill here, or one nobody has (LoS, never a fetch)
+    found = goals("the usb drive on the lectern needs sterilising. Could that be done?")[1]
+    assert found.goals.describe() == ["sterilise:obj_usb_drive"]
+    assert assess(STATE, found.goals).signal == "LoSError"
+    # a lack said with a contraction is a want; "that one" is the thing said just before
+    assert goals("the student in seat two hasn't got notes 2 yet. could it be given to her?")[0] == [
+        "obj_notes_2@user#2"]
+    assert goals("cup 1 is due on seat 1, and notes 2, that one has to go to seat 2")[0] == [
+        "obj_cup_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+
+
+def test_a_complaint_with_no_request_asks_for_the_skill_that_puts_it_right():
+    polisher = RobotCard(name="ro_polisher", kind="human", workload=5000, position="position#6",
+                         skills=["moveto(name, position#x)", "pick(name)", "place(position#x)",
+                                 "wipe(name)", "polish(name)"])
+    state = WorldState.build(SITE, [polisher])
+
+    def said(task):
+        return infer(task, state, LEX).goals.describe()
+
+    assert said("cup 1 on the shelf has water marks all over it. Not fit to serve in.") == [
+        "polish:obj_cup_1"]
+    assert said("cup 2 is covered in dried crust, yuck") == ["wipe:obj_cup_2"]
+    assert said("there's a sticky puddle on seat 1 where the kid sat") == ["wipe:obj_coffee_spill"]
+    # the thing a statement is about, not one in its prepositional phrase, is "it"
+    assert said("cup 1 next to notes 2 is sticky. give it a wipe") == ["wipe:obj_cup_1"]
+
+
+def test_what_a_statement_names_is_what_it_and_them_refer_to_later():
+    # the thing a statement is done with is what "it" means next
+    assert goals("I'm done with the usb drive. It belongs on the shelf, not on seat 1")[0] == [
+        "obj_usb_drive@ws_shelf"]
+    # "both of them": every thing the statement named, not the last one
+    assert goals("cup 1 and notes 2 are both on the shelf, I'd like both of them here with me")[0] == [
+        "obj_cup_1@user#1", "obj_notes_2@user#1"]
+    # "go to him": the person named before
+    assert goals("hand cup 1 to the student at seat 2, and notes 1 goes to him as well")[0] == [
+        "obj_cup_1@user#2", "obj_notes_1@user#2"]
+    # "given a good shake": the noun is the action, one nobody here has
+    found = goals("could cup 2 be given a good shake to mix it?")[1]
+    assert assess(STATE, found.goals).signal == "LoSError"

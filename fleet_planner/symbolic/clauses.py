@@ -247,7 +247,10 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     # "I was told that the paper should be...": what was said is a clause of its own
     toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in L.REPORTING else t
             for i, t in enumerate(toks)]
-    toks = ["1" if t == "one" and i and toks[i - 1] in nouns else t for i, t in enumerate(toks)]
+    numbered = any(n.split("_")[-1].isdigit() for n in state.objects)
+    toks = ["1" if t == "one" and i and (toks[i - 1] in nouns or (
+        numbered and _counted(toks[i - 1]) and toks[i + 1:i + 2] != ["of"])) else t  # "one of you"
+        for i, t in enumerate(toks)]
     # "first open the cap": the order of steps, not the first of a kind
     toks = [t for i, t in enumerate(toks) if not (t == "first" and toks[i + 1:i + 2]
                                                   and _verb_word(toks[i + 1]))]
@@ -259,6 +262,13 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
         views[-1].before = sub in ("once", "when", "after", "until")
         views[-1].subordinate = sub is not None
     return views
+
+
+def _counted(word: str) -> bool:
+    """"handout one", where names are numbered: a noun and its number (not "the red one",
+    "the other one")."""
+    return word.isalpha() and word not in L.DESCRIBING and word not in STOP and \
+        word not in L.OTHER_WORDS and word not in L.ORDINALS and wordnet.knows(word)
 
 
 def _names_place(words: list[str], k: int, scorer: Scorer) -> bool:

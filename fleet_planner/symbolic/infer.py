@@ -51,6 +51,7 @@ from .spans import (
     MORE_TRANSPORT,
     OBJECT_PREPS,
     SOURCE_PREPS,
+    SPILL_WORDS,
     ClauseView,
     Scored,
     Span,
@@ -138,6 +139,8 @@ class Chooser:
         self.last_person: str | None = None  # the user a located person word named last
         self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
         self.dangling: list[str] = []  # objects the clause before left with nowhere to go
+        self.mentioned: list[str] = []  # every object the last clause naming some named
+        self.described: list[tuple[ClauseView, list[str]]] = []  # clauses that ask for nothing
         self.skills_here = {s for r in state.robots.values() for s in r.skills}
 
     # destinations
@@ -309,11 +312,19 @@ class Chooser:
             groups.insert(0, (None, dangling))
         self.clause_objects = [o for _, objs in groups for o in objs]
         if not groups and (view.pronoun or discourse.elliptic(view)) and self.previous:
-            groups = [(None, list(self.previous))]
+            # "the towel and the bathrobe are in the bathroom, I'd like both of them"
+            plural = set(view.tokens) & _PLURAL_PRONOUNS and len(self.mentioned) > 1
+            groups = [(None, list(self.mentioned if plural else self.previous))]
         elif groups and view.pronoun and self.previous and all(s.prep == "with" for s, _ in groups):
             groups = [(None, list(self.previous)), *groups]  # "bring it with some napkins"
         if not groups and view.skill == "wipe" and (spills := self._spills(view)):
             groups = [(None, spills)]  # "could one of you mop that up": the spill here
+        if view.verb is None and not view.skill:
+            self.described.append((view, [o for _, objs in groups for o in objs]))
+        if not groups and view.statement and (said := [s for s in view.spans if not s.person
+                                                       and s.obj_score >= OBJ_MATCH]):
+            self.previous = self.mentioned = [said[0].objects[0].name]  # "done with the clicker"
+            return
         if not groups:
             self._nothing(view)
             return
@@ -326,6 +337,14 @@ class Chooser:
                 self._goals(view, span, objs, own, others)
             if not _about_the_speaker(view, self.scorer.nouns):
                 self.previous = objs
+        if groups:
+            self.mentioned = [o for _, objs in groups for o in objs]
+        # the statement's own subject: "the sample tray under the hood is...", "cup 1 is..."
+        # (not "cutting the bread I left the blade")
+        subjects = [objs for s, objs in groups if s is not None and s.prep is None and s.index == 0
+                    and (view.tokens[0] in L.DETERMINERS or s.obj_score >= 0.9)]
+        if view.statement and subjects and not _about_the_speaker(view, self.scorer.nouns):
+            self.previous = subjects[0]  # "the sample tray under the hood is crusted. Give it a clean"
 
     def _nothing(self, view: ClauseView) -> None:
         """A clause that acts but names no object present: LoO for its best object phrase,
@@ -393,6 +412,9 @@ class Chooser:
         dest_conf = _confidence([Scored(name, score), *ranked], score) if why.startswith("named") else score
         for o in objs:
             goal = PlaceGoal(o, target.targets, target.label)
+            if any(g.object == o for g in self.places) and not why.startswith(_SAID):
+                continue  # "... could it be given to her": no default over a place said before
+            self._forget_place(o)  # said again later: the later place stands
             if self._holds(goal):
                 self.out.notes.append(f"{o} is already at {name}: that phrase says where it is")
                 self.held.append(goal)
@@ -402,6 +424,45 @@ class Chooser:
                                               span.obj_score if span else 1.0))
             self.places.append(goal)
             self.placed.add(o)
+
+    def implied(self) -> None:
+        """A complaint and no request ("the wine glass has water marks all over it", "there's a
+        sticky puddle on the dining table", "the cap is far too tight"): the skill that puts the
+        thing it is about right, on that thing. Only where nothing else was asked."""
+        for view, objs in self.described:
+            said = set(view.tokens)
+            named = {s.places[0].name for s in view.spans if s.place_score >= PLACE_MATCH}
+            spills = [o for o in objs if is_spill(o)] or (
+                [o for o in self.state.objects if is_spill(o) and
+                 self.state.workspace_of(self.state.where(o)) in named] if said & SPILL_WORDS else [])
+            things = [o for o in objs if not is_spill(o)][:1]
+            if spills:
+                skill, targets = "wipe", spills
+            elif things and said & L.DIRT_WORDS:
+                marks = bool(said & L.MARK_WORDS) and "polish" in self.skills_here
+                skill = "polish" if marks or "wipe" not in self.skills_here else "wipe"
+                targets = things
+            elif things and said & L.TIGHT_WORDS:
+                skill = "unscrew" if "unscrew" in self.skills_here else "open"
+                targets = things
+            elif things and "wrapped" in said:
+                skill, targets = "unwrap", things
+            else:
+                continue
+            for o in targets:
+                goal = SkillGoal(o, skill)
+                self.out.chosen.append(GoalChoice(goal, 0.6, 0.5, f"{' '.join(view.tokens)} -> {skill}"))
+                self.skills.append(goal)
+            self.out.notes.append(f"nothing is asked for: {skill} is what puts it right")
+            self.out.missing.clear()  # the phrase that named nothing was the complaint's
+            return
+
+    def _forget_place(self, obj: str) -> None:
+        """"the thermometer is due in pharmacy, and the blood sample, that one has to go to the
+        OR": an object given a place twice ends where it was sent last."""
+        self.places = [g for g in self.places if g.object != obj]
+        self.out.chosen = [c for c in self.out.chosen
+                           if not (isinstance(c.goal, PlaceGoal) and c.goal.object == obj)]
 
     def _too_heavy(self, objs: list[str], phrase: str, where: str) -> None:
         """"lift my suitcase out and put it by the door", no door here: no robot can move the
@@ -520,10 +581,15 @@ def _beside(view: ClauseView, span: Span) -> bool:
         span.place_score >= PLACE_MATCH
 
 def _recipient_pronoun(view: ClauseView) -> bool:
-    """"give her the clicker", "hand him one": the recipient is a person named before."""
+    """"give her the clicker", "hand him one", "could it be given to her": the recipient is a
+    person named before."""
     t = view.tokens
-    return any(w in _PERSON_PRONOUNS and i and L.verb_stem(t[i - 1]) in L.TO_REQUESTER_VERBS
-               for i, w in enumerate(t))
+    return any(w in _PERSON_PRONOUNS and i and (L.verb_stem(t[i - 1]) in L.TO_REQUESTER_VERBS or (
+        t[i - 1] == "to" and w != "them")) for i, w in enumerate(t))
+
+
+_SAID = ("named", "person", "the person")  # destinations the text gives, not defaults
+_PLURAL_PRONOUNS = L._w("them they both those these all")
 
 
 def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None,
@@ -549,6 +615,8 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                  and not s.person and not N.is_user(s.places[0].name)]
         chooser.last_place = named[-1] if named else chooser.last_place
     out = chooser.out
+    if not chooser.places and not chooser.skills and not chooser.actions and not chooser.held:
+        chooser.implied()
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
         out.notes.append("every goal the task names holds already")
     elif chooser.actions and not chooser.places and not chooser.skills and not out.missing:

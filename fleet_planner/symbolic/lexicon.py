@@ -34,8 +34,15 @@ SKILL_WORDS: dict[str, str] = {
 }
 # Adjectives that imply a gating skill on the thing they describe ("the locked drawer").
 STATE_SKILLS: dict[str, str] = {"locked": "unlock", "wrapped": "unwrap", "screwed": "unscrew"}
+# What is wrong with a thing, said as a complaint with no request, and the skill that puts it
+# right: "the wine glass has water marks all over it" (polish), "the cap is far too tight".
+MARK_WORDS = _w("marks marked fingerprints fingermarks smudges smudged smears smeared streaks "
+                "streaky spots spotty dull tarnished cloudy")
+DIRT_WORDS = MARK_WORDS | _w("dirty filthy grimy grubby mucky dusty dust crust crusty crusted sticky "
+                             "greasy grease gunk stained stains")
+TIGHT_WORDS = _w("tight stuck seized jammed")
 # The part a gating skill removes, when a task names the part: "take the wrapping off".
-PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil"),
+PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil", "film"),
               "unscrew": ("cap", "lid", "top", "screw", "screws"), "unlock": ("lock", "padlock", "latch")}
 # What a gating skill's object is usually called, when the text names the container instead.
 SKILL_OBJECT_WORDS: dict[str, tuple[str, ...]] = {
@@ -63,7 +70,7 @@ LOOKS = _w("small big little large tiny huge tall short long heavy red blue gree
            "white grey gray brown pink purple orange silver gold")
 DESCRIBING = LOOKS | _w("light old new clean dirty spare empty full broken wooden metal plastic glass")
 FILLER = _w("up down away back over again there here please now just too across along around round "
-            "offstage onstage upstairs downstairs")  # "shove the grand offstage into the wings"
+            "offstage onstage upstairs downstairs through yet")  # "shove the grand offstage into the wings"
 # said, not meant: never an object phrase ("yo toss me...", "um so basically...", "...ok lol")
 INTERJECTIONS = _w("yo hey hi hello hiya ok okay um umm uh uhh er erm hmm hmmm oh ah ahh lol omg "
                    "btw ugh yeah yep yup nope alright basically literally actually honestly "
@@ -110,6 +117,9 @@ def tokens(text: str) -> list[str]:
     # "it's", "lid's seized": is; "the chef's knife": a possessive, dropped
     text = re.sub(r"\b(it|that|there|here|what|where|who|he|she)['’]s\b", r"\1 is", text.lower())
     text = re.sub(r"\b(we|you|they)['’]re\b", r"\1 are", text)  # "we're out of tape"
+    text = re.sub(r"\bcan['’]t\b", "can not", re.sub(r"\bwon['’]t\b", "will not", text))
+    text = re.sub(r"\b(has|have|is|are|was|were|does|do|did|could|would|should)n['’]t\b", r"\1 not",
+                  text)  # "hasn't got": has not got
     text = re.sub(r"['’]s (seized|stuck|jammed|broken|empty|full|done|ready|gone|dead|locked|out|"
                   r"low|nearly|almost)\b", r" is \1", text)
     text = text.replace("'s ", " ").replace("’s ", " ")

@@ -230,7 +230,8 @@ def _verb_of(tok: str, skills: set[str]) -> tuple[str | None, str | None]:
         return stem, L.SKILL_WORDS[stem]
     if stem in L.TRANSPORT_VERBS or stem in MORE_TRANSPORT or tok in MORE_TRANSPORT:
         return stem, None
-    for cand in (tok, stem, tok.removesuffix("ing"), tok.removesuffix("e"), tok.removesuffix("s")):
+    for cand in (tok, stem, tok.removesuffix("ing"), tok.removesuffix("e"), tok.removesuffix("s"),
+                 tok.removesuffix("ing") + "e"):  # "needs tuning", "needs sterilising"
         if cand in ACTION_VERBS:
             return cand, cand
     return None, None
@@ -247,6 +248,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     quantified = False
 
     speaking = False  # after "I'm" / "I am" / "we are": the spans say where the speaker is
+    obliged = False  # after "has" / "is" before "to": an obligation, the next "to" no preposition
     recipient_at = -99  # where the verb's recipient ("pass me", "give her") was said
     at_recipient = False  # just said "to me"
     theme = False
@@ -273,6 +275,13 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         prev_verb = bool(view.verb) and prev != "" and L.verb_stem(prev) == view.verb
         nounish = tok in PERSON_WORDS or tok in L.STATE_SKILLS
         verb, skill = (None, None) if nounish else _verb_of(tok, skills)
+        if verb is None and view.verb == "give" and prev in _LIGHT and tok.isalpha() and \
+                tok not in nouns and wordnet.knows(tok, "verb"):
+            verb, skill = _dictionary_verb(tok, skills)  # "could it be given a good shake"
+        lacking = tok == "got" and tokens[max(0, i - 2):i] in (["has", "not"], ["have", "not"])
+        if lacking:
+            verb = skill = None  # "the pupil hasn't got handout two": a lack, so a want
+            view.need = True
         if skill in ACTION_VERBS and skill not in skills and i and prev not in VERB_LEAD | NEED_WORDS:
             verb = skill = None  # "ugly water spots": a noun here, not the action "water"
         imperative = tok == "read" and not view.need and tokens[i + 1:i + 2] and \
@@ -286,6 +295,16 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             words.clear()  # "could housekeeping bot iron the sheet": the robot, then its verb
             verb, skill = verb_of if (verb_of := _verb_of(tok, skills))[0] else \
                 _dictionary_verb(tok, skills)
+        elif verb is None and view.verb is None and prev in NEED_WORDS and tok.endswith("ing") and \
+                not words and wordnet.knows(tok, "verb") and (
+                    tokens[i + 1:i + 2] in ([],) or tokens[i + 1] in _AFTER_GERUND) and (
+                    tokens[max(0, i - 2)] in L.PRONOUNS or (view.spans and _a_thing(
+                        view.spans[-1].words[-1], nouns))):  # not "my hands need protecting"
+            # "it wants pruning back": the action asked for, a skill here or one nobody has
+            base = _wordnet_base(wordnet.default("verb"), tok)
+            verb, skill = _verb_of(base, skills)
+            verb, skill = (verb, skill) if verb is not None else _dictionary_verb(base, skills)
+            verb = verb if skill is not None else None  # "needs washing, so drop it in the sink"
         elif verb is None and view.verb is None and view.need and prev == "be" and \
                 tok.endswith("ed") and wordnet.knows(tok, "verb"):
             base = _wordnet_base(wordnet.default("verb"), tok)  # "the cup should be washed"
@@ -314,7 +333,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.subject_first = view.subject_first or 0 <= i - last_i <= 3
             if verb in L.DISPOSE_VERBS or (verb in ("take", "throw") and tokens[i + 1:i + 2] == ["out"]):
                 view.dispose = True
-        elif tok == "out" and prev in ("run", "is", "are"):
+        elif tok == "out" and prev in ("run", "is", "are", "been"):
             view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
             speaking = False  # "we're out of tape at rack A": where it is short, not who speaks
         elif (tok in L.STATE_SKILLS or tok in ("padlocked", "screwed")) and \
@@ -337,6 +356,21 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             elif view.spans:  # "on the printer no wait in the cupboard": the cupboard instead
                 view.spans.pop()
             prep = None
+        elif lacking:
+            close()
+            prep = None
+        elif tok in _OBLIGED and tokens[i + 1:i + 2] == ["to"] and (
+                words or view.spans or prev in ("it", "that", "this", "one", "they")):
+            view.need = True  # "the piano has to come off the stage", "each is to be stowed"
+            if close():
+                prep = None
+            obliged = True
+        elif tok == "to" and obliged:
+            obliged = False  # the infinitive's "to", no destination
+        elif tok == "due" and (words or view.spans):
+            view.need = True  # "the thermometer is due back in pharmacy"
+            if close():
+                prep = None
         elif tok in L.PREPS:
             close()
             prep = "to" if tok == "with" and prev in ("belong", "belongs", "go", "goes") else tok
@@ -358,9 +392,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             if close() or prep == "to":
                 prep = None  # "possible to have the drive": an infinitive, no preposition
             view.need = True
-        elif tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one") and \
-                prev not in _PLACE_PREPS:  # "those printouts next to it": where, not what
-            view.pronoun = True
+        elif (tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one") and
+              prev not in _PLACE_PREPS) or (tok == "one" and prev in ("that", "this") and i == 1):
+            view.pronoun = True  # "those printouts next to it": where, not what; "that one has to go"
             recipient_at = i if prev_verb and tok in _RECIPIENTS else recipient_at
         elif tok in ("should", "must") and tokens[i + 1:i + 2] == ["be"] and (words or view.spans):
             view.need = True  # "the paper should be on my desk": a wish, not a narration
@@ -463,6 +497,10 @@ _PLACE_PREPS = L._w("to beside near by next on onto under behind into in at")
 _COUNTS = L._w("two three four five six seven eight nine ten twenty dozen")  # "make ten copies"
 _QUANTIFIERS = L.PLURAL_QUANTIFIERS | L._w("no another")
 _PHRASE_ENDS = L._w("with in on from at of , . ? ! and")
+_OBLIGED = L._w("has have is are was were")
+_LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
+# what may follow "it wants pruning": no noun ("needs packing tape" asks for tape)
+_AFTER_GERUND = L.PREPS | L.FILLER | L._w(", . ! ? ; today now asap again first soon urgently")
 # words that pick one of several ("the other one", "the second one"), not describe it
 _PICKING = L.OTHER_WORDS | set(L.ORDINALS) | L._w("same last next previous left right top bottom "
                                                   "middle front back first final")
@@ -486,6 +524,9 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
         return False
     if i and tokens[i - 1] in L.DETERMINERS | _QUANTIFIERS:
         return False  # "is there any chance you could find it": a noun after a determiner
+    if tokens[i + 1:i + 2] and (tokens[i + 1].isdigit() or tokens[i + 1] in L.ORDINALS) and \
+            wordnet.knows(tok):
+        return False  # "handout one is too big": a noun and its number
     for j in (i + 1, i + 2):
         nxt = tokens[j] if j < len(tokens) else ""
         if nxt in _OBJECT_LEADS or nxt.isdigit() or nxt in _COUNTS:
@@ -522,6 +563,10 @@ def _dictionary_verb(tok: str, skills: set[str]) -> tuple[str, str | None]:
 def _wordnet_base(db: wordnet.WordNet | None, tok: str) -> str:
     forms = db.lemmas(tok) if db is not None else []
     return forms[0] if forms else tok
+
+
+def _a_thing(word: str, nouns: frozenset[str]) -> bool:
+    return word in nouns or wordnet.is_thing(wordnet.default(), [word], made=True)
 
 
 def _thing_has(tokens: list[str], i: int) -> bool:

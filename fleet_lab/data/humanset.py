@@ -18,7 +18,9 @@ two more after those that dev_h drove; `human/tasks_l.txt` (ALL held out, `heldo
 written after every change of that session and evaluated once; `human/tasks_m.txt` (ALL
 development, `dev_m.jsonl`) and `human/tasks_n.txt` (ALL held out, `heldout_n.jsonl`), two more
 such writers at the start of the next session, before its changes; `human/tasks_o.txt` (ALL
-development, `dev_o.jsonl`), harder styles, written after that session's first changes.
+development, `dev_o.jsonl`), harder styles, written after that session's first changes, and
+`human/tasks_p.txt` (ALL held out, `heldout_p.jsonl`), the same styles by another writer,
+evaluated once at the session's end.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -59,8 +61,8 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_i": ("tasks_i.txt", "humani"), "_j": ("tasks_j.txt", "humanj"),
            "_k": ("tasks_k.txt", "humank"), "_l": ("tasks_l.txt", "humanl"),
            "_m": ("tasks_m.txt", "humanm"), "_n": ("tasks_n.txt", "humann"),
-           "_o": ("tasks_o.txt", "humano")}  # file, id prefix
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n"}  # batches held out whole: no dev part, nothing tuned on them
+           "_o": ("tasks_o.txt", "humano"), "_p": ("tasks_p.txt", "humanp")}  # file, id prefix
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p"}  # batches held out whole: no dev part, nothing tuned on them
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o"}  # development whole (written to find failure classes)
 
 

@@ -405,6 +405,8 @@ def test_obligations_due_things_and_gerunds_after_a_need_are_requests():
     found = goals("the usb drive on the lectern needs sterilising. Could that be done?")[1]
     assert found.goals.describe() == ["sterilise:obj_usb_drive"]
     assert assess(STATE, found.goals).signal == "LoSError"
+    found = goals("cup 1 hasn't been varnished yet. That needs doing today.")[1]
+    assert assess(STATE, found.goals).signal == "LoSError"  # "that" is cup 1, "doing" the action
     # a lack said with a contraction is a want; "that one" is the thing said just before
     assert goals("the student in seat two hasn't got notes 2 yet. could it be given to her?")[0] == [
         "obj_notes_2@user#2"]
@@ -426,7 +428,7 @@ def test_a_complaint_with_no_request_asks_for_the_skill_that_puts_it_right():
     assert said("cup 2 is covered in dried crust, yuck") == ["wipe:obj_cup_2"]
     assert said("there's a sticky puddle on seat 1 where the kid sat") == ["wipe:obj_coffee_spill"]
     # the thing a statement is about, not one in its prepositional phrase, is "it"
-    assert said("cup 1 next to notes 2 is sticky. give it a wipe") == ["wipe:obj_cup_1"]
+    assert said("cup 1 next to the notes is sticky. give it a wipe") == ["wipe:obj_cup_1"]
 
 
 def test_what_a_statement_names_is_what_it_and_them_refer_to_later():
@@ -442,3 +444,20 @@ def test_what_a_statement_names_is_what_it_and_them_refer_to_later():
     # "given a good shake": the noun is the action, one nobody here has
     found = goals("could cup 2 be given a good shake to mix it?")[1]
     assert assess(STATE, found.goals).signal == "LoSError"
+
+
+def test_a_place_that_introduces_the_speakers_and_a_skill_word_describing_a_noun():
+    # "seat 1 here": the speakers are there, so what "we" lack goes there, not to user#1
+    assert goals("seat 1 here, we have run out of usb drives. There's one on the lectern")[0] == [
+        "obj_usb_drive@ws_seat_1"]
+    # "the wipe test sheet": a skill word before a noun describes it, no wipe is asked for
+    assert goals("for the wipe test demo: notes 1 from the shelf onto seat 2")[0] == [
+        "obj_notes_1@ws_seat_2"]
+
+
+def test_the_middle_and_the_last_of_numbered_places():
+    assert goals("the student in the last seat needs cup 1")[0] == ["obj_cup_1@user#2"]
+    rows = Site.model_validate({**SITE.model_dump(), "workspaces": [
+        *SITE.model_dump()["workspaces"], {"name": "ws_seat_3", "positions": ["position#9"]}]})
+    found = infer("put cup 2 on the middle seat", WorldState.build(rows, [HUMAN]), LEX)
+    assert found.goals.describe() == ["obj_cup_2@ws_seat_2"]

@@ -61,6 +61,7 @@ class Scorer:
         # "notes three" names notes 3; "all three lots of notes" counts them
         words = [L.ORDINALS.get(w, w) for k, w in enumerate(words)
                  if not (w in L.CARDINALS and k + 1 < len(words))]
+        words = _counted_from_ends(words, names)
         if any(w.isdigit() for w in words):  # "the second pile": the one numbered 2
             words = [w for w in words if w not in L.PARTITIVES] or words
         if not words or not names:
@@ -262,6 +263,19 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
         views[-1].before = sub in ("once", "when", "after", "until")
         views[-1].subordinate = sub is not None
     return views
+
+
+def _counted_from_ends(words: list[str], names: list[str]) -> list[str]:
+    """"the middle seat" of seats 1 to 3 is seat 2, "the last seat" seat 3."""
+    if not {"middle", "last"} & set(words):
+        return words
+    rest = {w for w in words if w not in ("middle", "last")}
+    numbers = sorted(int(ws[-1]) for n in names if (ws := name_words(n))[-1].isdigit()
+                     and rest & set(ws[:-1]))
+    if not numbers:
+        return words
+    middle = str(numbers[len(numbers) // 2]) if len(numbers) % 2 else "middle"
+    return [middle if w == "middle" else str(numbers[-1]) if w == "last" else w for w in words]
 
 
 def _counted(word: str) -> bool:

@@ -26,7 +26,16 @@ ranker is cached and opted in (ranker.py), it may replace a goal by a runner-up;
 calibrator is (calibration.py), the confidence is its probability that the goal set is right.
 
 An action no robot has, asked on nothing present ("vacuum under the bed"), is kept in
-`GoalSet.actions` (LoSError from feasibility), not taken for a missing object.
+`GoalSet.actions` (LoSError from feasibility), not taken for a missing object. An abstraction
+("we need the space") is never a missing object, and an object no robot can lift is LoL even
+when the place it should go is no place here.
+
+Requests that ask without a verb of moving: a shortage said of a place ("table two has no salt",
+"we're out of tape at rack A") sends the thing there; an obligation ("the piano has to come off
+the stage", "each is to be stowed in the bay", "is due back in pharmacy") is a request; a
+complaint that asks for nothing ("the wine glass has water marks all over it", "there's a sticky
+puddle on the table", "the cap is far too tight") asks for the skill that puts it right, where
+nothing else was asked. An object sent somewhere twice ends where it was sent last.
 """
 
 from __future__ import annotations
@@ -140,6 +149,8 @@ class Chooser:
         self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
         self.dangling: list[str] = []  # objects the clause before left with nowhere to go
         self.mentioned: list[str] = []  # every object the last clause naming some named
+        self.here: str | None = None  # "nurse station here, we have run out of needles"
+        self.header: str | None = None  # "for the display in the hall: the helmet and the axe"
         self.described: list[tuple[ClauseView, list[str]]] = []  # clauses that ask for nothing
         self.skills_here = {s for r in state.robots.values() for s in r.skills}
 
@@ -233,6 +244,8 @@ class Chooser:
             user, conf = self.person_user(view, person)
             if user is not None:
                 return user, conf, best, f"person {' '.join(person.words)!r}"
+        if view.requester and self.here and not set(view.tokens) & _ME:
+            return self.here, 0.8, best, "where the speakers said they are"
         if view.requester and self.requester:
             return self.requester, 0.9, best, "the requester"
         if view.dispose or view.verb == "clear":
@@ -244,6 +257,8 @@ class Chooser:
         fetch = view.need or view.verb in L.TO_REQUESTER_VERBS or view.verb in ("find", None, "rush")
         if view.verb is None and not view.need and all(is_spill(o) for o in objs):
             fetch = False  # "sticky juice all over the table": nobody fetches a spill
+        if self.header and view.verb is None and not view.requester:
+            return self.header, 0.7, best, "named place (the clause before)"
         if fetch and self.requester:
             return self.requester, 0.7, best, "fetched for the requester"
         return None, 0.0, best, ""
@@ -302,6 +317,10 @@ class Chooser:
             if s.person and not set(s.words) <= _PERSON_PRONOUNS:
                 user, conf = self.person_user(view, s)
                 self.last_person = user if conf >= 0.9 else self.last_person
+        if view.tokens[-1:] == ["here"] and len(view.spans) == 1 and view.verb is None and \
+                view.spans[0].place_score >= 0.9 and not N.is_user(view.spans[0].places[0].name):
+            self.here = view.spans[0].places[0].name  # "nurse station here": who is speaking
+            return
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
@@ -321,6 +340,14 @@ class Chooser:
             groups = [(None, spills)]  # "could one of you mop that up": the spill here
         if view.verb is None and not view.skill:
             self.described.append((view, [o for _, objs in groups for o in objs]))
+        header, self.header = self.header, None
+        if not groups and view.verb is None and not view.need and not view.statement and (
+                at := [s.places[0].name for s in view.spans if s.prep in AT_PREPS | DEST_PREPS
+                       and s.place_score >= 0.9 and not N.is_user(s.places[0].name)]):
+            self.header = at[-1]  # "for the open day display in the hall:" and then the list
+            return
+        if header and groups:
+            self.header = header  # for this clause's destination only
         if not groups and view.statement and (said := [s for s in view.spans if not s.person
                                                        and s.obj_score >= OBJ_MATCH]):
             self.previous = self.mentioned = [said[0].objects[0].name]  # "done with the clicker"
@@ -341,10 +368,14 @@ class Chooser:
             self.mentioned = [o for _, objs in groups for o in objs]
         # the statement's own subject: "the sample tray under the hood is...", "cup 1 is..."
         # (not "cutting the bread I left the blade")
-        subjects = [objs for s, objs in groups if s is not None and s.prep is None and s.index == 0
-                    and (view.tokens[0] in L.DETERMINERS or s.obj_score >= 0.9)]
-        if view.statement and subjects and not _about_the_speaker(view, self.scorer.nouns):
-            self.previous = subjects[0]  # "the sample tray under the hood is crusted. Give it a clean"
+        # (over a later phrase only when that one names its object less surely: "the bundle is
+        # locked in with the security tag: unlock it" means the tag)
+        subjects = [(s, objs) for s, objs in groups if s is not None and s.prep is None
+                    and s.index == 0 and (view.tokens[0] in L.DETERMINERS or s.obj_score >= 0.9)]
+        later = [s.obj_score for s, _ in groups[1:] if s is not None]
+        if view.statement and subjects and later and subjects[0][0].obj_score >= max(later) + 0.1 \
+                and not _about_the_speaker(view, self.scorer.nouns):
+            self.previous = subjects[0][1]  # "the sample tray under the hood is crusted. Give it a clean"
 
     def _nothing(self, view: ClauseView) -> None:
         """A clause that acts but names no object present: LoO for its best object phrase,
@@ -588,8 +619,9 @@ def _recipient_pronoun(view: ClauseView) -> bool:
         t[i - 1] == "to" and w != "them")) for i, w in enumerate(t))
 
 
-_SAID = ("named", "person", "the person")  # destinations the text gives, not defaults
+_SAID = ("named", "person", "the person", "the requester", "where the speakers")  # not defaults
 _PLURAL_PRONOUNS = L._w("them they both those these all")
+_ME = L._w("me i my mine myself")
 
 
 def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None,

@@ -17,7 +17,7 @@ from . import lexicon as L
 from . import wordnet
 
 PERSON_WORDS = L._w("""
-user users person people operator owner customer customers guest guests visitor patient him her
+user users person people operator owner customer customers guest guests visitor patient him her she he
 surgeon doctor nurse artist painter violinist soloist musician mechanic gardener chemist scientist
 librarian lecturer teacher presenter speaker student students captain firefighter firefighters crew
 worker workers supervisor boss manager waiter diner diners lady gentleman man woman flatmate colleague
@@ -393,7 +393,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 prep = None  # "possible to have the drive": an infinitive, no preposition
             view.need = True
         elif (tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one") and
-              prev not in _PLACE_PREPS) or (tok == "one" and prev in ("that", "this") and i == 1):
+              prev not in _PLACE_PREPS) or (tok == "one" and prev in ("that", "this") and i == 1) or (
+                tok in ("that", "this") and i == 0 and tokens[1:2] and tokens[1] in _SAID_OF):
             view.pronoun = True  # "those printouts next to it": where, not what; "that one has to go"
             recipient_at = i if prev_verb and tok in _RECIPIENTS else recipient_at
         elif tok in ("should", "must") and tokens[i + 1:i + 2] == ["be"] and (words or view.spans):
@@ -499,6 +500,7 @@ _QUANTIFIERS = L.PLURAL_QUANTIFIERS | L._w("no another")
 _PHRASE_ENDS = L._w("with in on from at of , . ? ! and")
 _OBLIGED = L._w("has have is are was were")
 _LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
+_SAID_OF = NEED_WORDS | _OBLIGED | L._w("goes can should must will belongs")  # "that needs doing"
 # what may follow "it wants pruning": no noun ("needs packing tape" asks for tape)
 _AFTER_GERUND = L.PREPS | L.FILLER | L._w(", . ! ? ; today now asap again first soon urgently")
 # words that pick one of several ("the other one", "the second one"), not describe it
@@ -597,6 +599,9 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns or prev in L.PREPS
                                or prev in ("any", "no", "more")):  # "drop it at returns"
         return True
+    if prev in L.DETERMINERS and tokens[i + 1:i + 2] and tokens[i + 1].isalpha() and \
+            tokens[i + 1] not in nouns | STOP | L.PREPS and wordnet.knows(tokens[i + 1]):
+        return True  # "for the open day display": a word describing a noun, no action
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS
 
 

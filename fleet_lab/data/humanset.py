@@ -62,7 +62,8 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_k": ("tasks_k.txt", "humank"), "_l": ("tasks_l.txt", "humanl"),
            "_m": ("tasks_m.txt", "humanm"), "_n": ("tasks_n.txt", "humann"),
            "_o": ("tasks_o.txt", "humano"), "_p": ("tasks_p.txt", "humanp")}  # file, id prefix
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p"}  # batches held out whole: no dev part, nothing tuned on them
+# batches held out whole: no dev part, nothing tuned on them
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p"}
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o"}  # development whole (written to find failure classes)
 
 

@@ -443,7 +443,8 @@ class Chooser:
         dest_conf = _confidence([Scored(name, score), *ranked], score) if why.startswith("named") else score
         for o in objs:
             goal = PlaceGoal(o, target.targets, target.label)
-            if any(g.object == o for g in self.places) and not why.startswith(_SAID):
+            said = why.startswith(_SAID) or (why == "the requester" and {"me", "us"} & set(view.tokens))
+            if any(g.object == o for g in self.places) and not said:
                 continue  # "... could it be given to her": no default over a place said before
             self._forget_place(o)  # said again later: the later place stands
             if self._holds(goal):
@@ -619,7 +620,7 @@ def _recipient_pronoun(view: ClauseView) -> bool:
         t[i - 1] == "to" and w != "them")) for i, w in enumerate(t))
 
 
-_SAID = ("named", "person", "the person", "the requester", "where the speakers")  # not defaults
+_SAID = ("named", "person", "the person", "where the speakers")  # places said, not defaults
 _PLURAL_PRONOUNS = L._w("them they both those these all")
 _ME = L._w("me i my mine myself")
 

@@ -359,6 +359,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif lacking:
             close()
             prep = None
+        elif tok in _RESTING and words and tokens[i + 1:i + 2] and tokens[i + 1] in L.PREPS:
+            close()  # "the spare cartridge sitting by the printer": where it is comes next
+            prep = None
         elif tok in _OBLIGED and tokens[i + 1:i + 2] == ["to"] and (
                 words or view.spans or prev in ("it", "that", "this", "one", "they")):
             view.need = True  # "the piano has to come off the stage", "each is to be stowed"
@@ -500,6 +503,7 @@ _QUANTIFIERS = L.PLURAL_QUANTIFIERS | L._w("no another")
 _PHRASE_ENDS = L._w("with in on from at of , . ? ! and")
 _OBLIGED = L._w("has have is are was were")
 _LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
+_RESTING = L._w("sitting lying standing sat lain stood kept stored resting waiting")
 _SAID_OF = NEED_WORDS | _OBLIGED | L._w("goes can should must will belongs")  # "that needs doing"
 # what may follow "it wants pruning": no noun ("needs packing tape" asks for tape)
 _AFTER_GERUND = L.PREPS | L.FILLER | L._w(", . ! ? ; today now asap again first soon urgently")

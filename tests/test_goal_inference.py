@@ -450,8 +450,8 @@ def test_a_place_that_introduces_the_speakers_and_a_skill_word_describing_a_noun
     # "seat 1 here": the speakers are there, so what "we" lack goes there, not to user#1
     assert goals("seat 1 here, we have run out of usb drives. There's one on the lectern")[0] == [
         "obj_usb_drive@ws_seat_1"]
-    # "the wipe test sheet": a skill word before a noun describes it, no wipe is asked for
-    assert goals("for the wipe test demo: notes 1 from the shelf onto seat 2")[0] == [
+    # "the open day": a skill word that is also an adjective describes the noun, no opening
+    assert goals("for the open day demo: notes 1 from the shelf onto seat 2")[0] == [
         "obj_notes_1@ws_seat_2"]
 
 

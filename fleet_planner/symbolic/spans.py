@@ -504,6 +504,7 @@ _PHRASE_ENDS = L._w("with in on from at of , . ? ! and")
 _OBLIGED = L._w("has have is are was were")
 _LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
 _RESTING = L._w("sitting lying standing sat lain stood kept stored resting waiting")
+_DESCRIBING_SKILLS = L._w("open clean dry empty")  # also adjectives ("a polish" is the action)
 _SAID_OF = NEED_WORDS | _OBLIGED | L._w("goes can should must will belongs")  # "that needs doing"
 # what may follow "it wants pruning": no noun ("needs packing tape" asks for tape)
 _AFTER_GERUND = L.PREPS | L.FILLER | L._w(", . ! ? ; today now asap again first soon urgently")
@@ -603,8 +604,9 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     if tokens[i] in nouns and (prev in L.DETERMINERS or prev in nouns or prev in L.PREPS
                                or prev in ("any", "no", "more")):  # "drop it at returns"
         return True
-    if prev in L.DETERMINERS and tokens[i + 1:i + 2] and tokens[i + 1].isalpha() and \
-            tokens[i + 1] not in nouns | STOP | L.PREPS and wordnet.knows(tokens[i + 1]):
+    if prev in L.DETERMINERS and tokens[i] in _DESCRIBING_SKILLS and tokens[i + 1:i + 2] and \
+            tokens[i + 1].isalpha() and tokens[i + 1] not in nouns | STOP | L.PREPS and \
+            wordnet.knows(tokens[i + 1]):
         return True  # "for the open day display": a word describing a noun, no action
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS
 

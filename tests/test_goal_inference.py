@@ -354,6 +354,8 @@ def test_shortages_complaints_colleagues_and_reasons_that_name_no_thing():
     # an object left without a place by its clause goes where the next one sends them both
     assert goals("tidy the shelf a bit, cup 1 and notes 2 can both go on seat 1")[0] == [
         "obj_cup_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
+    # the carried object is no phrase of its own clause ("bring it with ..." once crashed here)
+    assert "obj_notes_2@user#1" in goals("tidy the shelf a bit, cup 1. then bring it with notes 2")[0]
     # a noun after "any" is no verb, and an abstraction ("chance") is no missing thing
     found = goals("is there any chance one of you could find the stapler")[1]
     assert found.goals.missing == ("stapler",)

@@ -334,7 +334,8 @@ class Chooser:
             # "the towel and the bathrobe are in the bathroom, I'd like both of them"
             plural = set(view.tokens) & _PLURAL_PRONOUNS and len(self.mentioned) > 1
             groups = [(None, list(self.mentioned if plural else self.previous))]
-        elif groups and view.pronoun and self.previous and all(s.prep == "with" for s, _ in groups):
+        elif groups and view.pronoun and self.previous and all(
+                s is not None and s.prep == "with" for s, _ in groups):
             groups = [(None, list(self.previous)), *groups]  # "bring it with some napkins"
         if not groups and view.skill == "wipe" and (spills := self._spills(view)):
             groups = [(None, spills)]  # "could one of you mop that up": the spill here

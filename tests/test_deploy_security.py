@@ -233,7 +233,9 @@ def test_acl_robot_writes_only_its_own_keys(acl):
     assert (KEYS.robot_state("ro_dog1"), "dog") in states
     assert (KEYS.robot_state("ro_arm1"), "arm") in states
     assert all(p != "forged by ro_dog1" for _k, p in states), states
-    assert alive == [KEYS.robot_alive("ro_dog1")]  # not the token it declared for ro_arm1
+    # not the token it declared for ro_arm1; ro_dog1's own may come twice (history and live,
+    # or its undeclaration as the tokens close before the subscriber)
+    assert set(alive) == {KEYS.robot_alive("ro_dog1")}, alive
 
 
 def test_acl_only_the_planner_calls_robot_skills_and_robots_read_the_site(acl):

@@ -46,7 +46,7 @@ from typing import Any
 from protocol import names as N
 
 from ..world import WorldState
-from . import calibration, discourse, ranker, wordnet
+from . import calibration, complaints, discourse, ranker, wordnet
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .embeddings import Embedder
@@ -60,7 +60,6 @@ from .spans import (
     MORE_TRANSPORT,
     OBJECT_PREPS,
     SOURCE_PREPS,
-    SPILL_WORDS,
     ClauseView,
     Scored,
     Span,
@@ -385,12 +384,12 @@ class Chooser:
         acting = view.verb is not None or view.need
         phrases = [s for s in view.spans if s.prep in (None, "for", "of") and not s.person
                    and s.place_score < PLACE_MATCH]
+        # "any chance you could find the scissors": the scissors, not the chance
         things = [s for s in phrases if wordnet.is_thing(wordnet.default(), s.words[-1:])]
-        phrases = things or phrases  # "any chance you could find the scissors": the scissors
         if view.action and view.action not in self.skills_here and not view.statement:
             self.actions.append(view.action)
-        elif acting and phrases and wordnet.is_thing(wordnet.default(), phrases[0].words[-1:]):
-            self.out.missing.append(" ".join(phrases[0].words))
+        elif acting and things:
+            self.out.missing.append(" ".join(things[0].words))
         elif acting and phrases:  # "we need the space for the dancers": no thing to act on
             self.out.notes.append(f"{' '.join(phrases[0].words)!r} names no thing")
 
@@ -426,8 +425,7 @@ class Chooser:
         if name is None:
             unknown = [s for s in dest_spans if s.prep in DEST_PREPS - {"for"} and not s.person
                        and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH]
-            heavy = [o for o in objs if too_heavy_to_move(self.state, o)]
-            if skill is None and unknown and heavy == objs:
+            if skill is None and unknown and all(too_heavy_to_move(self.state, o) for o in objs):
                 self._too_heavy(objs, phrase, " ".join(unknown[-1].words))
             elif skill is None and unknown:  # "put the remote in the fridge", and no fridge here
                 self.out.missing.append(" ".join(unknown[-1].words))
@@ -459,29 +457,13 @@ class Chooser:
             self.placed.add(o)
 
     def implied(self) -> None:
-        """A complaint and no request ("the wine glass has water marks all over it", "there's a
-        sticky puddle on the dining table", "the cap is far too tight"): the skill that puts the
-        thing it is about right, on that thing. Only where nothing else was asked."""
+        """A complaint and no request: the skill that puts the thing it is about right, on that
+        thing (complaints.py). Only where nothing else was asked."""
         for view, objs in self.described:
-            said = set(view.tokens)
-            named = {s.places[0].name for s in view.spans if s.place_score >= PLACE_MATCH}
-            spills = [o for o in objs if is_spill(o)] or (
-                [o for o in self.state.objects if is_spill(o) and
-                 self.state.workspace_of(self.state.where(o)) in named] if said & SPILL_WORDS else [])
-            things = [o for o in objs if not is_spill(o)][:1]
-            if spills:
-                skill, targets = "wipe", spills
-            elif things and said & L.DIRT_WORDS:
-                marks = bool(said & L.MARK_WORDS) and "polish" in self.skills_here
-                skill = "polish" if marks or "wipe" not in self.skills_here else "wipe"
-                targets = things
-            elif things and said & L.TIGHT_WORDS:
-                skill = "unscrew" if "unscrew" in self.skills_here else "open"
-                targets = things
-            elif things and "wrapped" in said:
-                skill, targets = "unwrap", things
-            else:
+            found = complaints.remedy(view, objs, self.state, self.skills_here)
+            if found is None:
                 continue
+            skill, targets = found
             for o in targets:
                 goal = SkillGoal(o, skill)
                 self.out.chosen.append(GoalChoice(goal, 0.6, 0.5, f"{' '.join(view.tokens)} -> {skill}"))

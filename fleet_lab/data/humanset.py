@@ -20,7 +20,9 @@ development, `dev_m.jsonl`) and `human/tasks_n.txt` (ALL held out, `heldout_n.js
 such writers at the start of the next session, before its changes; `human/tasks_o.txt` (ALL
 development, `dev_o.jsonl`), harder styles, written after that session's first changes, and
 `human/tasks_p.txt` (ALL held out, `heldout_p.jsonl`), the same styles by another writer,
-evaluated once at the session's end.
+evaluated once at the session's end; `human/tasks_q.txt` (ALL development, `dev_q.jsonl`) and
+`human/tasks_r.txt` (ALL held out, `heldout_r.jsonl`), half everyday and half harder styles, two
+more such writers at the start of the session after that, before its changes were committed.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -61,10 +63,11 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_i": ("tasks_i.txt", "humani"), "_j": ("tasks_j.txt", "humanj"),
            "_k": ("tasks_k.txt", "humank"), "_l": ("tasks_l.txt", "humanl"),
            "_m": ("tasks_m.txt", "humanm"), "_n": ("tasks_n.txt", "humann"),
-           "_o": ("tasks_o.txt", "humano"), "_p": ("tasks_p.txt", "humanp")}  # file, id prefix
+           "_o": ("tasks_o.txt", "humano"), "_p": ("tasks_p.txt", "humanp"),
+           "_q": ("tasks_q.txt", "humanq"), "_r": ("tasks_r.txt", "humanr")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p"}
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o"}  # development whole (written to find failure classes)
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r"}
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q"}  # development whole (written to find failure classes)
 
 
 class HumanSetError(FleetError):

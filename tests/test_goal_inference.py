@@ -279,7 +279,8 @@ def test_spoken_wording_fillers_corrections_and_asides():
     # an aside after a comma says how things are, it asks for nothing
     assert goals("put notes 1 on seat 2, it is fragile")[0] == ["obj_notes_1@ws_seat_2"]
     # no apostrophes: where the speaker is, is no destination
-    assert goals("could you bring notes 1 to me im at seat 2")[0] == ["obj_notes_1@user#1"]
+    # "im at seat 2": the one asking stands where user#2 is, so that is where "me" is
+    assert goals("could you bring notes 1 to me im at seat 2")[0] == ["obj_notes_1@user#2"]
     assert goals("cup 2, give me under the lectern")[0] == ["obj_cup_2@user#1"]
     # a verbless step goes where the step before said; a number ends a name
     assert goals("1) notes 1 to seat 1 2) also cup 1 there")[0] == [
@@ -463,3 +464,81 @@ def test_the_middle_and_the_last_of_numbered_places():
         *SITE.model_dump()["workspaces"], {"name": "ws_seat_3", "positions": ["position#9"]}]})
     found = infer("put cup 2 on the middle seat", WorldState.build(rows, [HUMAN]), LEX)
     assert found.goals.describe() == ["obj_cup_2@ws_seat_2"]
+
+
+def _variant(moves: dict[str, str] | None = None, extra: tuple[dict, ...] = ()) -> WorldState:
+    """The test site with objects moved or added, and a robot that also unlocks, opens, pours
+    and folds."""
+    spec = SITE.model_dump()
+    spec["objects"] = [{**o, "position": (moves or {}).get(o["name"], o["position"])}
+                       for o in spec["objects"]]
+    spec["objects"] += list(extra)
+    skilled = RobotCard(name="ro_skilled", kind="human", workload=5000, position="position#1",
+                        skills=["moveto(name, position#x)", "pick(name)", "place(position#x)",
+                                "wipe(name)", "unlock(name)", "open(name)", "pour(name)",
+                                "foldsheet(name)"])
+    return WorldState.build(Site.model_validate(spec), [skilled])
+
+
+def test_a_noun_after_a_name_word_and_wanting_said_as_being_after_it():
+    # "my usb drive": the head of a compound after a determiner is no verb ("drive")
+    assert goals("the student in seat 2 needs my usb drive, it is on the lectern")[0] == [
+        "obj_usb_drive@user#2"]
+    assert goals("I was after notes 2. Somebody said it is on the shelf")[0] == ["obj_notes_2@user#1"]
+    # "put it in my hands when you've found it": to the requester, "found" is finding
+    assert goals("notes 1 is on the shelf, could you put it in my hands when you've found it?")[0] == [
+        "obj_notes_1@user#1"]
+
+
+def test_the_one_asking_is_the_user_standing_where_they_say_they_are():
+    assert goals("teacher said i can have notes 2, can the robot give it to me? im in seat 2")[0] == [
+        "obj_notes_2@user#2"]
+    # "she needs it": the person said before, not the one asking
+    assert goals("the student at seat 2 has a question. she needs notes 1 now")[0] == [
+        "obj_notes_1@user#2"]
+
+
+def test_a_place_or_a_person_asking_for_things_listed_next_and_there():
+    assert goals("seat 1 is asking for two things from the shelf: notes 1 and cup 2. "
+                 "Both should end up there.")[0] == ["obj_cup_2@ws_seat_1", "obj_notes_1@ws_seat_1"]
+    assert goals("the student at seat 2 wants both of them: notes 1 and cup 2")[0] == [
+        "obj_cup_2@user#2", "obj_notes_1@user#2"]
+    # "there": the place named last that is not where the thing already is
+    assert goals("seat 1 has been waiting all morning. There is cup 1 on the shelf. "
+                 "Get it over there")[0] == ["obj_cup_1@ws_seat_1"]
+
+
+def test_passive_needs_places_by_a_thing_and_they():
+    assert goals("cup 1 on the shelf is required in the OR")[0] == ["obj_cup_1@ws_operating_room"]
+    assert goals("could cup 2 be next to the usb drive?")[0] == ["obj_cup_2@ws_lectern"]
+    assert goals("both cups on the shelf are dirty. they go to seat 1")[0] == [
+        "obj_cup_1@ws_seat_1", "obj_cup_2@ws_seat_1"]
+    # a place after the thing fetched says where it is: never a missing destination
+    assert goals("fetch me notes 1 on the windowsill")[0] == ["obj_notes_1@user#1"]
+
+
+def test_a_plural_sent_where_one_of_them_already_is_moves_the_other():
+    state = _variant({"obj_cup_2": "position#4"})
+    assert infer("the cups go onto seat 1", state, LEX).goals.describe() == ["obj_cup_1@ws_seat_1"]
+
+
+def test_pleas_locks_opened_emptying_and_a_contracted_is():
+    state = _variant(extra=({"name": "obj_padlock", "position": "position#6", "weight": 200},
+                            {"name": "obj_sheet", "position": "position#7", "weight": 300}))
+
+    def said(task):
+        return infer(task, state, LEX).goals.describe()
+
+    assert said("I cannot get cup 1 open. Help?") == ["open:obj_cup_1"]
+    assert said("the padlock on the shelf, pop it open") == ["unlock:obj_padlock"]
+    assert said("cup 1 still has yesterday's coffee in it. It's to be emptied out.") == ["pour:obj_cup_1"]
+    assert said("Sheet's all crumpled. Fold it up neat.") == ["foldsheet:obj_sheet"]
+
+
+def test_what_the_speaker_will_do_is_no_goal_beside_what_they_ask_for():
+    described, found = goals("could you bring me notes 1, I need to sterilise it")
+    assert described == ["obj_notes_1@user#1"] and any("own action" in n for n in found.notes)
+    assert goals("I have to wipe cup 1, put it on seat 1 please")[0] == ["obj_cup_1@ws_seat_1"]
+    # alone, it is what is asked; and "I need you to" asks the robot
+    assert assess(STATE, goals("I need to sterilise notes 1")[1].goals).signal == "LoSError"
+    assert goals("I need you to wipe cup 1")[0] == ["wipe:obj_cup_1"]

@@ -67,7 +67,8 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_q": ("tasks_q.txt", "humanq"), "_r": ("tasks_r.txt", "humanr")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r"}
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q"}  # development whole (written to find failure classes)
+# development whole (written to find failure classes)
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q"}
 
 
 class HumanSetError(FleetError):

@@ -39,6 +39,10 @@ DEFINED_MIN, DEFINED_MARGIN, DEFINED_SCORE = 0.38, 0.12, 0.62
 # the development batches: no absent object's phrase there reached both); scored just above
 # OBJ_MATCH, so it is taken with a low confidence.
 RESEMBLED_MIN, RESEMBLED_MARGIN, RESEMBLED_SCORE = 0.35, 0.10, 0.61
+# An open compound ("memory stick": its head is a dictionary noun) needs more (calibrated on the
+# development batches: "piece of chalk" for the marker, an absent thing, stays below), and a head
+# that does not already point at that name (generated data: "gift bag" for the book pack).
+COMPOUND_MIN, COMPOUND_MARGIN = 0.44, 0.12
 
 
 class Scorer:
@@ -91,8 +95,11 @@ class Scorer:
         world"): someone's own words for a thing, so the name the sentence model finds closest
         names it when it stands clear of the rest. A dictionary noun unrelated to every name
         ("the kettle", "scisors") stays an absent thing."""
-        if wordnet.names_a_thing(words) or len(words[-1]) < 4 or words[-1] in _NO_THING:
+        compound = wordnet.open_compound(words)
+        if (wordnet.names_a_thing(words) or len(words[-1]) < 4) and not compound or \
+                words[-1] in _NO_THING:
             return ranked  # a pronoun ("she's in the engine bay") resembles nothing
+        least, margin = (COMPOUND_MIN, COMPOUND_MARGIN) if compound else (RESEMBLED_MIN, RESEMBLED_MARGIN)
         # the whole phrase, else its own word alone ("the projector clicker": the clicker)
         own = [w for w in words if len(words) > 1 and not wordnet.names_a_thing([w])]
         for k, phrase in enumerate([words, *([w] for w in own[-1:])]):
@@ -101,11 +108,19 @@ class Scorer:
                                                                      for n in names])[0]
             order = sorted(range(len(names)), key=lambda i: -sims[i])
             top, nxt = sims[order[0]], sims[order[1]]
-            if top >= RESEMBLED_MIN and top - nxt >= RESEMBLED_MARGIN:
+            if top >= least and top - nxt >= margin and not (compound and self._head_resembles(
+                    words, names, names[order[0]])):
                 best = names[order[0]]
                 out = [Scored(best, RESEMBLED_SCORE), *(c for c in ranked if c.name != best)]
                 return sorted(out, key=lambda c: -c.score)
         return ranked
+
+    def _head_resembles(self, words: list[str], names: list[str], best: str) -> bool:
+        """The compound's head alone points at the same name ("gift bag", "bag": the book pack):
+        a kind of that head, maybe absent; "memory stick" is no kind of stick."""
+        sims = self.embedder.similarity([words[-1]], [" ".join(name_words(n)) for n in names])[0]
+        top = max(range(len(names)), key=lambda i: sims[i])
+        return names[top] == best and sims[top] >= RESEMBLED_MIN
 
     def _by_definition(self, words: list[str], ranked: list[Scored]) -> list[Scored]:
         """A word for an object that neither its name nor WordNet's relations give ("a
@@ -141,6 +156,7 @@ class Scorer:
         head = span.words[-1] if span.words else ""
         # "Nurse Kim", "Dr Patel": a role or title, then a name that is no word
         span.person = (self.is_person(head) and not (span.theme and head not in PERSON_WORDS)) or (
+            head == "lead" and len(span.words) > 1) or (  # "the dock lead", "the shift lead"
             len(span.words) == 2 and self.is_person(span.words[0]) and head.isalpha()
             and head not in self.nouns and not wordnet.is_word(head))
         span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)

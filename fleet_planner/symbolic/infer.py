@@ -137,6 +137,7 @@ class Chooser:
             self.out.notes.append("'me' is taken to be on ws_ground (no requester or user given)")
         self.places: list[PlaceGoal] = []
         self.skills: list[SkillGoal] = []
+        self.own: list[SkillGoal | str] = []  # the speaker's own actions ("I need to scan them")
         self.actions: list[str] = []
         self.previous: list[str] = []
         self.clause_objects: list[str] = []  # every object the clause being read names
@@ -144,6 +145,7 @@ class Chooser:
         self.placed: set[str] = set()  # objects given a destination so far
         self.held: list[PlaceGoal] = []  # goals read from the text that hold already
         self.last_place: str | None = None  # the workspace named last: what "there" means
+        self.named_places: list[str] = []  # every workspace named so far, in order
         self.last_person: str | None = None  # the user a located person word named last
         self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
         self.dangling: list[str] = []  # objects the clause before left with nowhere to go
@@ -173,6 +175,8 @@ class Chooser:
         the only user, else the requester (low confidence: several users could be meant)."""
         if not self.users:
             return None, 0.0
+        if span is not None and set(span.words) <= _PERSON_PRONOUNS | _SUBJECTS and self.last_person:
+            return self.last_person, 0.8  # "the student in seat two ... she needs it now"
         own = [w for w in span.words if not self.scorer.is_person(w)] if span is not None else []
         if own:  # "engine bay crew": the words before the person word say where they are
             ranked = self.scorer.rank(own, self.scorer.spaces)
@@ -196,7 +200,10 @@ class Chooser:
         return self.requester, 0.45
 
     def _ranked_places(self, view: ClauseView, objs: list[str], spans: list[Span]) -> list[Scored]:
-        here = {self.state.workspace_of(self.state.where(o)) for o in objs}
+        # where they are now (all of them: "the papers ... into the cupboard" may be the ream
+        # standing there and the documents, which are not)
+        here = set.intersection(*({self.state.workspace_of(self.state.where(o))} for o in objs)) \
+            if objs else set()
         # "the gown and the pillow on the bed both away in the wardrobe": where one of the
         # clause's objects stands, when another place is named, says where it is for all
         beside = {self.state.workspace_of(self.state.where(o)) for o in self.clause_objects} - here
@@ -212,6 +219,12 @@ class Chooser:
                         and not N.is_position(c.name):
                     continue  # where it is now: a source phrase, not where it goes
                 ranked[c.name] = max(ranked.get(c.name, 0.0), c.score * weight)
+            if s.prep in _BY_A_THING and s.place_score < PLACE_MATCH and s.obj_score >= 0.8 and \
+                    s.objects[0].name not in objs:
+                # "could the can be next to the orchid": where that thing stands
+                ws = self.state.workspace_of(self.state.where(s.objects[0].name))
+                if ws is not None and ws not in here:
+                    ranked[ws] = max(ranked.get(ws, 0.0), 0.9 * s.obj_score)
         return sorted((Scored(n, v) for n, v in ranked.items()), key=lambda c: -c.score)
 
     def destination(self, view: ClauseView, objs: list[str], own: list[Span], others: list[Span]
@@ -222,7 +235,11 @@ class Chooser:
         if not best or best[0].score < PLACE_MATCH:
             best = self._ranked_places(view, objs, others) or best
         if (not best or best[0].score < PLACE_MATCH) and view.there and self.last_place:
-            return self.last_place, 0.8, best, "named place (there)"
+            # "out of paper at the printer; a pack is in the cupboard; get it over there": the
+            # place named last that is not where the thing already is
+            now = {self.state.workspace_of(self.state.where(o)) for o in objs}
+            there = next((p for p in reversed(self.named_places) if p not in now), self.last_place)
+            return there, 0.8, best, "named place (there)"
         person = next((s for s in view.spans if s.person), None)
         beneficiary = person is not None and person.prep == "for" and not any(
             s.index == person.index + 1 and s.prep in AT_PREPS for s in view.spans)
@@ -341,6 +358,19 @@ class Chooser:
         if view.verb is None and not view.skill:
             self.described.append((view, [o for _, objs in groups for o in objs]))
         header, self.header = self.header, None
+        if not groups and view.need and view.verb is None and view.spans and view.spans[0].prep is None \
+                and view.spans[0].place_score >= 0.9 and not view.spans[0].person and \
+                N.is_workspace(view.spans[0].places[0].name):
+            self.header = view.spans[0].places[0].name  # "the ward is asking for two things: ..."
+            self.last_place = self.header
+            self.named_places.append(self.header)
+            return
+        if not groups and view.need and view.verb is None and view.pronoun and (
+                person := next((s for s in view.spans if s.person), None)) is not None:
+            user, conf = self.person_user(view, person)
+            if user is not None and conf >= 0.9:
+                self.header = user  # "the librarian at the returns desk wants both of them: ..."
+                return
         if not groups and view.verb is None and not view.need and not view.statement and (
                 at := [s.places[0].name for s in view.spans if s.prep in AT_PREPS | DEST_PREPS
                        and s.place_score >= 0.9 and not N.is_user(s.places[0].name)]):
@@ -387,7 +417,7 @@ class Chooser:
         # "any chance you could find the scissors": the scissors, not the chance
         things = [s for s in phrases if wordnet.is_thing(wordnet.default(), s.words[-1:])]
         if view.action and view.action not in self.skills_here and not view.statement:
-            self.actions.append(view.action)
+            (self.own if view.own else self.actions).append(view.action)
         elif acting and things:
             self.out.missing.append(" ".join(things[0].words))
         elif acting and phrases:  # "we need the space for the dancers": no thing to act on
@@ -408,11 +438,12 @@ class Chooser:
                     goal = SkillGoal(goal.object, goal.skill, at_goal=True)
                 self.out.chosen.append(GoalChoice(goal, span.obj_score if span else 0.8, obj_conf,
                                                   phrase, alts))
-                self.skills.append(goal)
+                (self.own if view.own else self.skills).append(goal)
             here = {self.state.workspace_of(self.state.where(o)) for o in objs}
-            if not any(s.prep in DEST_PREPS and s.place_score >= 0.7 and s.places[0].name not in here
-                       for s in dest_spans):  # "the lock on the packing table, unlock it"
-                return
+            if skill == "pour" or not any(
+                    s.prep in DEST_PREPS and s.place_score >= 0.7 and s.places[0].name not in here
+                    for s in dest_spans):  # "the lock on the packing table, unlock it"
+                return  # (poured "into the sink" is where it is poured, not carried)
         objs = [o for o in objs if not is_spill(o)]  # a spill is wiped, never carried
         if not objs:
             return
@@ -423,8 +454,12 @@ class Chooser:
         if name is None and self._already_there(objs, dest_spans):
             return
         if name is None:
+            fetching = view.need or view.verb in L.TO_REQUESTER_VERBS
             unknown = [s for s in dest_spans if s.prep in DEST_PREPS - {"for"} and not s.person
-                       and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH]
+                       and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH
+                       # "fetch me the cup on the windowsill": where it is, no destination
+                       and not (fetching and span is not None and s.index == span.index + 1
+                                and s.prep in AT_PREPS)]
             if skill is None and unknown and all(too_heavy_to_move(self.state, o) for o in objs):
                 self._too_heavy(objs, phrase, " ".join(unknown[-1].words))
             elif skill is None and unknown:  # "put the remote in the fridge", and no fridge here
@@ -471,6 +506,20 @@ class Chooser:
             self.out.notes.append(f"nothing is asked for: {skill} is what puts it right")
             self.out.missing.clear()  # the phrase that named nothing was the complaint's
             return
+
+    def own_actions(self) -> None:
+        """What the speaker says they will do is no goal beside what they ask for ("bring the
+        documents over, I have to sign them"); alone ("I need to label notes 1"), it is asked."""
+        if not self.own:
+            return
+        if self.places or self.skills or self.actions or self.held:
+            done = {id(g) for g in self.own}
+            self.out.chosen = [c for c in self.out.chosen if id(c.goal) not in done]
+            said = [g if isinstance(g, str) else f"{g.skill} {g.object}" for g in self.own]
+            self.out.notes.append(f"the speaker's own action, not asked: {', '.join(said)}")
+            return
+        self.skills += [g for g in self.own if not isinstance(g, str)]
+        self.actions += [g for g in self.own if isinstance(g, str)]
 
     def _forget_place(self, obj: str) -> None:
         """"the thermometer is due in pharmacy, and the blood sample, that one has to go to the
@@ -526,13 +575,17 @@ class Chooser:
 
     def _skill(self, view: ClauseView, objs: list[str]) -> str | None:
         skill = view.skill
+        if skill is None and view.verb == "empty" and "pour" in self.skills_here and objs and \
+                not any(map(is_spill, objs)):
+            skill = "pour"  # "beaker one is to be emptied out": poured, where a robot pours
         if view.states:
             state_skill = {"padlocked": "unlock", "screwed": "unscrew"}.get(view.states[0]) or \
                 L.STATE_SKILLS.get(view.states[0])
             if skill in (None, "open") and state_skill:
                 skill = state_skill
-        if skill == "open" and self.locked:
-            skill = "unlock"
+        if skill == "open" and (self.locked or (objs and all(
+                set(name_words(o)) & LOCK_WORDS for o in objs) and "unlock" in self.skills_here)):
+            skill = "unlock"  # "pop the padlock open": opening a lock is unlocking it
         if view.dispose and any(map(is_spill, objs)):
             return "wipe"  # "clean up the spilled coffee"
         if skill is not None and skill not in self.skills_here and objs and all(map(is_spill, objs)):
@@ -572,6 +625,7 @@ class Chooser:
 
 
 _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
+_SUBJECTS = frozenset({"she", "he", "they"})
 
 
 def _about_the_speaker(view: ClauseView, nouns: frozenset[str]) -> bool:
@@ -589,6 +643,7 @@ def _possessed(view: ClauseView, span: Span) -> bool:
     return any(t[i] in ("my", "our") and t[i + 1] in span.words for i in range(len(t) - 1))
 
 _KEEPING = L._w("put place set leave keep store file shelve stack")
+_BY_A_THING = L._w("to beside near by next onto")
 
 def _beside(view: ClauseView, span: Span) -> bool:
     """"put it with the history books": where those stand, once the object is said ("it")."""
@@ -614,6 +669,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     scorer = Scorer(state, embedder)
     chooser = Chooser(state, scorer, requester)
     views = discourse.read(task, state, scorer, chooser.requester)
+    chooser.requester = _speaker(views, state, chooser)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
     # a noun phrase's first two words: "the cap", "the screw cap" (not the verb "shrink wrap")
     # or a sentence's first word before a copula ("Lid's seized": the lid; not "wrap it up")
@@ -628,9 +684,11 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
         # where "there" is: the place named last, the speaker's own too ("I'm moving to the
         # hood: bring the dropper there")
         named = [s.places[0].name for s in v.spans if s.place_score >= PLACE_MATCH
-                 and not s.person and not N.is_user(s.places[0].name)]
+                 and not s.person and not N.is_user(s.places[0].name) and s.prep not in SOURCE_PREPS]
         chooser.last_place = named[-1] if named else chooser.last_place
+        chooser.named_places += named
     out = chooser.out
+    chooser.own_actions()
     if not chooser.places and not chooser.skills and not chooser.actions and not chooser.held:
         chooser.implied()
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
@@ -650,6 +708,17 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     if out.chosen and (calibrator := calibration.load()) is not None:
         out.calibrated = calibrator.probability(out)
     return out
+
+
+def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> str | None:
+    """"im in seat 2": the one asking is the user standing where they say they are."""
+    said = {s.places[0].name for v in views for s in v.spans if s.speaker and s.place_score >= 0.9
+            and N.is_workspace(s.places[0].name)}
+    there = [u for u in chooser.users if state.workspace_of(state.user_position(u)) in said]
+    if len(said) == 1 and len(there) == 1 and there[0] != chooser.requester:
+        chooser.out.notes.append(f"the one asking says they are at {next(iter(said))}: {there[0]}")
+        return there[0]
+    return chooser.requester
 
 
 def _choices(out: Inference) -> list[list[str]]:

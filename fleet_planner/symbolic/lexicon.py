@@ -89,7 +89,7 @@ OTHER_WORDS = frozenset({"other", "another"})
 IRREGULAR = {"brought": "bring", "took": "take", "taken": "take", "gave": "give", "given": "give",
              "sent": "send", "threw": "throw", "thrown": "throw", "laid": "lay", "got": "get",
              "gotten": "get", "put": "put", "carried": "carry", "stored": "store", "moved": "move",
-             "placed": "place", "returned": "return", "delivered": "deliver"}
+             "placed": "place", "returned": "return", "delivered": "deliver", "found": "find"}
 CORRECTION = "_instead_"  # the token that a spoken self-correction becomes (see tokens())
 # Written shorthand for words ("->" is "to", "&" is "and") and titles whose dot ends no sentence.
 _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+]\s*"), " and "),
@@ -101,6 +101,11 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               # contractions typed without the apostrophe: "im at the easel", "wheres my key"
               (re.compile(r"\b(i)(m|ve)\b", re.IGNORECASE), r"\1 \2"),
               (re.compile(r"\b(where|what|there|that)s\b", re.IGNORECASE), r"\1 is"),
+              # "I can't get this jar open": a plea for help, so a need
+              (re.compile(r"\b(i|we) (?:can ?not|could not|am unable to|are unable to) (get|find|open)\b",
+                          re.IGNORECASE), r"please \2"),
+              # "put it in my hands", "into our hands": to the one asking
+              (re.compile(r"\b(?:in|into)\s+(?:my|our)\s+(?:own\s+)?hands?\b", re.IGNORECASE), " to me "),
               # a correction said on the fly: what follows replaces the phrase before it
               (re.compile(r"(?:,\s*)?\b(?:no,? wait|wait,? no|no,? sorry|or rather|scratch that|"
                           r"actually no|no no)\b,?", re.IGNORECASE), f" {CORRECTION} "),
@@ -121,7 +126,8 @@ def tokens(text: str) -> list[str]:
     text = re.sub(r"\b(has|have|is|are|was|were|does|do|did|could|would|should)n['’]t\b", r"\1 not",
                   text)  # "hasn't got": has not got
     text = re.sub(r"['’]s (seized|stuck|jammed|broken|empty|full|done|ready|gone|dead|locked|out|"
-                  r"low|nearly|almost)\b", r" is \1", text)
+                  r"low|nearly|almost|all|still|not|just|really|so|too|very|completely|totally|"
+                  r"always|never|missing|in|on|at|under|over|back)\b", r" is \1", text)
     text = text.replace("'s ", " ").replace("’s ", " ")
     for pattern, repl in _SHORTHAND:
         text = pattern.sub(repl, text)

@@ -174,6 +174,9 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
             out.append((None, []))  # "the orchid and the pot out to the patio, sun is nice"
         elif tok == "," and toks[i + 1:i + 2] == ["also"]:
             out.append((None, []))  # "give me the stapler, also the papers ... put near printer"
+        elif tok == "after" and toks[i - 1:i] in _BE and toks[i - 2:i - 1] in _PERSONAL and \
+                toks[i + 1:i + 2] and not is_verb(toks[i + 1]):
+            out[-1][1].append("want")  # "I was after the chemistry book": wanting it
         elif tok in SUBORDINATORS and _time_noun(toks[i + 1:i + 3], nouns):
             skip = i + 1  # "after rehearsal the sheet music goes back": a time, no clause
         elif tok in SUBORDINATORS and not after_that:
@@ -181,6 +184,10 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
         elif not (after_that or (tok in ("that", "this") and toks[i - 1:i] == ["after"])):
             out[-1][1].append(tok)
     return [(sub, [t for t in c if t != ","] if not _listing(c) else c) for sub, c in out if c]
+
+
+_BE = (["m"], ["am"], ["was"], ["were"], ["re"], ["are"], ["s"], ["is"])
+_PERSONAL = (["i"], ["we"], ["he"], ["she"], ["they"], ["you"])
 
 
 def _listing(toks: list[str]) -> bool:

@@ -28,7 +28,7 @@ dr mr mrs ms prof sir madam someone somebody anyone anybody everyone everybody
 """)
 NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
                   "have forgot missing run lacks requires require read asking wanting needing "
-                  "requesting requested requests looking short love see")
+                  "requesting requested requests looking short love see required")
 # Words after which an action verb is a verb, not a noun ("please water the plants", "to heat";
 # not "ugly water spots"): the start of a clause, politeness, a modal, a subject.
 VERB_LEAD = L._w("please pls plz kindly can could would will you to and then just also now first "
@@ -132,6 +132,7 @@ class ClauseView:
     before: bool = False  # "once it has been unwrapped": happens before the clause it qualifies
     subordinate: bool = False  # opened by once/when/after/before/until
     negated: bool = False  # "don't bring notes 1", "leave the cup where it is": not to be done
+    own: bool = False  # "I need to scan them", "I'd like to read it": the speaker's own action
 
 
 
@@ -320,6 +321,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         if verb is not None and not _noun_use(tokens, i, nouns):
             close()
             prep = None
+            view.own = view.own or (verb not in L.TRANSPORT_VERBS and _own_infinitive(tokens, i))
             if skill == tok and skill not in ACTION_VERBS and skill not in skills:
                 view.verb, view.action = verb, skill
             elif skill in ACTION_VERBS and skill not in skills and view.verb is not None:
@@ -395,7 +397,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             if close() or prep == "to":
                 prep = None  # "possible to have the drive": an infinitive, no preposition
             view.need = True
-        elif (tok in L.PRONOUNS and tok not in ("this", "that", "these", "those", "one") and
+        elif (tok in L.PRONOUNS | {"they"} and tok not in ("this", "that", "these", "those", "one") and
               prev not in _PLACE_PREPS) or (tok == "one" and prev in ("that", "this") and i == 1) or (
                 tok in ("that", "this") and i == 0 and tokens[1:2] and tokens[1] in _SAID_OF):
             view.pronoun = True  # "those printouts next to it": where, not what; "that one has to go"
@@ -464,6 +466,18 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
 
 
 _ROBOT_WORDS = L._w("bot bots robot robots arm arms drone drones dog dogs droid machine")
+
+
+_WANTING = L._w("need needs needed want wants wanted have has had like got going plan hope mean")
+_ASKED = L._w("you u someone somebody anyone anybody robot robots bot")
+
+
+def _own_infinitive(tokens: list[str], i: int) -> bool:
+    """"I need to scan them", "we'd like to rehearse it": what the speaker will do, once the
+    thing asked for is there (not "I need you to wipe it")."""
+    before = set(tokens[max(0, i - 5):i - 2])
+    return i >= 3 and tokens[i - 1] == "to" and tokens[i - 2] in _WANTING and \
+        bool(before & {"i", "we"}) and not before & _ASKED
 
 
 def _robot_asked(tokens: list[str], i: int, words: list[str]) -> bool:
@@ -608,6 +622,12 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
             tokens[i + 1].isalpha() and tokens[i + 1] not in nouns | STOP | L.PREPS and \
             wordnet.knows(tokens[i + 1]):
         return True  # "for the open day display": a word describing a noun, no action
+    modifier = tokens[i - 1] if i > 1 else ""
+    if i > 1 and tokens[i - 2] in L.DETERMINERS and modifier.isalpha() and \
+            modifier not in L.LOOKS | STOP | _LIGHT and (wordnet.knows(modifier) or modifier in nouns) \
+            and (tokens[i + 1:i + 2] in ([], [","], ["."], ["and"]) or tokens[i + 1] in L.PREPS) and \
+            _a_thing(tokens[i], nouns):
+        return True  # "needs my memory stick, it's...": the head of a compound, no verb
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS
 
 

@@ -250,6 +250,17 @@ def _names_a_thing(words: tuple[str, ...]) -> bool:
 
 
 
+def open_compound(words: list[str]) -> bool:
+    """A compound no dictionary lists whose last word is a noun it knows: "memory stick",
+    "felt pen", "whiteboard pen" (someone's name for a thing, which the head alone misnames);
+    not "a piece of chalk" or "the small kettle" (a known thing, described)."""
+    db = default()
+    while len(words) > 1 and (words[0] in L.PARTITIVES or words[0] in L.DESCRIBING):
+        words = words[1:]
+    return db is not None and len(words) > 1 and all(w.isalpha() for w in words) and \
+        not db.lemmas(" ".join(words)) and bool(db.lemmas(words[-1]))
+
+
 def _slips(word: str) -> set[str]:
     """A letter left out, doubled in, two swapped or a space left out (not one replaced: that
     makes other words: "clicker" is no "clinker")."""

@@ -22,7 +22,9 @@ development, `dev_o.jsonl`), harder styles, written after that session's first c
 `human/tasks_p.txt` (ALL held out, `heldout_p.jsonl`), the same styles by another writer,
 evaluated once at the session's end; `human/tasks_q.txt` (ALL development, `dev_q.jsonl`) and
 `human/tasks_r.txt` (ALL held out, `heldout_r.jsonl`), half everyday and half harder styles, two
-more such writers at the start of the session after that, before its changes were committed.
+more such writers at the start of the session after that, before its changes were committed;
+`human/tasks_s.txt` (ALL development, `dev_s.jsonl`) and `human/tasks_t.txt` (ALL held out,
+`heldout_t.jsonl`), the same mix, two more writers after that session's first changes.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -64,11 +66,12 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_k": ("tasks_k.txt", "humank"), "_l": ("tasks_l.txt", "humanl"),
            "_m": ("tasks_m.txt", "humanm"), "_n": ("tasks_n.txt", "humann"),
            "_o": ("tasks_o.txt", "humano"), "_p": ("tasks_p.txt", "humanp"),
-           "_q": ("tasks_q.txt", "humanq"), "_r": ("tasks_r.txt", "humanr")}  # file, id prefix
+           "_q": ("tasks_q.txt", "humanq"), "_r": ("tasks_r.txt", "humanr"),
+           "_s": ("tasks_s.txt", "humans"), "_t": ("tasks_t.txt", "humant")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r"}
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t"}
 # development whole (written to find failure classes)
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q"}
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s"}
 
 
 class HumanSetError(FleetError):

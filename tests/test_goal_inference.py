@@ -5,11 +5,12 @@ goals, unknown verbs, ties, spoken wording."""
 import pytest
 
 from fleet_planner.loop import InProcessExecutor, Mission, PlanningLoop
+from fleet_planner.symbolic import lexicon as L
 from fleet_planner.symbolic.backend import SymbolicBackend
 from fleet_planner.symbolic.embeddings import LexicalEmbedder, MiniLMEmbedder, minilm_installed
 from fleet_planner.symbolic.feasibility import assess
 from fleet_planner.symbolic.infer import infer
-from fleet_planner.symbolic.spans import correct
+from fleet_planner.symbolic.spans import clause_view, correct
 from fleet_planner.world import WorldState
 from protocol.site import RobotCard, Site
 
@@ -466,22 +467,25 @@ def test_the_middle_and_the_last_of_numbered_places():
     assert found.goals.describe() == ["obj_cup_2@ws_seat_2"]
 
 
-def _variant(moves: dict[str, str] | None = None, extra: tuple[dict, ...] = ()) -> WorldState:
-    """The test site with objects moved or added, and a robot that also unlocks, opens, pours
-    and folds."""
+def _variant(moves: dict[str, str] | None = None, extra: tuple[dict, ...] = (),
+             spaces: tuple[dict, ...] = ()) -> WorldState:
+    """The test site with objects moved or added (and workspaces), and a robot that also
+    unlocks, opens, pours and folds."""
     spec = SITE.model_dump()
+    spec["workspaces"] += list(spaces)
     spec["objects"] = [{**o, "position": (moves or {}).get(o["name"], o["position"])}
                        for o in spec["objects"]]
     spec["objects"] += list(extra)
     skilled = RobotCard(name="ro_skilled", kind="human", workload=5000, position="position#1",
                         skills=["moveto(name, position#x)", "pick(name)", "place(position#x)",
                                 "wipe(name)", "unlock(name)", "open(name)", "pour(name)",
-                                "foldsheet(name)"])
+                                "foldsheet(name)", "unscrew(name)", "unwrap(name)"])
     return WorldState.build(Site.model_validate(spec), [skilled])
 
 
 def test_a_noun_after_a_name_word_and_wanting_said_as_being_after_it():
-    # "my usb drive": the head of a compound after a determiner is no verb ("drive")
+    # "my memory stick": the head of a compound after a determiner is no verb
+    assert clause_view(L.tokens("the student needs my memory stick , it is here"), set()).verb is None
     assert goals("the student in seat 2 needs my usb drive, it is on the lectern")[0] == [
         "obj_usb_drive@user#2"]
     assert goals("I was after notes 2. Somebody said it is on the shelf")[0] == ["obj_notes_2@user#1"]
@@ -493,9 +497,10 @@ def test_a_noun_after_a_name_word_and_wanting_said_as_being_after_it():
 def test_the_one_asking_is_the_user_standing_where_they_say_they_are():
     assert goals("teacher said i can have notes 2, can the robot give it to me? im in seat 2")[0] == [
         "obj_notes_2@user#2"]
-    # "she needs it": the person said before, not the one asking
+    # "she needs it": the person said before, not the one asking (who has it already)
     assert goals("the student at seat 2 has a question. she needs notes 1 now")[0] == [
         "obj_notes_1@user#2"]
+    assert goals("the usb drive has her slides on it. she needs it now")[0] == ["obj_usb_drive@user#2"]
 
 
 def test_a_place_or_a_person_asking_for_things_listed_next_and_there():
@@ -532,6 +537,7 @@ def test_pleas_locks_opened_emptying_and_a_contracted_is():
     assert said("I cannot get cup 1 open. Help?") == ["open:obj_cup_1"]
     assert said("the padlock on the shelf, pop it open") == ["unlock:obj_padlock"]
     assert said("cup 1 still has yesterday's coffee in it. It's to be emptied out.") == ["pour:obj_cup_1"]
+    assert L.tokens("Bedsheet's all crumpled") == ["bedsheet", "is", "all", "crumpled"]
     assert said("Sheet's all crumpled. Fold it up neat.") == ["foldsheet:obj_sheet"]
 
 
@@ -542,3 +548,48 @@ def test_what_the_speaker_will_do_is_no_goal_beside_what_they_ask_for():
     # alone, it is what is asked; and "I need you to" asks the robot
     assert assess(STATE, goals("I need to sterilise notes 1")[1].goals).signal == "LoSError"
     assert goals("I need you to wipe cup 1")[0] == ["wipe:obj_cup_1"]
+
+
+def test_topics_adverbs_reported_needs_and_a_speaker_where_no_user_stands():
+    state = _variant(extra=({"name": "obj_bandage", "position": "position#7", "weight": 50},))
+
+    def said(task):
+        return infer(task, state, LEX).goals.describe()
+
+    # the part after a topic ("cup 1 on the shelf: the cap is ...") says which skill "get it off" is
+    assert said("cup 1 on the shelf: the cap is on far too tight. Get it off.") == ["unscrew:obj_cup_1"]
+    # "dusty" is no misspelt "dust", and "I keep sneezing" keeps nothing anywhere
+    assert said("cup 2 on the shelf is so dusty I keep sneezing") == ["wipe:obj_cup_2"]
+    # a kind of a rarer sense ("dressing": the medical one); "before it can be used": when, not what
+    assert said("the dressing on the shelf is still in its packaging. It has to be unwrapped "
+                "before it can be used on the patient") == ["unwrap:obj_bandage"]
+    # a reporting verb ends the phrase of the one who speaks
+    view = clause_view(L.tokens("the guest at table two says he still has no glass"), set())
+    assert [s.words for s in view.spans][:2] == [["guest"], ["table", "two"]]
+    assert goals("cup 1 currently held on the shelf is to be transferred to seat 1")[0] == [
+        "obj_cup_1@ws_seat_1"]
+    assert goals("the student at seat 2 says she still has no usb drive. Please hand her one.")[0] == [
+        "obj_usb_drive@user#2"]
+    # "im at seat 1", where no user stands: "me" is there
+    assert goals("could I have cup 1? im at seat 1")[0] == ["obj_cup_1@ws_seat_1"]
+
+
+def test_spills_said_of_a_place_topics_and_things_sent_first():
+    state = _variant(spaces=({"name": "ws_returns_desk", "positions": ["position#9"]},))
+
+    def said(task):
+        return infer(task, state, LEX).goals.describe()
+
+    # "now everything is sticky": the spill on the place said, not some thing there
+    assert said("somebody knocked a drink over on seat 1 and now everything is sticky, ugh") == [
+        "wipe:obj_coffee_spill"]
+    # "return it": to the workspace named for returns, when no one says to whom
+    assert said("I'm done with notes 2, return it for me please") == ["obj_notes_2@ws_returns_desk"]
+    # "Swapping the notes:": a topic, no action; "set it down there, and cup 2 with it"
+    assert goals("Swapping the notes: take notes 1 off the shelf and put it on seat 1")[0] == [
+        "obj_notes_1@ws_seat_1"]
+    assert goals("Cup 1 for seat 2 is up on the shelf. Set it down on seat 2, and notes 1 with it.")[0] == [
+        "obj_cup_1@ws_seat_2", "obj_notes_1@ws_seat_2"]
+    # what the speaker will do with a thing that is not here: the thing is what is missing
+    found = goals("is there any way to get me a pair of scissors? I need to cut this diagram out")[1]
+    assert assess(STATE, found.goals).signal == "LoOError"

@@ -200,7 +200,8 @@ _THEIRS = L._w("her his their")
 def _possessed_places(toks: list[str], state: WorldState, requester: str | None) -> list[str]:
     """"our table": the requester's own workspace when its name has that word; "her table"
     after "the lady at table two": the one named before with that word."""
-    mine = state.workspace_of(state.user_position(requester) or "") if requester else None
+    mine = requester if requester and N.is_workspace(requester) else \
+        state.workspace_of(state.user_position(requester) or "") if requester else None
     out = list(toks)
     for i, t in enumerate(toks[:-1]):
         noun = toks[i + 1]
@@ -244,6 +245,9 @@ def site_nouns(state: WorldState) -> frozenset[str]:
                      [f"{a} {b}" for ws in names for a, b in zip(ws, ws[1:], strict=False)])
 
 
+_MODALS = frozenset({"should", "could", "would", "please"})
+
+
 def views(task: str, state: WorldState, requester: str | None = None) -> list[ClauseView]:
     skills = {s for r in state.robots.values() for s in r.skills} - {"moveto", "pick", "place"}
     nouns = site_nouns(state)
@@ -251,6 +255,9 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     known = targets | ACTION_VERBS | PERSON_WORDS | STOP | NEED_WORDS | L.PREPS | L.POLITE
     known |= L.FILLER | L.PRONOUNS | {L.CORRECTION}
     known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
+    known |= L.DIRT_WORDS | L.TIGHT_WORDS | L.DESCRIBING  # "dusty" is no misspelt "dust"
+    # typed for "should", "could", "would": one edit from a word that says what is asked
+    targets = targets | _MODALS
     db = wordnet.default()
     toks = correct(L.tokens(_lettered(task, state)), known, targets, lambda t: bool(db and db.lemmas(t)))
     # "... so I can rinse it", "... if not, put it there": a new clause

@@ -13,6 +13,8 @@ from . import lexicon as L
 from .clauses import PLACE_MATCH
 from .spans import SPILL_WORDS, ClauseView, is_spill
 
+_EVERYTHING = L._w("everything everywhere all")
+
 
 def remedy(view: ClauseView, objs: list[str], state: WorldState, skills_here: set[str]
            ) -> tuple[str, list[str]] | None:
@@ -20,7 +22,9 @@ def remedy(view: ClauseView, objs: list[str], state: WorldState, skills_here: se
     when the clause complains of nothing a skill fixes."""
     said = set(view.tokens)
     spills = [o for o in objs if is_spill(o)]
-    if not spills and said & SPILL_WORDS:  # "a sticky puddle on the dining table": the one there
+    # "a sticky puddle on the dining table", "knocked the OJ over on the table and now everything
+    # is sticky": the spill there
+    if not spills and (said & SPILL_WORDS or (said & L.DIRT_WORDS and said & _EVERYTHING)):
         named = {s.places[0].name for s in view.spans if s.place_score >= PLACE_MATCH}
         spills = [o for o in state.objects if is_spill(o)
                   and state.workspace_of(state.where(o)) in named]

@@ -138,6 +138,7 @@ class Chooser:
         self.places: list[PlaceGoal] = []
         self.skills: list[SkillGoal] = []
         self.own: list[SkillGoal | str] = []  # the speaker's own actions ("I need to scan them")
+        self.asked = False  # some clause asks for a thing ("get me scissors, I need to cut...")
         self.actions: list[str] = []
         self.previous: list[str] = []
         self.clause_objects: list[str] = []  # every object the clause being read names
@@ -146,6 +147,7 @@ class Chooser:
         self.held: list[PlaceGoal] = []  # goals read from the text that hold already
         self.last_place: str | None = None  # the workspace named last: what "there" means
         self.named_places: list[str] = []  # every workspace named so far, in order
+        self.speaker_at: str | None = None  # "im in seat 3", where no user stands
         self.last_person: str | None = None  # the user a located person word named last
         self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
         self.dangling: list[str] = []  # objects the clause before left with nowhere to go
@@ -240,7 +242,9 @@ class Chooser:
             now = {self.state.workspace_of(self.state.where(o)) for o in objs}
             there = next((p for p in reversed(self.named_places) if p not in now), self.last_place)
             return there, 0.8, best, "named place (there)"
-        person = next((s for s in view.spans if s.person), None)
+        # "could someone clear our plates": the one asked to do it, no recipient
+        person = next((s for s in view.spans if s.person and not (
+            s.prep is None and set(s.words) <= _AGENTS)), None)
         beneficiary = person is not None and person.prep == "for" and not any(
             s.index == person.index + 1 and s.prep in AT_PREPS for s in view.spans)
         if best and best[0].score >= PLACE_MATCH and person is not None and not beneficiary:
@@ -258,12 +262,22 @@ class Chooser:
             return self.last_person, 0.8, best, "the person named before"
         if person is not None:
             user, conf = self.person_user(view, person)
+            others = [u for u in self.users if u != user]
+            if user == self.requester and len(others) == 1 and all(
+                    self.state.where(o) == self.state.user_position(user) for o in objs):
+                user, conf = others[0], 0.45  # "she needs it", and the one asking has it already
             if user is not None:
                 return user, conf, best, f"person {' '.join(person.words)!r}"
+        t = view.tokens
+        if view.verb in _NAMING_VERBS and not any(t[i:i + 2] in (["to", "me"], ["to", "us"]) for i in
+                                                  range(len(t))) and len(named := [
+                w.name for w in self.state.site.workspaces
+                if any(word.startswith(view.verb) for word in name_words(w.name))]) == 1:
+            return named[0], 0.7, best, "the place the verb names"  # "return it for me": returns desk
         if view.requester and self.here and not set(view.tokens) & _ME:
             return self.here, 0.8, best, "where the speakers said they are"
         if view.requester and self.requester:
-            return self.requester, 0.9, best, "the requester"
+            return self._mine(objs), 0.9, best, "the requester"
         if view.dispose or view.verb == "clear":
             dishes = any(w in CATEGORIES["dishes"] for o in objs for w in name_words(o))
             bins = self.scorer.rank(["dish", "sink"] if dishes else list(L.BIN_WORDS[:2]),
@@ -276,8 +290,16 @@ class Chooser:
         if self.header and view.verb is None and not view.requester:
             return self.header, 0.7, best, "named place (the clause before)"
         if fetch and self.requester:
-            return self.requester, 0.7, best, "fetched for the requester"
+            return self._mine(objs), 0.7, best, "fetched for the requester"
         return None, 0.0, best, ""
+
+    def _mine(self, objs: list[str]) -> str:
+        """Where "me" is: the requester, or the workspace they said they are at (unless what
+        they want already stands there: "notes 1, please. I am at the shelf")."""
+        at = self.speaker_at
+        if at and not any(self.state.workspace_of(self.state.where(o)) == at for o in objs):
+            return at
+        return self.requester  # type: ignore[return-value]
 
     # objects
     def objects_of(self, span: Span, view: ClauseView) -> list[Scored]:
@@ -316,7 +338,10 @@ class Chooser:
                 continue  # "take the screws out of it": the hinge is unscrewed, not the screws
             if _beside(view, s):
                 continue
-            better = s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score - 0.05
+            # "that ink cartridge sitting at the printer": a thing, however near the model puts
+            # it to a place that shares none of its words
+            better = s.obj_score >= OBJ_MATCH and (s.obj_score >= s.place_score - 0.05 or (
+                s.prep is None and s.index == 0 and not set(s.words) & set(name_words(s.places[0].name))))
             if better and (s.prep is None or (s.prep in OBJECT_PREPS and s.obj_score >= 0.7)):
                 out.append(s)
         if not out:  # "pour from one beaker to the other"
@@ -326,6 +351,7 @@ class Chooser:
         return out
 
     def clause(self, view: ClauseView) -> None:
+        self.asked = self.asked or (not view.own and (view.need or view.verb in L.TRANSPORT_VERBS))
         if view.negated:
             self.out.notes.append(f"not to be done: {' '.join(view.tokens)!r}")
             return
@@ -353,6 +379,11 @@ class Chooser:
         elif groups and view.pronoun and self.previous and all(
                 s is not None and s.prep == "with" for s, _ in groups):
             groups = [(None, list(self.previous)), *groups]  # "bring it with some napkins"
+        elif groups and view.pronoun and self.previous and groups[0][0] is not None and any(
+                s.prep in DEST_PREPS and s.place_score >= PLACE_MATCH for s in view.spans
+                if s.index < groups[0][0].index) and not set(self.previous) & set(groups[0][1]):
+            # "set it down on their table, and the salt with it": "it" is sent there first
+            groups = [(None, list(self.previous)), *groups]
         if not groups and view.skill == "wipe" and (spills := self._spills(view)):
             groups = [(None, spills)]  # "could one of you mop that up": the spill here
         if view.verb is None and not view.skill:
@@ -390,7 +421,8 @@ class Chooser:
             start = span.index + 1 if span is not None else 0
             own = [s for s in view.spans if start <= s.index < nxt and s not in spans]
             others = [s for s in view.spans if s not in spans and s not in own]
-            if not view.statement:
+            # "... before it can be used on the patient": when, not what, is said there
+            if not view.statement and not (view.subordinate and view.verb is None and not view.need):
                 self._goals(view, span, objs, own, others)
             if not _about_the_speaker(view, self.scorer.nouns):
                 self.previous = objs
@@ -512,7 +544,7 @@ class Chooser:
         documents over, I have to sign them"); alone ("I need to label notes 1"), it is asked."""
         if not self.own:
             return
-        if self.places or self.skills or self.actions or self.held:
+        if self.places or self.skills or self.actions or self.held or self.out.missing or self.asked:
             done = {id(g) for g in self.own}
             self.out.chosen = [c for c in self.out.chosen if id(c.goal) not in done]
             said = [g if isinstance(g, str) else f"{g.skill} {g.object}" for g in self.own]
@@ -626,6 +658,7 @@ class Chooser:
 
 _PERSON_PRONOUNS = frozenset({"her", "him", "them"})
 _SUBJECTS = frozenset({"she", "he", "they"})
+_AGENTS = frozenset({"someone", "somebody", "anyone", "anybody", "you"})
 
 
 def _about_the_speaker(view: ClauseView, nouns: frozenset[str]) -> bool:
@@ -643,6 +676,7 @@ def _possessed(view: ClauseView, span: Span) -> bool:
     return any(t[i] in ("my", "our") and t[i + 1] in span.words for i in range(len(t) - 1))
 
 _KEEPING = L._w("put place set leave keep store file shelve stack")
+_NAMING_VERBS = L._w("return recycle wash charge")  # a workspace may be named for them
 _BY_A_THING = L._w("to beside near by next onto")
 
 def _beside(view: ClauseView, span: Span) -> bool:
@@ -669,7 +703,9 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     scorer = Scorer(state, embedder)
     chooser = Chooser(state, scorer, requester)
     views = discourse.read(task, state, scorer, chooser.requester)
-    chooser.requester = _speaker(views, state, chooser)
+    if (speaker := _speaker(views, state, chooser)) != chooser.requester or chooser.speaker_at:
+        chooser.requester = speaker  # "my seat" is now theirs: read again
+        views = discourse.read(task, state, scorer, chooser.speaker_at or speaker)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
     # a noun phrase's first two words: "the cap", "the screw cap" (not the verb "shrink wrap")
     # or a sentence's first word before a copula ("Lid's seized": the lid; not "wrap it up")
@@ -677,9 +713,15 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                           if i and (v.tokens[i - 1] in L.DETERMINERS
                                     or (i > 1 and v.tokens[i - 2] in L.DETERMINERS))}
     said = L.tokens(task)
-    chooser.task_parts |= {t for i, t in enumerate(said) if (not i or said[i - 1] in ".?!,;")
+    chooser.task_parts |= {t for i, t in enumerate(said) if (not i or said[i - 1] in ".?!,;:")
                            and said[i + 1:i + 2] in (["is"], ["are"])}
-    for v in views:
+    # (and in a part the discourse reading folded into a topic: "the bottle: the cap is tight")
+    chooser.task_parts |= {t for i, t in enumerate(said) if i and said[i - 1] in L.DETERMINERS
+                           and said[i + 1:i + 2] in (["is"], ["are"])}
+    for k, v in enumerate(views):
+        if v.verb and v.tokens[0].endswith("ing") and v.verb not in L.TRANSPORT_VERBS and \
+                _gerund_of(v.tokens[0], v.verb) and any(w.verb for w in views[k + 1:]):
+            v.verb = v.skill = v.action = None  # "Swapping the wheel: take the tyre...": a topic
         chooser.clause(v)
         # where "there" is: the place named last, the speaker's own too ("I'm moving to the
         # hood: bring the dropper there")
@@ -710,6 +752,11 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     return out
 
 
+def _gerund_of(word: str, verb: str) -> bool:
+    db = wordnet.default("verb")
+    return L.verb_stem(word) == verb or bool(db and verb in db.lemmas(word))
+
+
 def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> str | None:
     """"im in seat 2": the one asking is the user standing where they say they are."""
     said = {s.places[0].name for v in views for s in v.spans if s.speaker and s.place_score >= 0.9
@@ -718,6 +765,9 @@ def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> st
     if len(said) == 1 and len(there) == 1 and there[0] != chooser.requester:
         chooser.out.notes.append(f"the one asking says they are at {next(iter(said))}: {there[0]}")
         return there[0]
+    if len(said) == 1 and not there and (chooser.requester is None or N.is_user(chooser.requester)) \
+            and (ws := next(iter(said))) != state.workspace_of(state.user_position(chooser.requester) or ""):
+        chooser.speaker_at = ws  # "im in seat 3": what is for them goes there (destination())
     return chooser.requester
 
 

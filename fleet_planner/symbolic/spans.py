@@ -318,6 +318,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             verb = skill = None  # "a cap that nobody can shift": what the cap is, no request
         if verb is not None and tok.endswith("ing") and prev in ("is", "are", "was", "were", "am"):
             verb = skill = None  # "it's getting cold": how things go, no request
+        if verb is not None and L.verb_stem(tok) in ("keep", "kept") and tokens[i + 1:i + 2] and \
+                tokens[i + 1].endswith("ing"):
+            verb = skill = None  # "I keep sneezing": goes on happening, nothing kept anywhere
         if verb is not None and not _noun_use(tokens, i, nouns):
             close()
             prep = None
@@ -442,6 +445,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             close()  # "notes 1 on seat 1 notes 2 on seat 2": a name after a number starts anew
             prep = None
             words.append(tok)
+        elif tok in L.REPORTING and words and tokens[i + 1:i + 2] and tokens[i + 1] in _HEARD_FROM:
+            close()  # "the guest at table two says he still has no glass": who speaks ends here
+            prep = None
         else:
             theme = theme or (not words and prep is None and 0 < i - recipient_at <= 2)
             words.append(tok)
@@ -468,6 +474,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
 _ROBOT_WORDS = L._w("bot bots robot robots arm arms drone drones dog dogs droid machine")
 
 
+_HEARD_FROM = L._w("he she they we i it there that the")
 _WANTING = L._w("need needs needed want wants wanted have has had like got going plan hope mean")
 _ASKED = L._w("you u someone somebody anyone anybody robot robots bot")
 
@@ -517,7 +524,8 @@ _QUANTIFIERS = L.PLURAL_QUANTIFIERS | L._w("no another")
 _PHRASE_ENDS = L._w("with in on from at of , . ? ! and")
 _OBLIGED = L._w("has have is are was were")
 _LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
-_RESTING = L._w("sitting lying standing sat lain stood kept stored resting waiting")
+_RESTING = L._w("sitting lying standing sat lain stood kept stored resting waiting held located situated "
+                   "hanging parked")
 _DESCRIBING_SKILLS = L._w("open clean dry empty")  # also adjectives ("a polish" is the action)
 _SAID_OF = NEED_WORDS | _OBLIGED | L._w("goes can should must will belongs")  # "that needs doing"
 # what may follow "it wants pruning": no noun ("needs packing tape" asks for tape)

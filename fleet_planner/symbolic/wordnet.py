@@ -320,8 +320,8 @@ def _described(db: WordNet, phrase: list[str], name: list[str]) -> bool:
 def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[float, str]:
     if db is None or not phrase or not name:
         return 0.0, ""
-    mine, whole = _senses(db, phrase)
-    mine = mine[:PHRASE_SENSES]
+    every, whole = _senses(db, phrase)
+    mine = every[:PHRASE_SENSES]
     theirs, exact = _senses(db, name)
     theirs = theirs if exact else theirs[:2]
     if not theirs:
@@ -338,7 +338,9 @@ def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[f
     mine_off = {s.offset for s in mine}
     if mine_off & {s.offset for s in theirs}:
         return SYNONYM, "same sense"
-    if mine_off & _closure(db, theirs, KIND_DEPTH):  # the phrase is a category of the object
+    # the phrase is a category of the object, in any of its senses: a bandage is a kind of
+    # "dressing" (the medical one, its fourth sense): only a real kind, never a rare synonym
+    if {s.offset for s in every} & _closure(db, theirs, KIND_DEPTH):
         return KIND, "a kind of it"
     if exact and {s.offset for s in theirs} & _closure(db, mine, 2):
         return NARROWER, "it is a kind of that"

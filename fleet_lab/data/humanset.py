@@ -24,7 +24,8 @@ evaluated once at the session's end; `human/tasks_q.txt` (ALL development, `dev_
 `human/tasks_r.txt` (ALL held out, `heldout_r.jsonl`), half everyday and half harder styles, two
 more such writers at the start of the session after that, before its changes were committed;
 `human/tasks_s.txt` (ALL development, `dev_s.jsonl`) and `human/tasks_t.txt` (ALL held out,
-`heldout_t.jsonl`), the same mix, two more writers after that session's first changes.
+`heldout_t.jsonl`), the same mix, two more writers after that session's first changes;
+`human/tasks_u.txt` (ALL development, `dev_u.jsonl`), the same mix, after its second round.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -67,11 +68,12 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_m": ("tasks_m.txt", "humanm"), "_n": ("tasks_n.txt", "humann"),
            "_o": ("tasks_o.txt", "humano"), "_p": ("tasks_p.txt", "humanp"),
            "_q": ("tasks_q.txt", "humanq"), "_r": ("tasks_r.txt", "humanr"),
-           "_s": ("tasks_s.txt", "humans"), "_t": ("tasks_t.txt", "humant")}  # file, id prefix
+           "_s": ("tasks_s.txt", "humans"), "_t": ("tasks_t.txt", "humant"),
+           "_u": ("tasks_u.txt", "humanu")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t"}
 # development whole (written to find failure classes)
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s"}
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u"}
 
 
 class HumanSetError(FleetError):

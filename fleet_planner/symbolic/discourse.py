@@ -154,7 +154,10 @@ def _merge(views: list[ClauseView]) -> list[ClauseView]:
         prev_objects = merged and any(s.obj_score >= OBJ_MATCH and s.obj_score >= s.place_score
                                       for s in merged[-1].spans)
         more = v.tokens[:1] in (["and"], ["also"]) and merged and merged[-1].verb is not None
-        if merged and verbless and (not has_objects or more or (
+        # (a bit with no object is a destination only of a clause that does or asks something:
+        # "I'm only visiting today. The small black thing with buttons..." is no place)
+        if merged and verbless and ((not has_objects and (merged[-1].verb or merged[-1].need
+                                                          or not merged[-1].statement)) or more or (
                 not prev_objects and merged[-1].verb and not elliptic(merged[-1]))):
             for s in v.spans:
                 s.index = len(merged[-1].spans)

@@ -36,6 +36,11 @@ the stage", "each is to be stowed in the bay", "is due back in pharmacy") is a r
 complaint that asks for nothing ("the wine glass has water marks all over it", "there's a sticky
 puddle on the table", "the cap is far too tight") asks for the skill that puts it right, where
 nothing else was asked. An object sent somewhere twice ends where it was sent last.
+
+Who asks and what they will do themselves: "im in seat 2" makes the user standing there the one
+asking (or, where no user stands, that place what "me" means); "I need to sign them", "I'd like
+to read it" is the speaker's own action, no goal beside what they ask for (a thing asked for
+that is absent is then the missing one); "she needs it" is the person named before.
 """
 
 from __future__ import annotations

@@ -634,7 +634,7 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     if i > 1 and tokens[i - 2] in L.DETERMINERS and modifier.isalpha() and \
             modifier not in L.LOOKS | STOP | _LIGHT and (wordnet.knows(modifier) or modifier in nouns) \
             and (tokens[i + 1:i + 2] in ([], [","], ["."], ["and"]) or tokens[i + 1] in L.PREPS) and \
-            _a_thing(tokens[i], nouns):
+            _a_thing(tokens[i], nouns) and wordnet.knows(tokens[i]):
         return True  # "needs my memory stick, it's...": the head of a compound, no verb
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS
 

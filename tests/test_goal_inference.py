@@ -479,7 +479,7 @@ def _variant(moves: dict[str, str] | None = None, extra: tuple[dict, ...] = (),
     skilled = RobotCard(name="ro_skilled", kind="human", workload=5000, position="position#1",
                         skills=["moveto(name, position#x)", "pick(name)", "place(position#x)",
                                 "wipe(name)", "unlock(name)", "open(name)", "pour(name)",
-                                "foldsheet(name)", "unscrew(name)", "unwrap(name)"])
+                                "foldsheet(name)", "unscrew(name)", "unwrap(name)", "polish(name)"])
     return WorldState.build(Site.model_validate(spec), [skilled])
 
 
@@ -593,3 +593,22 @@ def test_spills_said_of_a_place_topics_and_things_sent_first():
     # what the speaker will do with a thing that is not here: the thing is what is missing
     found = goals("is there any way to get me a pair of scissors? I need to cut this diagram out")[1]
     assert assess(STATE, found.goals).signal == "LoOError"
+
+
+def test_notices_pleas_that_are_no_action_and_those_said_before():
+    state = _variant()
+
+    def said(task):
+        return infer(task, state, LEX).goals.describe()
+
+    assert goals("please be advised that cup 1 on the shelf is to be taken to seat 1")[0] == [
+        "obj_cup_1@ws_seat_1"]
+    # "can't serve it like that" asks nothing: the complaint about the thing said does
+    assert said("there are water spots all over cup 1 on the shelf, can't serve in it like that") == [
+        "polish:obj_cup_1"]
+    assert goals("cup 1 is on the shelf and notes 2 is on the lectern. Both of those should be "
+                 "on seat 1, thanks")[0] == ["obj_cup_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
+    assert goals("we could do with cup 2 over here")[0] == ["obj_cup_2@user#1"]
+    # a noun after its describing words, or before "that", is no verb
+    assert clause_view(L.tokens("there is a ream, the big heavy pack"), set()).verb is None
+    assert clause_view(L.tokens("she needs the memory stick that is up there"), set()).verb is None

@@ -141,6 +141,8 @@ class Scorer:
         or a noun whose commonest sense is a kind of person, unless this site names a thing so."""
         if word in PERSON_WORDS or word.endswith(("ist", "ian")):
             return True
+        if word in L.DESCRIBING:
+            return False  # "the big heavy pack": no heavy (a villain, says the dictionary)
         return word not in self.nouns and wordnet.is_person(self.wordnet, word)
 
     def _kin(self, words: list[str], name: str) -> float:

@@ -532,6 +532,8 @@ class Chooser:
         """A complaint and no request: the skill that puts the thing it is about right, on that
         thing (complaints.py). Only where nothing else was asked."""
         for view, objs in self.described:
+            # "water spots all over that wine glass": the thing named surely, whatever the preposition
+            objs = objs or [s.objects[0].name for s in view.spans if s.obj_score >= 0.9 and not s.person]
             found = complaints.remedy(view, objs, self.state, self.skills_here)
             if found is None:
                 continue

@@ -104,6 +104,8 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               # "I can't get this jar open": a plea for help, so a need
               (re.compile(r"\b(i|we) (?:can ?not|could not|am unable to|are unable to) (get|find|open)\b",
                           re.IGNORECASE), r"please \2"),
+              # "we could do with that big blower": a want
+              (re.compile(r"\b(?:could|can) do with\b", re.IGNORECASE), " need "),
               # "put it in my hands", "into our hands": to the one asking
               (re.compile(r"\b(?:in|into)\s+(?:my|our)\s+(?:own\s+)?hands?\b", re.IGNORECASE), " to me "),
               # a correction said on the fly: what follows replaces the phrase before it

@@ -283,12 +283,13 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         if lacking:
             verb = skill = None  # "the pupil hasn't got handout two": a lack, so a want
             view.need = True
-        if skill in ACTION_VERBS and skill not in skills and i and prev not in VERB_LEAD | NEED_WORDS:
+        nouned = skill in ACTION_VERBS and skill not in skills and i and prev not in VERB_LEAD | NEED_WORDS
+        if nouned:
             verb = skill = None  # "ugly water spots": a noun here, not the action "water"
         imperative = tok == "read" and not view.need and tokens[i + 1:i + 2] and \
             (tokens[i + 1] in L.DETERMINERS or tokens[i + 1] in nouns) and (not i or prev in VERB_LEAD)
         # "read the novel to me": the action, not a need
-        if verb is None and view.verb is None and not view.spans and not words and \
+        if verb is None and view.verb is None and not view.spans and not words and not nouned and \
                 not view.subject_i and (imperative or _unknown_verb(tokens, i, nouns)):
             verb, skill = _dictionary_verb(tok, skills)  # "shred the documents", "shelve it"
         elif view.verb is None and words and _robot_asked(tokens, i, words) and tok.isalpha() and \
@@ -307,7 +308,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             verb, skill = (verb, skill) if verb is not None else _dictionary_verb(base, skills)
             verb = verb if skill is not None else None  # "needs washing, so drop it in the sink"
         elif verb is None and view.verb is None and view.need and prev == "be" and \
-                tok.endswith("ed") and wordnet.knows(tok, "verb"):
+                tok.endswith("ed") and tok not in _NOTICE and wordnet.knows(tok, "verb"):
             base = _wordnet_base(wordnet.default("verb"), tok)  # "the cup should be washed"
             verb, skill = _verb_of(base, skills)
             verb, skill = (verb, skill) if verb is not None else _dictionary_verb(base, skills)
@@ -318,6 +319,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             verb = skill = None  # "a cap that nobody can shift": what the cap is, no request
         if verb is not None and tok.endswith("ing") and prev in ("is", "are", "was", "were", "am"):
             verb = skill = None  # "it's getting cold": how things go, no request
+        if verb is not None and ((prev == "be" and tok in _NOTICE) or (
+                prev == "not" and tokens[i - 2:i - 1] in (["can"], ["could"]))):
+            verb = skill = None  # "please be advised that", "can't serve it like that": no action
         if verb is not None and L.verb_stem(tok) in ("keep", "kept") and tokens[i + 1:i + 2] and \
                 tokens[i + 1].endswith("ing"):
             verb = skill = None  # "I keep sneezing": goes on happening, nothing kept anywhere
@@ -405,7 +409,11 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 tok in ("that", "this") and i == 0 and tokens[1:2] and tokens[1] in _SAID_OF):
             view.pronoun = True  # "those printouts next to it": where, not what; "that one has to go"
             recipient_at = i if prev_verb and tok in _RECIPIENTS else recipient_at
-        elif tok in ("should", "must") and tokens[i + 1:i + 2] == ["be"] and (words or view.spans):
+        elif tok in ("these", "those") and (tokens[i + 1:i + 2] in ([],) or (
+                tokens[i + 1] not in nouns and not wordnet.knows(tokens[i + 1]))):
+            view.pronoun = True  # "both of those should be on stage" (not "those printouts")
+        elif tok in ("should", "must") and tokens[i + 1:i + 2] == ["be"] and (
+                words or view.spans or prev in L.PRONOUNS):  # "both of those should be on stage"
             view.need = True  # "the paper should be on my desk": a wish, not a narration
             if close():
                 prep = None
@@ -474,6 +482,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
 _ROBOT_WORDS = L._w("bot bots robot robots arm arms drone drones dog dogs droid machine")
 
 
+_NOTICE = L._w("advised informed notified reminded aware noted told")  # "please be advised that"
+_AFTER_NOUN = L.PREPS | L._w("that which is was ? ! please")  # "the memory stick that is up at the lectern"
 _HEARD_FROM = L._w("he she they we i it there that the")
 _WANTING = L._w("need needs needed want wants wanted have has had like got going plan hope mean")
 _ASKED = L._w("you u someone somebody anyone anybody robot robots bot")
@@ -630,10 +640,16 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
             tokens[i + 1].isalpha() and tokens[i + 1] not in nouns | STOP | L.PREPS and \
             wordnet.knows(tokens[i + 1]):
         return True  # "for the open day display": a word describing a noun, no action
+    j = i - 1
+    while j > 0 and tokens[j] in L.DESCRIBING:
+        j -= 1
+    if j < i - 1 and tokens[j] in L.DETERMINERS and wordnet.knows(tokens[i]) and \
+            (tokens[i + 1:i + 2] in ([], [","], ["."], ["and"]) or tokens[i + 1] in _AFTER_NOUN):
+        return True  # "the big heavy pack": a noun after its describing words
     modifier = tokens[i - 1] if i > 1 else ""
     if i > 1 and tokens[i - 2] in L.DETERMINERS and modifier.isalpha() and \
             modifier not in L.LOOKS | STOP | _LIGHT and (wordnet.knows(modifier) or modifier in nouns) \
-            and (tokens[i + 1:i + 2] in ([], [","], ["."], ["and"]) or tokens[i + 1] in L.PREPS) and \
+            and (tokens[i + 1:i + 2] in ([], [","], ["."], ["and"]) or tokens[i + 1] in _AFTER_NOUN) and \
             _a_thing(tokens[i], nouns) and wordnet.knows(tokens[i]):
         return True  # "needs my memory stick, it's...": the head of a compound, no verb
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS

@@ -7,7 +7,9 @@ clause's spans scored (clauses.Scorer), then what one clause says about another.
   ("lay the table: a plate and a mug"), a topic said before its verb ("the pot from the bench,
   put it in the shed"), the addressee ("Engine bay crew: extinguisher!"); time phrases dropped
   ("before the concert").
-- Clauses that only say something marked as statements ("... before it gets to the keyboard").
+- Clauses that only say something marked as statements ("... before it gets to the keyboard"),
+  a gerund that opens the task as its topic ("Swapping the wheel: take the tyre down...").
+- Where the speaker says they are ("im in seat 2"), for infer.py to tell who is asking.
 - References across clauses: "the other one", "everything from the shelf".
 """
 
@@ -16,7 +18,7 @@ from __future__ import annotations
 from protocol import names as N
 
 from ..world import WorldState
-from . import descriptions
+from . import descriptions, wordnet
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer, split_trailing_place
 from .clauses import views as clause_views
@@ -40,7 +42,29 @@ def read(task: str, state: WorldState, scorer: Scorer, requester: str | None) ->
     _resolve_others(views, state, scorer)
     for v in views:
         _resolve_everything(v, state)
+    _mark_topics(views)
     return views
+
+
+def speaker_place(views: list[ClauseView]) -> str | None:
+    """"im in seat 2", "I'm at the reading table": the one workspace the speaker says they are at."""
+    said = {s.places[0].name for v in views for s in v.spans if s.speaker and s.place_score >= 0.9
+            and N.is_workspace(s.places[0].name)}
+    return next(iter(said)) if len(said) == 1 else None
+
+
+def _mark_topics(views: list[ClauseView]) -> None:
+    """"Swapping the wheel: take the tyre down...": a gerund that opens the task, with a request
+    after it, is its topic, no action."""
+    for k, v in enumerate(views):
+        if v.verb and v.tokens[0].endswith("ing") and v.verb not in L.TRANSPORT_VERBS and \
+                _gerund_of(v.tokens[0], v.verb) and any(w.verb for w in views[k + 1:]):
+            v.verb = v.skill = v.action = None
+
+
+def _gerund_of(word: str, verb: str) -> bool:
+    db = wordnet.default("verb")
+    return L.verb_stem(word) == verb or bool(db and verb in db.lemmas(word))
 
 
 def _mark_statements(views: list[ClauseView]) -> None:

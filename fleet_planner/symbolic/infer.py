@@ -725,10 +725,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     # (and in a part the discourse reading folded into a topic: "the bottle: the cap is tight")
     chooser.task_parts |= {t for i, t in enumerate(said) if i and said[i - 1] in L.DETERMINERS
                            and said[i + 1:i + 2] in (["is"], ["are"])}
-    for k, v in enumerate(views):
-        if v.verb and v.tokens[0].endswith("ing") and v.verb not in L.TRANSPORT_VERBS and \
-                _gerund_of(v.tokens[0], v.verb) and any(w.verb for w in views[k + 1:]):
-            v.verb = v.skill = v.action = None  # "Swapping the wheel: take the tyre...": a topic
+    for v in views:
         chooser.clause(v)
         # where "there" is: the place named last, the speaker's own too ("I'm moving to the
         # hood: bring the dropper there")
@@ -759,21 +756,15 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     return out
 
 
-def _gerund_of(word: str, verb: str) -> bool:
-    db = wordnet.default("verb")
-    return L.verb_stem(word) == verb or bool(db and verb in db.lemmas(word))
-
-
 def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> str | None:
     """"im in seat 2": the one asking is the user standing where they say they are."""
-    said = {s.places[0].name for v in views for s in v.spans if s.speaker and s.place_score >= 0.9
-            and N.is_workspace(s.places[0].name)}
-    there = [u for u in chooser.users if state.workspace_of(state.user_position(u)) in said]
-    if len(said) == 1 and len(there) == 1 and there[0] != chooser.requester:
-        chooser.out.notes.append(f"the one asking says they are at {next(iter(said))}: {there[0]}")
+    ws = discourse.speaker_place(views)
+    there = [u for u in chooser.users if ws and state.workspace_of(state.user_position(u)) == ws]
+    if len(there) == 1 and there[0] != chooser.requester:
+        chooser.out.notes.append(f"the one asking says they are at {ws}: {there[0]}")
         return there[0]
-    if len(said) == 1 and not there and (chooser.requester is None or N.is_user(chooser.requester)) \
-            and (ws := next(iter(said))) != state.workspace_of(state.user_position(chooser.requester) or ""):
+    if ws and not there and (chooser.requester is None or N.is_user(chooser.requester)) \
+            and ws != state.workspace_of(state.user_position(chooser.requester) or ""):
         chooser.speaker_at = ws  # "im in seat 3": what is for them goes there (destination())
     return chooser.requester
 

@@ -550,7 +550,7 @@ def test_what_the_speaker_will_do_is_no_goal_beside_what_they_ask_for():
     assert goals("I need you to wipe cup 1")[0] == ["wipe:obj_cup_1"]
 
 
-def test_topics_adverbs_reported_needs_and_a_speaker_where_no_user_stands():
+def test_topics_reported_needs_and_a_speaker_where_no_user_stands():
     state = _variant(extra=({"name": "obj_bandage", "position": "position#7", "weight": 50},))
 
     def said(task):

@@ -150,7 +150,6 @@ class Chooser:
         self.locked = False  # the task says something is locked: "open it" means unlock
         self.placed: set[str] = set()  # objects given a destination so far
         self.held: list[PlaceGoal] = []  # goals read from the text that hold already
-        self.last_place: str | None = None  # the workspace named last: what "there" means
         self.named_places: list[str] = []  # every workspace named so far, in order
         self.speaker_at: str | None = None  # "im in seat 3", where no user stands
         self.last_person: str | None = None  # the user a located person word named last
@@ -161,6 +160,11 @@ class Chooser:
         self.header: str | None = None  # "for the display in the hall: the helmet and the axe"
         self.described: list[tuple[ClauseView, list[str]]] = []  # clauses that ask for nothing
         self.skills_here = {s for r in state.robots.values() for s in r.skills}
+
+    @property
+    def last_place(self) -> str | None:
+        """The workspace named last: what "there" means."""
+        return self.named_places[-1] if self.named_places else None
 
     # destinations
     def user_targets(self, user: str) -> frozenset[str]:
@@ -398,7 +402,6 @@ class Chooser:
                 and view.spans[0].place_score >= 0.9 and not view.spans[0].person and \
                 N.is_workspace(view.spans[0].places[0].name):
             self.header = view.spans[0].places[0].name  # "the ward is asking for two things: ..."
-            self.last_place = self.header
             self.named_places.append(self.header)
             return
         if not groups and view.need and view.verb is None and view.pronoun and (
@@ -719,19 +722,16 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)
                           if i and (v.tokens[i - 1] in L.DETERMINERS
                                     or (i > 1 and v.tokens[i - 2] in L.DETERMINERS))}
-    said = L.tokens(task)
-    chooser.task_parts |= {t for i, t in enumerate(said) if (not i or said[i - 1] in ".?!,;:")
-                           and said[i + 1:i + 2] in (["is"], ["are"])}
     # (and in a part the discourse reading folded into a topic: "the bottle: the cap is tight")
-    chooser.task_parts |= {t for i, t in enumerate(said) if i and said[i - 1] in L.DETERMINERS
-                           and said[i + 1:i + 2] in (["is"], ["are"])}
+    said = L.tokens(task)
+    chooser.task_parts |= {t for i, t in enumerate(said) if said[i + 1:i + 2] in (["is"], ["are"]) and (
+        not i or said[i - 1] in ".?!,;:" or said[i - 1] in L.DETERMINERS)}
     for v in views:
         chooser.clause(v)
         # where "there" is: the place named last, the speaker's own too ("I'm moving to the
         # hood: bring the dropper there")
         named = [s.places[0].name for s in v.spans if s.place_score >= PLACE_MATCH
                  and not s.person and not N.is_user(s.places[0].name) and s.prep not in SOURCE_PREPS]
-        chooser.last_place = named[-1] if named else chooser.last_place
         chooser.named_places += named
     out = chooser.out
     chooser.own_actions()

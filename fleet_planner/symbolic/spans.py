@@ -483,7 +483,8 @@ _ROBOT_WORDS = L._w("bot bots robot robots arm arms drone drones dog dogs droid 
 
 
 _NOTICE = L._w("advised informed notified reminded aware noted told")  # "please be advised that"
-_AFTER_NOUN = L.PREPS | L._w("that which is was ? ! please")  # "the memory stick that is up at the lectern"
+# what may follow a noun that ends its phrase: "the memory stick that is up at the lectern"
+_AFTER_NOUN = L.PREPS | L._w("that which is was ? ! please , . and")
 _HEARD_FROM = L._w("he she they we i it there that the")
 _WANTING = L._w("need needs needed want wants wanted have has had like got going plan hope mean")
 _ASKED = L._w("you u someone somebody anyone anybody robot robots bot")
@@ -640,18 +641,18 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
             tokens[i + 1].isalpha() and tokens[i + 1] not in nouns | STOP | L.PREPS and \
             wordnet.knows(tokens[i + 1]):
         return True  # "for the open day display": a word describing a noun, no action
-    j = i - 1
-    while j > 0 and tokens[j] in L.DESCRIBING:
-        j -= 1
-    if j < i - 1 and tokens[j] in L.DETERMINERS and wordnet.knows(tokens[i]) and \
-            (tokens[i + 1:i + 2] in ([], [","], ["."], ["and"]) or tokens[i + 1] in _AFTER_NOUN):
-        return True  # "the big heavy pack": a noun after its describing words
-    modifier = tokens[i - 1] if i > 1 else ""
-    if i > 1 and tokens[i - 2] in L.DETERMINERS and modifier.isalpha() and \
-            modifier not in L.LOOKS | STOP | _LIGHT and (wordnet.knows(modifier) or modifier in nouns) \
-            and (tokens[i + 1:i + 2] in ([], [","], ["."], ["and"]) or tokens[i + 1] in _AFTER_NOUN) and \
-            _a_thing(tokens[i], nouns) and wordnet.knows(tokens[i]):
-        return True  # "needs my memory stick, it's...": the head of a compound, no verb
+    if tokens[i + 1:i + 2] in ([],) or tokens[i + 1] in _AFTER_NOUN:
+        # a phrase ends here: "the big heavy pack", "my memory stick, it's...": its head, no verb
+        j = i - 1
+        while j > 0 and tokens[j] in L.DESCRIBING:
+            j -= 1
+        if j < i - 1 and tokens[j] in L.DETERMINERS and wordnet.knows(tokens[i]):
+            return True
+        modifier = tokens[i - 1] if i > 1 else ""
+        if i > 1 and tokens[i - 2] in L.DETERMINERS and modifier.isalpha() and \
+                modifier not in L.LOOKS | STOP | _LIGHT and (wordnet.knows(modifier) or modifier in nouns) \
+                and _a_thing(tokens[i], nouns) and wordnet.knows(tokens[i]):
+            return True
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS
 
 

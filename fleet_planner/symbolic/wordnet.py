@@ -238,8 +238,7 @@ def _names_a_thing(words: tuple[str, ...]) -> bool:
     db = default()
     if db is None or not words:
         return True  # without the dictionary, every phrase is taken for a name
-    while len(words) > 1 and (words[0] in L.PARTITIVES or words[0] in L.DESCRIBING):
-        words = words[1:]  # "a piece of chalk", "the small red kettle": chalk, a kettle
+    words = _undescribed(words)
     phrase = " ".join(words)
     if db.lemmas(phrase):
         return True
@@ -248,6 +247,12 @@ def _names_a_thing(words: tuple[str, ...]) -> bool:
     return len(phrase) >= 4 and any(db.lemmas(v) for v in _slips(phrase))
 
 
+def _undescribed(words: tuple[str, ...] | list[str]) -> tuple[str, ...]:
+    """"a piece of chalk", "the small red kettle": chalk, a kettle."""
+    words = tuple(words)
+    while len(words) > 1 and (words[0] in L.PARTITIVES or words[0] in L.DESCRIBING):
+        words = words[1:]
+    return words
 
 
 def open_compound(words: list[str]) -> bool:
@@ -255,8 +260,7 @@ def open_compound(words: list[str]) -> bool:
     "felt pen", "whiteboard pen" (someone's name for a thing, which the head alone misnames);
     not "a piece of chalk" or "the small kettle" (a known thing, described)."""
     db = default()
-    while len(words) > 1 and (words[0] in L.PARTITIVES or words[0] in L.DESCRIBING):
-        words = words[1:]
+    words = _undescribed(words)
     return db is not None and len(words) > 1 and all(w.isalpha() for w in words) and \
         not db.lemmas(" ".join(words)) and bool(db.lemmas(words[-1]))
 

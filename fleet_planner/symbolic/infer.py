@@ -14,7 +14,7 @@ Candidate goals are then enumerated per object span: the best objects (all withi
 plurals and categories) times the destinations this site has (every workspace, every user,
 the requester), each destination scored by the spans that name it (a destination preposition
 counts, a source preposition or a phrase naming where the object already is does not: that is
-where it is now). A clause with a skill verb gives skill goals instead (the robots' own skill
+where it is now; destinations.py). A clause with a skill verb gives skill goals instead (the robots' own skill
 names count as verbs; a verb for an action no robot here has gives a skill goal that
 feasibility answers with LoSError). Goals already holding at the start are never chosen: the
 next destination is, and a note says so.
@@ -54,12 +54,12 @@ from ..world import WorldState
 from . import calibration, complaints, discourse, ranker, wordnet
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
+from .destinations import PERSON_PRONOUNS, Destinations, kept_with
 from .embeddings import Embedder
 from .feasibility import too_heavy_to_move
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
 from .spans import (
     AT_PREPS,
-    CATEGORIES,
     DEST_PREPS,
     LOCK_WORDS,
     MORE_TRANSPORT,
@@ -130,7 +130,7 @@ def _confidence(ranked: list[Scored], chosen: float) -> float:
     return max(0.0, min(1.0, 0.3 + 2.5 * (chosen - nxt) + 0.3 * (chosen - OBJ_MATCH)))
 
 
-class Chooser:
+class Chooser(Destinations):
     def __init__(self, state: WorldState, scorer: Scorer, requester: str | None) -> None:
         self.state = state
         self.scorer = scorer
@@ -160,155 +160,6 @@ class Chooser:
         self.header: str | None = None  # "for the display in the hall: the helmet and the axe"
         self.described: list[tuple[ClauseView, list[str]]] = []  # clauses that ask for nothing
         self.skills_here = {s for r in state.robots.values() for s in r.skills}
-
-    @property
-    def last_place(self) -> str | None:
-        """The workspace named last: what "there" means."""
-        return self.named_places[-1] if self.named_places else None
-
-    # destinations
-    def user_targets(self, user: str) -> frozenset[str]:
-        return frozenset({self.state.user_position(user) or ""})
-
-    def ws_targets(self, ws: str) -> frozenset[str]:
-        spec = next(w for w in self.state.site.workspaces if w.name == ws)
-        return frozenset(spec.position_names)
-
-    def place_for(self, name: str) -> PlaceGoal | None:
-        if N.is_user(name):
-            return PlaceGoal("", self.user_targets(name), name) if name in self.users else None
-        if N.is_position(name):
-            return PlaceGoal("", frozenset({name}), name) if self.state.workspace_of(name) else None
-        return PlaceGoal("", self.ws_targets(name), name)
-
-    def person_user(self, view: ClauseView, span: Span | None) -> tuple[str | None, float]:
-        """A person word resolves to a user: the one standing where a nearby span says, else
-        the only user, else the requester (low confidence: several users could be meant)."""
-        if not self.users:
-            return None, 0.0
-        if span is not None and set(span.words) <= _PERSON_PRONOUNS | _SUBJECTS and self.last_person:
-            return self.last_person, 0.8  # "the student in seat two ... she needs it now"
-        own = [w for w in span.words if not self.scorer.is_person(w)] if span is not None else []
-        if own:  # "engine bay crew": the words before the person word say where they are
-            ranked = self.scorer.rank(own, self.scorer.spaces)
-            here = [u for u in self.users if ranked and ranked[0].score >= PLACE_MATCH
-                    and self.state.workspace_of(self.state.user_position(u)) == ranked[0].name]
-            if here:
-                return here[0], 0.9
-        if span is not None:
-            for s in view.spans[span.index + 1:span.index + 3]:
-                if s.prep in AT_PREPS and s.place_score >= PLACE_MATCH:
-                    ws = s.places[0].name
-                    here = [u for u in self.users
-                            if self.state.workspace_of(self.state.user_position(u)) == ws]
-                    if here:
-                        return here[0], 0.9
-        if len(self.users) == 1:
-            return self.users[0], 0.9
-        others = [u for u in self.users if u != self.requester]
-        if len(others) == 1 and span is not None and _possessed(view, span):
-            return others[0], 0.6  # "pass the knife to my colleague": not the one asking
-        return self.requester, 0.45
-
-    def _ranked_places(self, view: ClauseView, objs: list[str], spans: list[Span]) -> list[Scored]:
-        # where they are now (all of them: "the papers ... into the cupboard" may be the ream
-        # standing there and the documents, which are not)
-        here = set.intersection(*({self.state.workspace_of(self.state.where(o))} for o in objs)) \
-            if objs else set()
-        # "the gown and the pillow on the bed both away in the wardrobe": where one of the
-        # clause's objects stands, when another place is named, says where it is for all
-        beside = {self.state.workspace_of(self.state.where(o)) for o in self.clause_objects} - here
-        elsewhere = any(c.score >= PLACE_MATCH and c.name not in here | beside
-                        for s in spans if s.prep in DEST_PREPS for c in s.places[:1])
-        ranked: dict[str, float] = {}
-        for s in spans:
-            if s.prep in SOURCE_PREPS or s.prep == "not" or s.person or s.speaker:
-                continue
-            weight = 1.0 if s.prep in DEST_PREPS or _beside(view, s) else 0.85
-            for c in s.places:
-                if (c.name in here or (elsewhere and s.prep in AT_PREPS and c.name in beside)) \
-                        and not N.is_position(c.name):
-                    continue  # where it is now: a source phrase, not where it goes
-                ranked[c.name] = max(ranked.get(c.name, 0.0), c.score * weight)
-            if s.prep in _BY_A_THING and s.place_score < PLACE_MATCH and s.obj_score >= 0.8 and \
-                    s.objects[0].name not in objs:
-                # "could the can be next to the orchid": where that thing stands
-                ws = self.state.workspace_of(self.state.where(s.objects[0].name))
-                if ws is not None and ws not in here:
-                    ranked[ws] = max(ranked.get(ws, 0.0), 0.9 * s.obj_score)
-        return sorted((Scored(n, v) for n, v in ranked.items()), key=lambda c: -c.score)
-
-    def destination(self, view: ClauseView, objs: list[str], own: list[Span], others: list[Span]
-                    ) -> tuple[str | None, float, list[Scored], str]:
-        """(place name, score, runner-ups, why) for objects, from the spans that may name it:
-        those after the object phrase first, then the others of the clause."""
-        best = self._ranked_places(view, objs, own)
-        if not best or best[0].score < PLACE_MATCH:
-            best = self._ranked_places(view, objs, others) or best
-        if (not best or best[0].score < PLACE_MATCH) and view.there and self.last_place:
-            # "out of paper at the printer; a pack is in the cupboard; get it over there": the
-            # place named last that is not where the thing already is
-            now = {self.state.workspace_of(self.state.where(o)) for o in objs}
-            there = next((p for p in reversed(self.named_places) if p not in now), self.last_place)
-            return there, 0.8, best, "named place (there)"
-        # "could someone clear our plates": the one asked to do it, no recipient
-        person = next((s for s in view.spans if s.person and not (
-            s.prep is None and set(s.words) <= _AGENTS)), None)
-        beneficiary = person is not None and person.prep == "for" and not any(
-            s.index == person.index + 1 and s.prep in AT_PREPS for s in view.spans)
-        if best and best[0].score >= PLACE_MATCH and person is not None and not beneficiary:
-            user, conf = self.person_user(view, person)
-            if user is not None and self.state.workspace_of(self.state.user_position(user)) == best[0].name:
-                return user, conf, best, f"person {' '.join(person.words)!r} at {best[0].name}"
-        if best and best[0].score >= PLACE_MATCH:
-            name = best[0].name
-            if N.is_user(name):
-                return name, best[0].score, best[1:], "named user"
-            return name, best[0].score, best[1:], "named place"
-        if self.last_person and _recipient_pronoun(view) and (
-                person is None or set(person.words) <= _PERSON_PRONOUNS):
-            # "the kid in seat 2 wants the slideshow, give her the clicker"
-            return self.last_person, 0.8, best, "the person named before"
-        if person is not None:
-            user, conf = self.person_user(view, person)
-            others = [u for u in self.users if u != user]
-            if user == self.requester and len(others) == 1 and all(
-                    self.state.where(o) == self.state.user_position(user) for o in objs):
-                user, conf = others[0], 0.45  # "she needs it", and the one asking has it already
-            if user is not None:
-                return user, conf, best, f"person {' '.join(person.words)!r}"
-        t = view.tokens
-        if view.verb in _NAMING_VERBS and not any(t[i:i + 2] in (["to", "me"], ["to", "us"]) for i in
-                                                  range(len(t))) and len(named := [
-                w.name for w in self.state.site.workspaces
-                if any(word.startswith(view.verb) for word in name_words(w.name))]) == 1:
-            return named[0], 0.7, best, "the place the verb names"  # "return it for me": returns desk
-        if view.requester and self.here and not set(view.tokens) & _ME:
-            return self.here, 0.8, best, "where the speakers said they are"
-        if view.requester and self.requester:
-            return self._mine(objs), 0.9, best, "the requester"
-        if view.dispose or view.verb == "clear":
-            dishes = any(w in CATEGORIES["dishes"] for o in objs for w in name_words(o))
-            bins = self.scorer.rank(["dish", "sink"] if dishes else list(L.BIN_WORDS[:2]),
-                                    self.scorer.spaces)
-            if bins and bins[0].score >= PLACE_MATCH:
-                return bins[0].name, 0.8, bins[1:], "thrown away"
-        fetch = view.need or view.verb in L.TO_REQUESTER_VERBS or view.verb in ("find", None, "rush")
-        if view.verb is None and not view.need and all(is_spill(o) for o in objs):
-            fetch = False  # "sticky juice all over the table": nobody fetches a spill
-        if self.header and view.verb is None and not view.requester:
-            return self.header, 0.7, best, "named place (the clause before)"
-        if fetch and self.requester:
-            return self._mine(objs), 0.7, best, "fetched for the requester"
-        return None, 0.0, best, ""
-
-    def _mine(self, objs: list[str]) -> str:
-        """Where "me" is: the requester, or the workspace they said they are at (unless what
-        they want already stands there: "notes 1, please. I am at the shelf")."""
-        at = self.speaker_at
-        if at and not any(self.state.workspace_of(self.state.where(o)) == at for o in objs):
-            return at
-        return self.requester  # type: ignore[return-value]
 
     # objects
     def objects_of(self, span: Span, view: ClauseView) -> list[Scored]:
@@ -345,7 +196,7 @@ class Chooser:
                 continue
             if discourse.part_only(s):
                 continue  # "take the screws out of it": the hinge is unscrewed, not the screws
-            if _beside(view, s):
+            if kept_with(view, s):
                 continue
             # "that ink cartridge sitting at the printer": a thing, however near the model puts
             # it to a place that shares none of its words
@@ -365,7 +216,7 @@ class Chooser:
             self.out.notes.append(f"not to be done: {' '.join(view.tokens)!r}")
             return
         for s in view.spans:
-            if s.person and not set(s.words) <= _PERSON_PRONOUNS:
+            if s.person and not set(s.words) <= PERSON_PRONOUNS:
                 user, conf = self.person_user(view, s)
                 self.last_person = user if conf >= 0.9 else self.last_person
         if view.tokens[-1:] == ["here"] and len(view.spans) == 1 and view.verb is None and \
@@ -583,19 +434,6 @@ class Chooser:
                                               "is no place here)"))
             self.places.append(goal)
 
-    def _joint(self, view, span, objs, own, others, first):
-        """Object and destination chosen together: a near-tied object that the text sends
-        somewhere (it is not there yet) beats one with nowhere to go ("the confidential papers
-        ... in the cupboard": the documents, not the ream already in the cupboard)."""
-        best = (objs, *first)
-        for alt in span.objects[1:3]:
-            if alt.score < max(OBJ_MATCH, span.obj_score - 0.05):
-                break
-            found = self.destination(view, [alt.name], own, others)
-            if found[0] is not None and found[3].startswith("named"):
-                return ([alt.name], *found)
-        return best
-
     def _guards(self, view: ClauseView, objs: list[str]) -> None:
         """"from behind the locker lock": unlock the lock before the objects are picked."""
         for s in view.spans:
@@ -651,24 +489,11 @@ class Chooser:
         there = [o for o in spills if self.state.workspace_of(self.state.where(o)) in named]
         return there[:1] if len(there) == 1 else spills if len(spills) == 1 else []
 
-    def _already_there(self, objs: list[str], spans: list[Span]) -> bool:
-        """"leave the drive on the lectern" when it is on the lectern: nothing to do, said so."""
-        here = {self.state.workspace_of(self.state.where(o)) for o in objs}
-        named = [s.places[0].name for s in spans if s.prep in DEST_PREPS
-                 and s.place_score >= PLACE_MATCH and s.places[0].name in here]
-        for o in objs if named else []:
-            self.out.notes.append(f"{o} is already at {named[0]}")
-            self.held.append(PlaceGoal(o, self.ws_targets(named[0]), named[0]))
-        return bool(named)
-
     def _holds(self, goal: PlaceGoal) -> bool:
         info = self.state.objects.get(goal.object)
         return info is not None and info.held_by is None and self.state.where(goal.object) in goal.targets
 
 
-_PERSON_PRONOUNS = frozenset({"her", "him", "them"})
-_SUBJECTS = frozenset({"she", "he", "they"})
-_AGENTS = frozenset({"someone", "somebody", "anyone", "anybody", "you"})
 
 
 def _about_the_speaker(view: ClauseView, nouns: frozenset[str]) -> bool:
@@ -680,31 +505,8 @@ def _about_the_speaker(view: ClauseView, nouns: frozenset[str]) -> bool:
         not wordnet.is_thing(wordnet.default(), first.words[-1:], made=True)
 
 
-def _possessed(view: ClauseView, span: Span) -> bool:
-    """"my colleague", "our boss": a person of the speaker's, so someone else."""
-    t = view.tokens
-    return any(t[i] in ("my", "our") and t[i + 1] in span.words for i in range(len(t) - 1))
-
-_KEEPING = L._w("put place set leave keep store file shelve stack")
-_NAMING_VERBS = L._w("return recycle wash charge")  # a workspace may be named for them
-_BY_A_THING = L._w("to beside near by next onto")
-
-def _beside(view: ClauseView, span: Span) -> bool:
-    """"put it with the history books": where those stand, once the object is said ("it")."""
-    return span.prep == "with" and view.pronoun and view.verb in _KEEPING and \
-        span.place_score >= PLACE_MATCH
-
-def _recipient_pronoun(view: ClauseView) -> bool:
-    """"give her the clicker", "hand him one", "could it be given to her": the recipient is a
-    person named before."""
-    t = view.tokens
-    return any(w in _PERSON_PRONOUNS and i and (L.verb_stem(t[i - 1]) in L.TO_REQUESTER_VERBS or (
-        t[i - 1] == "to" and w != "them")) for i, w in enumerate(t))
-
-
 _SAID = ("named", "person", "the person", "where the speakers")  # places said, not defaults
 _PLURAL_PRONOUNS = L._w("them they both those these all")
-_ME = L._w("me i my mine myself")
 
 
 def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None,

@@ -25,7 +25,9 @@ evaluated once at the session's end; `human/tasks_q.txt` (ALL development, `dev_
 more such writers at the start of the session after that, before its changes were committed;
 `human/tasks_s.txt` (ALL development, `dev_s.jsonl`) and `human/tasks_t.txt` (ALL held out,
 `heldout_t.jsonl`), the same mix, two more writers after that session's first changes;
-`human/tasks_u.txt` (ALL development, `dev_u.jsonl`), the same mix, after its second round.
+`human/tasks_u.txt` (ALL development, `dev_u.jsonl`), the same mix, after its second round;
+`human/tasks_v.txt` (ALL development, `dev_v.jsonl`) and `human/tasks_w.txt` (ALL held out,
+`heldout_w.jsonl`), the same mix, two more writers at the start of the next session.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -69,11 +71,12 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_o": ("tasks_o.txt", "humano"), "_p": ("tasks_p.txt", "humanp"),
            "_q": ("tasks_q.txt", "humanq"), "_r": ("tasks_r.txt", "humanr"),
            "_s": ("tasks_s.txt", "humans"), "_t": ("tasks_t.txt", "humant"),
-           "_u": ("tasks_u.txt", "humanu")}  # file, id prefix
+           "_u": ("tasks_u.txt", "humanu"), "_v": ("tasks_v.txt", "humanv"),
+           "_w": ("tasks_w.txt", "humanw")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t"}
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w"}
 # development whole (written to find failure classes)
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u"}
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v"}
 
 
 class HumanSetError(FleetError):

@@ -612,3 +612,43 @@ def test_notices_pleas_that_are_no_action_and_those_said_before():
     # a noun after its describing words, or before "that", is no verb
     assert clause_view(L.tokens("there is a ream, the big heavy pack"), set()).verb is None
     assert clause_view(L.tokens("she needs the memory stick that is up there"), set()).verb is None
+
+
+def test_waste_words_as_a_destination_a_condition_at_a_place_and_a_kind_said_once():
+    state = _variant(spaces=({"name": "ws_bin", "positions": ["position#9"]},))
+
+    def said(task):
+        return infer(task, state, LEX).goals.describe()
+
+    # "chuck them in the rubbish": where waste goes, not where they stand ("on the shelf")
+    assert said("cup 1 and cup 2 on the shelf, chuck them both in the rubbish would ya") == [
+        "obj_cup_1@ws_bin", "obj_cup_2@ws_bin"]
+    # "it is stifling in the OR, we could do with ...": the place the need is at
+    assert goals("it is stifling in the operating room, we could do with cup 2")[0] == [
+        "obj_cup_2@ws_operating_room"]
+    assert goals("cup 2, stat")[0] == ["obj_cup_2@user#1"]  # "stat" is "at once", no place
+    # "notes number one on seat one, number two on seat two": notes 2, the kind said once
+    assert goals("notes number one on seat one, number two on seat two")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+    # "next to it": where the thing before was put
+    assert goals("take notes 1 off the shelf and lay it on seat 1, then put cup 1 next to it")[0] == [
+        "obj_cup_1@ws_seat_1", "obj_notes_1@ws_seat_1"]
+
+
+def test_where_a_thing_belongs_dirty_dishes_cleared_and_the_place_said_right_after_a_thing():
+    state = _variant(moves={"obj_cup_1": "position#4", "obj_cup_2": "position#3"},
+                     extra=({"name": "obj_dirty_plates", "position": "position#5", "weight": 300},),
+                     spaces=({"name": "ws_notes_rack", "positions": ["position#9"]},
+                             {"name": "ws_sink", "positions": ["position#10"]}))
+
+    def said(task):
+        return infer(task, state, LEX).goals.describe()
+
+    # "back where it belongs": the workspace whose name stands clearly nearest the thing's
+    assert said("notes 2 should go back where it belongs") == ["obj_notes_2@ws_notes_rack"]
+    # dishes dirty by name on a place: cleared to the sink, not wiped
+    assert said("seat 2 is still covered in dirty plates and the guests are complaining") == [
+        "obj_dirty_plates@ws_sink"]
+    assert said("chuck the dirty plates") == ["obj_dirty_plates@ws_sink"]
+    # "cup on the lectern, put on seat 1": of the cups, the one the place right after it holds
+    assert said("cup on the lectern, put on seat 1") == ["obj_cup_2@ws_seat_1"]

@@ -145,6 +145,8 @@ class Destinations:
             now = {self.state.workspace_of(self.state.where(o)) for o in objs}
             there = next((p for p in reversed(self.named_places) if p not in now), self.last_place)
             return there, 0.8, best, "named place (there)"
+        if (not best or best[0].score < PLACE_MATCH) and view.home and (home := self._home(objs)):
+            return home, 0.6, best, "where its kind is kept"
         # "could someone clear our plates": the one asked to do it, no recipient
         person = next((s for s in view.spans if s.person and not (
             s.prep is None and set(s.words) <= _AGENTS)), None)
@@ -182,10 +184,14 @@ class Destinations:
         if view.requester and self.requester:
             return self._mine(objs), 0.9, best, "the requester"
         if view.dispose or view.verb == "clear":
-            dishes = any(w in CATEGORIES["dishes"] for o in objs for w in name_words(o))
-            bins = self.scorer.rank(["dish", "sink"] if dishes else list(L.BIN_WORDS[:2]),
-                                    self.scorer.spaces)
-            if bins and bins[0].score >= PLACE_MATCH:
+            # "the paper cups in the bin": a waste word said sends even dishes to the bin
+            dishes = any(self.is_dish(o) for o in objs) and not set(view.tokens) & set(L.BIN_WORDS)
+            if dishes and (sink := self.washing_place()):
+                return sink, 0.8, best, "thrown away"
+            # each waste word on its own: "bin trash" as one phrase half-matches "ws_bin"
+            bins = max((self.scorer.rank([w], self.scorer.spaces) for w in L.BIN_WORDS[:2]),
+                       key=lambda r: r[0].score if r else 0.0)
+            if not dishes and bins and bins[0].score >= PLACE_MATCH:
                 return bins[0].name, 0.8, bins[1:], "thrown away"
         fetch = view.need or view.verb in L.TO_REQUESTER_VERBS or view.verb in ("find", None, "rush")
         if view.verb is None and not view.need and all(is_spill(o) for o in objs):
@@ -195,6 +201,26 @@ class Destinations:
         if fetch and self.requester:
             return self._mine(objs), 0.7, best, "fetched for the requester"
         return None, 0.0, best, ""
+
+    @staticmethod
+    def is_dish(obj: str) -> bool:
+        return any(w in CATEGORIES["dishes"] for w in name_words(obj))
+
+    def washing_place(self) -> str | None:
+        """Where used dishes go: the workspace named for dishes or a sink, if one is."""
+        ranked = self.scorer.rank(["dish", "sink"], self.scorer.spaces)
+        return ranked[0].name if ranked and ranked[0].score >= PLACE_MATCH else None
+
+    def _home(self, objs: list[str]) -> str | None:
+        """The workspace whose name stands clearly nearest to the things' names ("the chemistry
+        book" and the science shelf), other than where they are now."""
+        now = {self.state.workspace_of(self.state.where(o)) for o in objs}
+        words = [w for o in objs for w in name_words(o) if not w.isdigit()]
+        ranked = [c for c in self.scorer.rank(words, self.scorer.spaces) if c.name not in now]
+        if ranked and ranked[0].score >= HOME_MIN and (
+                len(ranked) == 1 or ranked[0].score - ranked[1].score >= HOME_MARGIN):
+            return ranked[0].name
+        return None
 
     def _mine(self, objs: list[str]) -> str:
         """Where "me" is: the requester, or the workspace they said they are at (unless what
@@ -243,6 +269,7 @@ def _possessed(view: ClauseView, span: Span) -> bool:
 _KEEPING = L._w("put place set leave keep store file shelve stack")
 _NAMING_VERBS = L._w("return recycle wash charge")  # a workspace may be named for them
 _BY_A_THING = L._w("to beside near by next onto")
+HOME_MIN, HOME_MARGIN = 0.3, 0.1  # "where it belongs": one workspace clearly nearest its name
 
 
 def kept_with(view: ClauseView, span: Span) -> bool:

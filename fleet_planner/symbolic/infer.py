@@ -65,6 +65,7 @@ from .spans import (
     MORE_TRANSPORT,
     OBJECT_PREPS,
     SOURCE_PREPS,
+    STOP,
     ClauseView,
     Scored,
     Span,
@@ -185,6 +186,9 @@ class Chooser(Destinations):
         sources = {s.places[0].name for s in view.spans if s.prep in SOURCE_PREPS | AT_PREPS
                    and s is not span and s.place_score >= PLACE_MATCH}
         there = [c for c in near if self.state.workspace_of(self.state.where(c.name)) in sources]
+        if len(there) > 1:  # "cloth by the sink, put on shelf": the place said right after it
+            after = {s.places[0].name for s in view.spans if s.index == span.index + 1}
+            there = [c for c in there if self.state.workspace_of(self.state.where(c.name)) in after]
         return there[:1] if len(near) > 1 and len(there) == 1 else span.objects[:1]
 
     def object_spans(self, view: ClauseView) -> list[Span]:
@@ -222,6 +226,12 @@ class Chooser(Destinations):
         if view.tokens[-1:] == ["here"] and len(view.spans) == 1 and view.verb is None and \
                 view.spans[0].place_score >= 0.9 and not N.is_user(view.spans[0].places[0].name):
             self.here = view.spans[0].places[0].name  # "nurse station here": who is speaking
+            return
+        if view.statement and view.tokens[:1] == ["it"] and view.tokens[1:2] in (["is"], ["s"]) and \
+                view.tokens[2:3] and view.tokens[2] not in L.PREPS | STOP and len(at := {
+                    s.places[0].name for s in view.spans if s.prep in ("in", "at")
+                    and s.place_score >= 0.9 and N.is_workspace(s.places[0].name)}) == 1:
+            self.here = at.pop()  # "it is stifling in the engine bay, we could do with the fan"
             return
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
@@ -388,6 +398,17 @@ class Chooser(Destinations):
         for view, objs in self.described:
             # "water spots all over that wine glass": the thing named surely, whatever the preposition
             objs = objs or [s.objects[0].name for s in view.spans if s.obj_score >= 0.9 and not s.person]
+            dirty = [o for o in objs if set(name_words(o)) & L.DIRT_WORDS and self.is_dish(o)]
+            if dirty and (sink := self.washing_place()) is not None and (
+                    target := self.place_for(sink)) is not None:
+                # "table one is still covered in dirty plates": they are cleared away, not wiped
+                for o in dirty:
+                    goal = PlaceGoal(o, target.targets, target.label)
+                    self.out.chosen.append(GoalChoice(goal, 0.6, 0.5, f"{' '.join(view.tokens)} -> cleared"))
+                    self.places.append(goal)
+                self.out.notes.append(f"nothing is asked for: clearing them to {sink} puts it right")
+                self.out.missing.clear()
+                return
             found = complaints.remedy(view, objs, self.state, self.skills_here)
             if found is None:
                 continue

@@ -20,7 +20,7 @@ TO_REQUESTER_VERBS = _w("bring fetch get grab hand give pass deliver retrieve re
 # The words that mean a derived form of a name word: "dripped" ~ drip, "chem" ~ chemistry.
 DERIVED_SUFFIXES = ("ed", "ped", "ted", "ing", "ping", "er", "s", "es", "y")
 # Verbs whose default destination is a bin-like place ("throw away the can").
-DISPOSE_VERBS = _w("dump throw toss dispose discard bin trash")
+DISPOSE_VERBS = _w("dump throw toss dispose discard bin trash chuck ditch")
 BIN_WORDS = ("bin", "trash", "garbage", "waste", "recycling", "dustbin", "rubbish")
 
 # Object skills by the words that ask for them.

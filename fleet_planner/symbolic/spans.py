@@ -66,7 +66,7 @@ LOCK_WORDS = L._w("lock padlock latch")
 STOP = (L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.INTERJECTIONS | L.POLITE | L.PRONOUNS
         | L.REQUESTER_WORDS
         | L._w("is are was were be been being should must has have had will would can could "
-               "may might do does did not no yes if so asap please pls thanks thank sorry mean "
+               "may might do does did not no yes if so asap stat pronto please pls thanks thank sorry mean "
                "think there here where what which who whose why how when it's its i'd i'll i'm "
                "right away today tonight already still soon fresh new spare some any one"
                " m ve ll re d t"))  # the split contractions of "i'm", "we've", "i'll", "don't"
@@ -129,6 +129,7 @@ class ClauseView:
     action: str | None = None  # an action verb no lexicon skill names ("water", "heat")
     statement: bool = False  # "there is...", "the crate is padlocked": says, does not ask
     there: bool = False  # "... it there": at the place named before
+    home: bool = False  # "... back where it belongs": the place its kind is kept
     before: bool = False  # "once it has been unwrapped": happens before the clause it qualifies
     subordinate: bool = False  # opened by once/when/after/before/until
     negated: bool = False  # "don't bring notes 1", "leave the cup where it is": not to be done
@@ -426,6 +427,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif tok == "there" and (view.verb is not None or view.need or i == len(tokens) - 1) and \
                 tokens[i + 1:i + 2] not in (["is"], ["are"], ["was"]):
             view.there = True  # "unwrap it there": at the place named before
+        elif tok in ("it", "them") and (prev in ("beside", "alongside") or tokens[i - 2:i] == [
+                "next", "to"]) and view.verb is not None and not _in_relative(tokens, i - 1):
+            view.there = True  # "then put the screwdriver next to it": where that one went
         elif tok == "there" or (tok in ("is", "are", "was", "has") and (
                 view.spans or words or prev in ("it", "this", "that", "they"))):
             copula = True  # "there is a ream in the cupboard", "the crate is padlocked"
@@ -467,6 +471,10 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     view.requester = view.requester or (view.subject_i and (
         view.need or (view.verb in L.TO_REQUESTER_VERBS and not view.subject_first)))
     view.skill = view.skill or view.action
+    view.dispose = view.dispose or any(  # "chuck them in the rubbish": where waste goes
+        sp.prep in ("in", "into") and sp.words[-1:] and sp.words[-1] in L.BIN_WORDS for sp in view.spans)
+    view.home = any(tok in ("belongs", "belong", "lives", "live") and tokens[i - 2:i] in (
+        ["where", "it"], ["where", "they"]) for i, tok in enumerate(tokens))  # "... where it belongs"
     view.negated = _negated(tokens)
     if copula and view.verb is None and not view.need:
         view.statement = True

@@ -27,7 +27,9 @@ more such writers at the start of the session after that, before its changes wer
 `heldout_t.jsonl`), the same mix, two more writers after that session's first changes;
 `human/tasks_u.txt` (ALL development, `dev_u.jsonl`), the same mix, after its second round;
 `human/tasks_v.txt` (ALL development, `dev_v.jsonl`) and `human/tasks_w.txt` (ALL held out,
-`heldout_w.jsonl`), the same mix, two more writers at the start of the next session.
+`heldout_w.jsonl`), the same mix, two more writers at the start of the next session, and
+`human/tasks_x.txt` (ALL development, `dev_x.jsonl`) and `human/tasks_y.txt` (ALL held out,
+`heldout_y.jsonl`), two more after its first round of changes.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -72,11 +74,12 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_q": ("tasks_q.txt", "humanq"), "_r": ("tasks_r.txt", "humanr"),
            "_s": ("tasks_s.txt", "humans"), "_t": ("tasks_t.txt", "humant"),
            "_u": ("tasks_u.txt", "humanu"), "_v": ("tasks_v.txt", "humanv"),
-           "_w": ("tasks_w.txt", "humanw")}  # file, id prefix
+           "_w": ("tasks_w.txt", "humanw"), "_x": ("tasks_x.txt", "humanx"),
+           "_y": ("tasks_y.txt", "humany")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w"}
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y"}
 # development whole (written to find failure classes)
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v"}
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x"}
 
 
 class HumanSetError(FleetError):

@@ -652,3 +652,66 @@ def test_where_a_thing_belongs_dirty_dishes_cleared_and_the_place_said_right_aft
     assert said("chuck the dirty plates") == ["obj_dirty_plates@ws_sink"]
     # "cup on the lectern, put on seat 1": of the cups, the one the place right after it holds
     assert said("cup on the lectern, put on seat 1") == ["obj_cup_2@ws_seat_1"]
+    # an action nobody here has, said as a need, with the place to take it: taken there
+    assert said("both cup 1 and cup 2 need washing, at the sink") == [
+        "obj_cup_1@ws_sink", "obj_cup_2@ws_sink"]
+    assert said("cup 1 needs washing - take it to the sink") == ["obj_cup_1@ws_sink"]
+    assert assess(state, infer("cup 1 needs washing", state, LEX).goals).signal == "LoSError"
+
+
+def test_a_phrase_naming_nothing_here_offers_the_nearest_objects_and_the_answer_decides():
+    task = "bring me the notebook"
+    found = infer(task, STATE, LEX)
+    assert found.missing == ["notebook"] and found.ask  # a question, the absent reading first
+    assert found.choices[0] == ["missing: notebook"] and ["obj_notes_1@user#1"] in found.choices
+    assert assess(STATE, found.goals).signal == "LoOError"
+
+    def answered(choice):
+        backend = SymbolicBackend(embedder="lexical")
+        loop = PlanningLoop(backend, InProcessExecutor(), SITE, lambda: [HUMAN])
+        backend.start(Mission(task), loop._env(STATE))
+        n = 1 if choice is None else backend.grounding.choices.index([choice]) + 1
+        assert backend.answer(n).startswith("goals set to")
+        return loop.run(Mission(task, max_steps=20))
+
+    record = answered("obj_notes_1@user#1")  # the operator: the notes were meant
+    assert record.signal == "endPlanning"
+    assert record.final.where("obj_notes_1") == STATE.user_position("user#1")
+    assert answered(None).signal == "LoOError"  # the operator: it is not here
+
+
+def test_tickets_dashes_both_and_the_rest_of_a_list_where_the_thing_before_stood_or_went():
+    state = _variant(extra=({"name": "obj_oil_can", "position": "position#7", "weight": 300},),
+                     spaces=({"name": "ws_bin", "positions": ["position#9"]},))
+
+    def said(task):
+        return infer(task, state, LEX).goals.describe()
+
+    # a ticket's label names nothing; "a spillage has been reported": the spill is wiped
+    assert said("Ticket 4471: a spillage has been reported on seat 1. Cleaning is requested.") == [
+        "wipe:obj_coffee_spill"]
+    # a spaced dash sets "rubbish" apart: into the rubbish
+    assert said("notes 1 and notes 2 on the shelf - rubbish, both of them") == [
+        "obj_notes_1@ws_bin", "obj_notes_2@ws_bin"]
+    # "Both are to be ...": the things said before; "shelve" moves
+    assert said("cup 1 and notes 1 were left on the shelf. Both are to be stored on seat 2.") == [
+        "obj_cup_1@ws_seat_2", "obj_notes_1@ws_seat_2"]
+    assert said("cup 2 on the shelf is done, shelve it on seat 1") == ["obj_cup_2@ws_seat_1"]
+    # "... And notes 2": where the thing before was sent
+    assert said("seat 2 is still waiting on cup 1. And notes 2, they asked twice already.") == [
+        "obj_cup_1@ws_seat_2", "obj_notes_2@ws_seat_2"]
+    # "take cup 1 off the shelf ..., then put the usb drive where it was": on the shelf
+    assert said("take cup 1 off the shelf and leave it on seat 1, then put the usb drive where it was") == [
+        "obj_cup_1@ws_seat_1", "obj_usb_drive@ws_shelf"]
+    # nothing asked: a thing said to stand elsewhere is wanted where the trouble is
+    assert said("Seat 1 squeaks every time somebody sits down. The oil can is on the shelf.") == [
+        "obj_oil_can@ws_seat_1"]
+    # contractions typed without the apostrophe, and "am" is no thing
+    assert goals("i am in seat 2 and i cant reach the shelf, can i have notes 1 please")[0] == [
+        "obj_notes_1@user#2"]
+    assert goals("i dont need notes 1, bring cup 1")[0] == ["obj_cup_1@user#1"]
+    # "except for cup 1: the rest goes to seat 2": the others on the place named
+    assert goals("clear the shelf except for cup 1: the rest goes to seat 2")[0] == [
+        "obj_cup_2@ws_seat_2", "obj_notes_1@ws_seat_2", "obj_notes_2@ws_seat_2"]
+    assert goals("leave cup 1 where it is, but the rest of what is on the shelf belongs on seat 2")[0] == [
+        "obj_cup_2@ws_seat_2", "obj_notes_1@ws_seat_2", "obj_notes_2@ws_seat_2"]

@@ -44,3 +44,15 @@ def test_an_unlisted_pick_or_a_failing_server_keeps_the_symbolic_reading():
 def test_registered_by_name_with_validated_options():
     label, backend = create_backend("llm+p,base_url=http://127.0.0.1:9/v1,model=m,embedder=lexical")
     assert label.startswith("llm+p") and backend.name == "llm+p"
+
+
+def test_the_model_may_read_a_phrase_naming_nothing_here_as_a_nearby_object():
+    task = "bring me the notebook"  # no notebook here: the notes are offered beside the absent reading
+    options = [", ".join(c) for c in infer(task, STATE, LEX).choices]
+    assert options[0] == "missing: notebook" and "obj_notes_2@user#1" in options
+    for pick, signal in (("obj_notes_2@user#1", "endPlanning"), ("missing: notebook", "LoOError")):
+        with ChatServer([completion(tool=("choose_goals", {"goals": pick}))]) as server:
+            backend = LLMPBackend(embedder=LEX, base_url=server.url, model="test-model", max_retries=0)
+            loop = PlanningLoop(backend, InProcessExecutor(), SITE, lambda: [HUMAN])
+            record = loop.run(Mission(task, max_steps=20))
+        assert record.signal == signal, pick

@@ -17,11 +17,8 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
-from protocol.messages import GoalSpec
-
 from ..loop import Mission
 from ..symbolic.backend import SymbolicBackend
-from ..symbolic.goals import from_specs
 from ..symbolic.grounding import Grounding
 from ..world import WorldState
 from .client import ChatClient, ClientConfig, LLMError
@@ -30,7 +27,8 @@ TOOL = "choose_goals"
 NONE = "none of these"
 SYSTEM = ("You control a robot fleet. Choose the goals the operator's task asks for, from the "
           "listed options only, by calling choose_goals. A goal obj@place means the object must "
-          "end there; skill:obj means the skill must be applied to the object.")
+          "end there; skill:obj means the skill must be applied to the object; 'missing: X' "
+          "means what the task names (X) is none of the objects here.")
 
 
 def tool_schema(options: list[str]) -> dict[str, Any]:
@@ -72,12 +70,8 @@ class LLMPBackend(SymbolicBackend):
             return g  # nothing to choose among: the symbolic verdict (LoO...) stands
         picked = self._pick(mission.task, state, [*options, NONE], g)
         if picked is not None and picked != NONE:
-            index = options.index(picked)
-            texts = g.choices[index] if g.choices else g.goals.describe()
-            g.goals = from_specs([GoalSpec.parse(t.split(" (")[0]) for t in texts], state,
-                                 mission.requester)
-            g.notes.append(f"the language model chose {index + 1}: {picked}")
-            g.ask = False
+            g.choices = g.choices or [g.goals.describe()]
+            g.take(options.index(picked), state, mission.requester, "the language model")
         return g
 
     def _pick(self, task: str, state: WorldState, options: list[str], g: Grounding) -> str | None:

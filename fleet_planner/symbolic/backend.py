@@ -201,12 +201,7 @@ class SymbolicBackend:
         choice, self._answer = self._answer, None
         if choice is None or self.grounding is None:
             return
-        from protocol.messages import GoalSpec
-
-        specs = [GoalSpec.parse(text.split(" (")[0]) for text in self.grounding.choices[choice - 1]]
-        self.grounding.goals = from_specs(specs, state, requester)
-        self.grounding.notes.append(f"the operator chose {choice}")
-        self.grounding.ask = False
+        self.grounding.take(choice - 1, state, requester, "the operator")
         self._plan, self._cursor = [], 0
 
     def start(self, mission: Mission, env: Environment) -> None:

@@ -278,11 +278,11 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
         numbered and _counted(toks[i - 1]) and toks[i + 1:i + 2] != ["of"])) else t  # "one of you"
         for i, t in enumerate(toks)]
     # "notes number one on seat one, number two on seat two": the kind is said once
-    kind = next((toks[i - 1] for i, t in enumerate(toks) if t == "number" and i and toks[i - 1] in nouns
-                 and toks[i + 1:i + 2] and (toks[i + 1].isdigit() or toks[i + 1] in L.CARDINALS)), None)
+    counted = [t == "number" and toks[i + 1:i + 2] and (toks[i + 1].isdigit() or toks[i + 1] in L.CARDINALS)
+               for i, t in enumerate(toks)]
+    kind = next((toks[i - 1] for i, c in enumerate(counted) if c and i and toks[i - 1] in nouns), None)
     if kind:
-        toks = [kind if t == "number" and toks[i - 1:i] != [kind] and toks[i + 1:i + 2] and (
-            toks[i + 1].isdigit() or toks[i + 1] in L.CARDINALS) else t for i, t in enumerate(toks)]
+        toks = [kind if counted[i] and toks[i - 1:i] != [kind] else t for i, t in enumerate(toks)]
     # "first open the cap": the order of steps, not the first of a kind
     toks = [t for i, t in enumerate(toks) if not (t == "first" and toks[i + 1:i + 2]
                                                   and _verb_word(toks[i + 1]))]

@@ -1,17 +1,21 @@
-"""A complaint that asks for nothing: which skill puts the thing it is about right.
+"""A complaint that asks for nothing: which skill puts the thing it is about right, or which
+thing said to stand elsewhere is wanted where the trouble is.
 
 "The wine glass has water marks all over it" asks for a polish, "there's a sticky puddle on the
-dining table" for the spill there to be wiped, "the cap is far too tight" for an unscrew. Goal
-inference (infer.py) asks this only of clauses with no verb, and only where the whole task asked
-for nothing else.
+dining table" for the spill there to be wiped, "the cap is far too tight" for an unscrew; "the car
+on the lift squeaks. The oil can is on the bench" for the oil can at the lift. Goal inference
+(infer.py) asks this only of clauses with no verb, and only where the whole task asked for nothing
+else.
 """
 
 from __future__ import annotations
 
+from protocol import names as N
+
 from ..world import WorldState
 from . import lexicon as L
-from .clauses import PLACE_MATCH
-from .spans import SPILL_WORDS, ClauseView, is_spill
+from .clauses import OBJ_MATCH, PLACE_MATCH
+from .spans import AT_PREPS, SPILL_WORDS, ClauseView, is_spill
 
 _EVERYTHING = L._w("everything everywhere all")
 
@@ -39,3 +43,32 @@ def remedy(view: ClauseView, objs: list[str], state: WorldState, skills_here: se
     if things and "wrapped" in said:
         return "unwrap", things
     return None
+
+
+def wanted_where(views: list[ClauseView], state: WorldState) -> tuple[str, str] | None:
+    """(object, workspace): a task that only says things ("the orchid on the bench is drooping
+    and the can is still in the shed") wants the thing it says last to stand somewhere (the can,
+    truly in the shed) where the trouble is: the one other workspace it names (the bench)."""
+    if any(v.verb is not None or v.skill for v in views):
+        return None
+    stands: list[tuple[str, str]] = []  # (object, the workspace the text says it is at, as it is)
+    named: list[str] = []  # the other workspaces named
+    for v in views:
+        places = [s for s in v.spans if (s.prep in AT_PREPS or s.prep is None) and not s.person
+                  and s.place_score >= PLACE_MATCH and N.is_workspace(s.places[0].name)]
+        paired: set[int] = set()
+        for s in v.spans:
+            if s.prep is not None or s.person or s.obj_score < OBJ_MATCH:
+                continue
+            # the first place said after it: where the text says it stands, if it does
+            at = next((p for p in places if p.index > s.index), None)
+            if at is not None and state.workspace_of(state.where(s.objects[0].name)) == at.places[0].name:
+                stands.append((s.objects[0].name, at.places[0].name))
+                paired.add(at.index)
+        named += [p.places[0].name for p in places if p.index not in paired]
+    if not stands:
+        return None
+    thing, now = stands[-1]
+    trouble = set(named) | {ws for _, ws in stands[:-1]}
+    trouble.discard(now)
+    return (thing, trouble.pop()) if len(trouble) == 1 else None

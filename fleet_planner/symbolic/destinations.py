@@ -4,13 +4,17 @@ resolved to users, and the defaults when nothing is named.
 
 - A destination preposition counts; a source preposition, or a phrase naming where the object
   already is, does not ("the USB drive on the lectern for the user": not the lectern).
-- "There" is the place named last that is not where the thing already is; "next to the orchid"
-  is where the orchid stands; "return it" goes to the workspace named for returns.
+- "There" and "next to it" are the place named last that is not where the thing already is;
+  "next to the orchid" is where the orchid stands; "where it was" where the thing before stood;
+  "back where it belongs" the workspace whose name stands clearly nearest the thing's; "return
+  it" goes to the workspace named for returns; "... And napkins" where the thing before went.
 - A person word is the user standing where a nearby span says ("the crew at the engine"), else
   the only user, else the one named before ("she needs it"), else the requester with a low
   confidence; "someone" in "could someone clear our plates" is the one asked, no recipient.
 - Without a named place: the requester for a need or a fetch ("me" may be where they said they
-  are: "im in seat 3"), a bin-like place for a throw-away verb, the place a header clause named.
+  are: "im in seat 3", or the place a condition is said of: "it is stifling in the bay"), a
+  bin-like place for a throw-away verb or a waste word ("chuck them in the rubbish"; dishes go
+  to the sink), the place a header clause named.
 """
 
 from __future__ import annotations
@@ -52,6 +56,8 @@ class Destinations:
     last_person: str | None
     here: str | None
     header: str | None
+    last_dest: str | None
+    previous: list[str]
     clause_objects: list[str]
     held: list[PlaceGoal]
 
@@ -145,6 +151,8 @@ class Destinations:
             now = {self.state.workspace_of(self.state.where(o)) for o in objs}
             there = next((p for p in reversed(self.named_places) if p not in now), self.last_place)
             return there, 0.8, best, "named place (there)"
+        if (not best or best[0].score < PLACE_MATCH) and view.where_was and (was := self._was(objs)):
+            return was, 0.7, best, "where the thing before stood"
         if (not best or best[0].score < PLACE_MATCH) and view.home and (home := self._home(objs)):
             return home, 0.6, best, "where its kind is kept"
         # "could someone clear our plates": the one asked to do it, no recipient
@@ -179,6 +187,8 @@ class Destinations:
                 w.name for w in self.state.site.workspaces
                 if any(word.startswith(view.verb) for word in name_words(w.name))]) == 1:
             return named[0], 0.7, best, "the place the verb names"  # "return it for me": returns desk
+        if view.verb is None and view.tokens[:1] == ["and"] and self.last_dest and not view.requester:
+            return self.last_dest, 0.7, best, "where the thing before goes"  # "... And napkins"
         if view.requester and self.here and not set(view.tokens) & _ME:
             return self.here, 0.8, best, "where the speakers said they are"
         if view.requester and self.requester:
@@ -210,6 +220,12 @@ class Destinations:
         """Where used dishes go: the workspace named for dishes or a sink, if one is."""
         ranked = self.scorer.rank(["dish", "sink"], self.scorer.spaces)
         return ranked[0].name if ranked and ranked[0].score >= PLACE_MATCH else None
+
+    def _was(self, objs: list[str]) -> str | None:
+        """Where the objects the clause before named stood at the start, if not these."""
+        now = {self.state.workspace_of(self.state.where(o)) for o in objs}
+        was = {self.state.workspace_of(self.state.where(o)) for o in self.previous if o not in objs}
+        return was.pop() if len(was) == 1 and not was & now else None
 
     def _home(self, objs: list[str]) -> str | None:
         """The workspace whose name stands clearly nearest to the things' names ("the chemistry

@@ -42,6 +42,7 @@ def read(task: str, state: WorldState, scorer: Scorer, requester: str | None) ->
     _resolve_others(views, state, scorer)
     for v in views:
         _resolve_everything(v, state)
+    _resolve_rest(views, state)
     _mark_topics(views)
     return views
 
@@ -109,6 +110,25 @@ def _resolve_everything(view: ClauseView, state: WorldState) -> None:
         if s.prep is None and s.words and set(s.words) <= _EVERYTHING and sources[:1]:
             here = [o for o in state.objects if state.workspace_of(state.where(o)) == sources[0]
                     and not is_spill(o)]
+            if here:
+                s.objects, s.plural = [Scored(o, 0.9) for o in here], True
+
+
+def _resolve_rest(views: list[ClauseView], state: WorldState) -> None:
+    """"clear the potting bench except for the orchid: the rest goes to the shed": every object
+    (not a spill) on the first workspace the task names, but those it names and the last place
+    of the clause (where the rest goes)."""
+    named = {s.objects[0].name for v in views for s in v.spans if s.obj_score >= 0.9 and not s.person}
+    for v in views:
+        for s in v.spans:
+            if s.prep is not None or s.words[:1] != ["rest"]:
+                continue
+            goes = [t.places[0].name for t in v.spans if t.index > s.index and t.place_score >= 0.9]
+            places = [t.places[0].name for w in views for t in w.spans if t.place_score >= 0.9
+                      and not t.person and N.is_workspace(t.places[0].name)
+                      and t.places[0].name not in goes[-1:]]
+            here = [o for o in state.objects if places and o not in named and not is_spill(o)
+                    and state.workspace_of(state.where(o)) == places[0]]
             if here:
                 s.objects, s.plural = [Scored(o, 0.9) for o in here], True
 

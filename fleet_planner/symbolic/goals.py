@@ -24,6 +24,8 @@ from ..world import WorldState
 
 # Skills that must come before the objects they guard are moved (a lock, a lid, a wrapping).
 GATING_SKILLS = frozenset({"unlock", "unscrew", "unwrap", "open"})
+# the reading "what the phrase names is not here" among a grounding's choices of goal sets
+MISSING = "missing: "
 
 
 class GoalError(FleetError):

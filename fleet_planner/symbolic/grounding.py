@@ -29,7 +29,7 @@ from protocol import names as N
 from ..world import WorldState
 from . import lexicon as L
 from .embeddings import Embedder, default_embedder
-from .goals import GATING_SKILLS, GoalSet, PlaceGoal, SkillGoal, build
+from .goals import GATING_SKILLS, MISSING, GoalSet, PlaceGoal, SkillGoal, build, from_specs
 from .parse import SEQUENCE, Clause, Phrase, parse
 
 MATCH = 0.6  # the lowest score that counts as naming a thing
@@ -83,6 +83,17 @@ class Grounding:
         if self.sure is not None:
             return self.sure
         return min((m.score for m in self.mentions if m.chosen), default=1.0)
+
+    def take(self, index: int, state: WorldState, requester: str | None, who: str) -> None:
+        """Adopt reading `index` (0-based) of `choices`, chosen by `who`; the reading that the
+        phrase names nothing here keeps the absent verdict."""
+        from protocol.messages import GoalSpec
+
+        texts = self.choices[index]
+        if not (len(texts) == 1 and texts[0].startswith(MISSING)):
+            self.goals = from_specs([GoalSpec.parse(t.split(" (")[0]) for t in texts], state, requester)
+        self.notes.append(f"{who} chose {index + 1}: {', '.join(texts)}")
+        self.ask = False
 
     def to_dict(self) -> dict[str, Any]:
         return {"task": self.task, "goals": self.goals.describe(), "missing": list(self.goals.missing),

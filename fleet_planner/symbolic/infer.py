@@ -34,8 +34,14 @@ Requests that ask without a verb of moving: a shortage said of a place ("table t
 "we're out of tape at rack A") sends the thing there; an obligation ("the piano has to come off
 the stage", "each is to be stowed in the bay", "is due back in pharmacy") is a request; a
 complaint that asks for nothing ("the wine glass has water marks all over it", "there's a sticky
-puddle on the table", "the cap is far too tight") asks for the skill that puts it right, where
-nothing else was asked. An object sent somewhere twice ends where it was sent last.
+puddle on the table", "the cap is far too tight") asks for the skill that puts it right (dirty
+dishes on a table are cleared to the sink), and one that says where a thing stands ("the car on
+the lift squeaks. The oil can is on the bench") wants it where the trouble is, where nothing else
+was asked. An object sent somewhere twice ends where it was sent last.
+
+A phrase that names nothing here ("the whiteboard pen") is the missing one (LoOError), but the
+objects nearest it (`GUESS_MIN`) become further readings after "missing: ..." in `choices`: a
+mission asks the operator, and the llm+p backend lets its model choose among them.
 
 Who asks and what they will do themselves: "im in seat 2" makes the user standing there the one
 asking (or, where no user stands, that place what "me" means); "I need to sign them", "I'd like
@@ -57,7 +63,7 @@ from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .destinations import PERSON_PRONOUNS, Destinations, kept_with
 from .embeddings import Embedder
 from .feasibility import too_heavy_to_move
-from .goals import GoalSet, PlaceGoal, SkillGoal, build
+from .goals import MISSING, GoalSet, PlaceGoal, SkillGoal, build
 from .spans import (
     AT_PREPS,
     DEST_PREPS,
@@ -75,6 +81,9 @@ from .spans import (
 
 PLURAL_MARGIN = 0.12  # plurals and category words take every object this close to the best
 ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
+# An object this close to a phrase that names nothing here is offered as what it may mean (the
+# absent reading stays first; a mission asks, llm+p lets the model choose)
+GUESS_MIN, MAX_GUESSES, GUESSED_CONFIDENCE = 0.25, 2, 0.4
 MAX_CHOICES = 4
 
 
@@ -105,10 +114,13 @@ class Inference:
     notes: list[str] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)
     calibrated: float | None = None  # the trained calibrator's probability (calibration.py)
+    # goal sets that a phrase naming nothing here might mean ("the whiteboard pen": the marker?)
+    guesses: list[list[str]] = field(default_factory=list)
 
     @property
     def heuristic_confidence(self) -> float:
-        return min((c.confidence for c in self.chosen), default=1.0 if self.missing else 0.0)
+        absent = GUESSED_CONFIDENCE if self.guesses else 1.0
+        return min((c.confidence for c in self.chosen), default=absent if self.missing else 0.0)
 
     @property
     def confidence(self) -> float:
@@ -152,6 +164,9 @@ class Chooser(Destinations):
         self.placed: set[str] = set()  # objects given a destination so far
         self.held: list[PlaceGoal] = []  # goals read from the text that hold already
         self.named_places: list[str] = []  # every workspace named so far, in order
+        self.last_dest: str | None = None  # where the text last sent something, by name
+        self.unskilled: set[int] = set()  # skill goals a need asked that no robot here has
+        self.sent: set[str] = set()  # objects the text itself sends somewhere (not a default)
         self.speaker_at: str | None = None  # "im in seat 3", where no user stands
         self.last_person: str | None = None  # the user a located person word named last
         self.task_parts: set[str] = set()  # words after a determiner: "the cap", not "shrink wrap"
@@ -321,8 +336,17 @@ class Chooser(Destinations):
             (self.own if view.own else self.actions).append(view.action)
         elif acting and things:
             self.out.missing.append(" ".join(things[0].words))
+            self._guess(view, things[0])
         elif acting and phrases:  # "we need the space for the dancers": no thing to act on
             self.out.notes.append(f"{' '.join(phrases[0].words)!r} names no thing")
+
+    def _guess(self, view: ClauseView, span: Span) -> None:
+        """The objects nearest a phrase that names none, each sent where the clause says."""
+        for c in [c for c in span.objects if c.score >= GUESS_MIN and not is_spill(c.name)][:MAX_GUESSES]:
+            name = self.destination(view, [c.name], [], view.spans)[0]
+            if name is not None and (target := self.place_for(name)) is not None and \
+                    not self._holds(goal := PlaceGoal(c.name, target.targets, target.label)):
+                self.out.guesses.append([str(goal)])
 
     def _goals(self, view: ClauseView, span: Span | None, objs: list[str], own: list[Span],
                others: list[Span]) -> None:
@@ -340,6 +364,8 @@ class Chooser(Destinations):
                 self.out.chosen.append(GoalChoice(goal, span.obj_score if span else 0.8, obj_conf,
                                                   phrase, alts))
                 (self.own if view.own else self.skills).append(goal)
+                if view.need and skill not in self.skills_here:
+                    self.unskilled.add(id(goal))  # "it needs washing, take it to the sink"
             here = {self.state.workspace_of(self.state.where(o)) for o in objs}
             if skill == "pour" or not any(
                     s.prep in DEST_PREPS and s.place_score >= 0.7 and s.places[0].name not in here
@@ -375,6 +401,9 @@ class Chooser(Destinations):
         target = self.place_for(name)
         if target is None:
             return
+        self.last_dest = name if why.startswith("named") else self.last_dest
+        if why.startswith(_SAID):
+            self.sent.update(objs)
         dest_conf = _confidence([Scored(name, score), *ranked], score) if why.startswith("named") else score
         for o in objs:
             goal = PlaceGoal(o, target.targets, target.label)
@@ -420,6 +449,25 @@ class Chooser(Destinations):
             self.out.notes.append(f"nothing is asked for: {skill} is what puts it right")
             self.out.missing.clear()  # the phrase that named nothing was the complaint's
             return
+
+    def taken_instead(self) -> None:
+        """A need for an action no robot here has, on things the task also sends somewhere ("both
+        beakers need washing - bring them to the sink"): the move is what is asked of robots."""
+        drop = {id(g) for g in self.skills if id(g) in self.unskilled and g.object in self.sent}
+        if drop:
+            self.skills = [g for g in self.skills if id(g) not in drop]
+            self.out.chosen = [c for c in self.out.chosen if id(c.goal) not in drop]
+
+    def wanted_where(self, views: list[ClauseView]) -> None:
+        """A thing said to stand elsewhere, wanted where the trouble is (complaints.py)."""
+        if (found := complaints.wanted_where(views, self.state)) is None or \
+                (target := self.place_for(found[1])) is None:
+            return
+        goal = PlaceGoal(found[0], target.targets, target.label)
+        self.out.chosen.append(GoalChoice(goal, 0.6, 0.5, f"{found[0]} -> where the trouble is"))
+        self.places.append(goal)
+        self.out.notes.append(f"nothing is asked for: {found[0]} is wanted at {found[1]}")
+        self.out.missing.clear()
 
     def own_actions(self) -> None:
         """What the speaker says they will do is no goal beside what they ask for ("bring the
@@ -557,9 +605,12 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                  and not s.person and not N.is_user(s.places[0].name) and s.prep not in SOURCE_PREPS]
         chooser.named_places += named
     out = chooser.out
+    chooser.taken_instead()
     chooser.own_actions()
     if not chooser.places and not chooser.skills and not chooser.actions and not chooser.held:
         chooser.implied()
+    if not chooser.places and not chooser.skills and not chooser.actions and not chooser.held:
+        chooser.wanted_where(views)
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
         out.notes.append("every goal the task names holds already")
     elif chooser.actions and not chooser.places and not chooser.skills and not out.missing:
@@ -595,6 +646,8 @@ def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> st
 def _choices(out: Inference) -> list[list[str]]:
     """The chosen goal set, then the same with its least sure goal replaced by a runner-up."""
     base = [str(c.goal) for c in out.chosen]
+    if not base and out.missing and out.guesses:
+        return [[MISSING + out.missing[0]], *out.guesses][:MAX_CHOICES]
     if not base:
         return []
     choices = [base]

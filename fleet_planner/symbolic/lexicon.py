@@ -93,6 +93,11 @@ IRREGULAR = {"brought": "bring", "took": "take", "taken": "take", "gave": "give"
 CORRECTION = "_instead_"  # the token that a spoken self-correction becomes (see tokens())
 # Written shorthand for words ("->" is "to", "&" is "and") and titles whose dot ends no sentence.
 _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+]\s*"), " and "),
+              # a dash between words sets a phrase apart: "the bag on the table - rubbish"
+              (re.compile(r"\s+[-–—]+\s+"), " , "),
+              # a ticket's label names nothing: "Ticket 4471: a spillage has been reported ..."
+              (re.compile(r"^\s*(?:ticket|request|req|ref|case|job|work order)\s*(?:no\.?|#)?\s*\d+\s*[:.]?",
+                          re.IGNORECASE), " "),
               (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
               # voice typing: "beaker to in the sink" is beaker two (no "to" before a preposition)
               (re.compile(r"(?<=[a-z] )to(?= (?:in|on|into|onto|at|from)\b)", re.IGNORECASE), "two"),
@@ -101,6 +106,10 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               # contractions typed without the apostrophe: "im at the easel", "wheres my key"
               (re.compile(r"\b(i)(m|ve)\b", re.IGNORECASE), r"\1 \2"),
               (re.compile(r"\b(where|what|there|that)s\b", re.IGNORECASE), r"\1 is"),
+              (re.compile(r"\bcant\b", re.IGNORECASE), "can not"),
+              (re.compile(r"\bwont\b", re.IGNORECASE), "will not"),
+              (re.compile(r"\b(do|does|did|is|are|was|were|could|would|should|has|have)nt\b", re.IGNORECASE),
+               r"\1 not"),
               # "I can't get this jar open": a plea for help, so a need
               (re.compile(r"\b(i|we) (?:can ?not|could not|am unable to|are unable to) (get|find|open)\b",
                           re.IGNORECASE), r"please \2"),

@@ -162,6 +162,7 @@ def split_clauses(toks: list[str], nouns: frozenset[str] = frozenset()
         after_that = tok == "after" and toks[i + 1:i + 2] in (["that"], ["this"])
         if tok in HARD_BREAKS or (tok in (",", "and", "then", "but") and (
                 verb_at(toks, j, nouns) or (subject_at(toks, j, nouns) and _predicated(out[-1][1], nouns))
+                or toks[j:j + 2] == ["the", "rest"]  # "leave the orchid, but the rest goes in the shed"
                 or ("then" in toks[i:j] and j < len(toks) and toks[j] not in L.DETERMINERS
                     and wordnet.knows(toks[j], "verb")))):  # "and then pour it"
             out.append((None, []))

@@ -59,13 +59,13 @@ CATEGORIES: dict[str, frozenset[str]] = {
 }
 MORE_TRANSPORT = L._w("find distribute ship rush file reshelve return lay hang roll serve go goes "
                       "belong belongs swap switch exchange stick pop chuck shove stash pull push "
-                      "wheel slide hoist fly walk pack unpack stow deposit park post keep "
+                      "wheel slide hoist fly walk pack unpack stow deposit park post keep shelve twist "
                       "swing bring")
-SPILL_WORDS = L._w("spill spilled spilt stain drip mess puddle")
+SPILL_WORDS = L._w("spill spilled spilt spillage stain drip mess puddle")
 LOCK_WORDS = L._w("lock padlock latch")
 STOP = (L.DETERMINERS | L.PLURAL_QUANTIFIERS | L.FILLER | L.INTERJECTIONS | L.POLITE | L.PRONOUNS
         | L.REQUESTER_WORDS
-        | L._w("is are was were be been being should must has have had will would can could "
+        | L._w("am is are was were be been being should must has have had will would can could "
                "may might do does did not no yes if so asap stat pronto please pls thanks thank sorry mean "
                "think there here where what which who whose why how when it's its i'd i'll i'm "
                "right away today tonight already still soon fresh new spare some any one"
@@ -130,6 +130,7 @@ class ClauseView:
     statement: bool = False  # "there is...", "the crate is padlocked": says, does not ask
     there: bool = False  # "... it there": at the place named before
     home: bool = False  # "... back where it belongs": the place its kind is kept
+    where_was: bool = False  # "... file the papers where it was": where the thing before stood
     before: bool = False  # "once it has been unwrapped": happens before the clause it qualifies
     subordinate: bool = False  # opened by once/when/after/before/until
     negated: bool = False  # "don't bring notes 1", "leave the cup where it is": not to be done
@@ -384,14 +385,17 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.need = True  # "the thermometer is due back in pharmacy"
             if close():
                 prep = None
+        elif tok in L.PREPS and prev == "except":
+            close()  # "except for the orchid": not that one
         elif tok in L.PREPS:
             close()
             prep = "to" if tok == "with" and prev in ("belong", "belongs", "go", "goes") else tok
             # "bring them to me on stage": where the requester is, not another destination
             speaking = speaking or (at_recipient and prev in ("me", "us") and tok in _WHERE_ONE_IS)
-        elif tok in (",", "and", "or", "not", "but") and not (tok == "or" and prev in L.DETERMINERS):
+        elif tok in (",", "and", "or", "not", "but", "except") and not (
+                tok == "or" and prev in L.DETERMINERS):
             close()
-            prep = "not" if tok == "not" else None
+            prep = "not" if tok in ("not", "except") else None
         elif tok in REQUESTER_SUBJECTS or tok in L.REQUESTER_WORDS:
             if close():
                 prep = None
@@ -410,6 +414,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 tok in ("that", "this") and i == 0 and tokens[1:2] and tokens[1] in _SAID_OF):
             view.pronoun = True  # "those printouts next to it": where, not what; "that one has to go"
             recipient_at = i if prev_verb and tok in _RECIPIENTS else recipient_at
+        elif tok in ("both", "all") and i == 0 and tokens[1:2] and tokens[1] in _SAID_OF | {
+                "are", "were", "have", "go", "need"}:
+            view.pronoun = True  # "... Both are to be stored in the gear room": those said before
         elif tok in ("these", "those") and (tokens[i + 1:i + 2] in ([],) or (
                 tokens[i + 1] not in nouns and not wordnet.knows(tokens[i + 1]))):
             view.pronoun = True  # "both of those should be on stage" (not "those printouts")
@@ -471,10 +478,15 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     view.requester = view.requester or (view.subject_i and (
         view.need or (view.verb in L.TO_REQUESTER_VERBS and not view.subject_first)))
     view.skill = view.skill or view.action
+    for sp in view.spans[1:] if view.verb is None else []:
+        if sp.prep is None and len(sp.words) == 1 and sp.words[0] in L.BIN_WORDS:
+            sp.prep = "into"  # "the bottle and the bag - rubbish, both of them": into the rubbish
     view.dispose = view.dispose or any(  # "chuck them in the rubbish": where waste goes
         sp.prep in ("in", "into") and sp.words[-1:] and sp.words[-1] in L.BIN_WORDS for sp in view.spans)
     view.home = any(tok in ("belongs", "belong", "lives", "live") and tokens[i - 2:i] in (
         ["where", "it"], ["where", "they"]) for i, tok in enumerate(tokens))  # "... where it belongs"
+    view.where_was = any(tokens[i:i + 3] in (["where", "it", "was"], ["where", "they", "were"])
+                         for i in range(len(tokens)))
     view.negated = _negated(tokens)
     if copula and view.verb is None and not view.need:
         view.statement = True

@@ -715,3 +715,24 @@ def test_tickets_dashes_both_and_the_rest_of_a_list_where_the_thing_before_stood
         "obj_cup_2@ws_seat_2", "obj_notes_1@ws_seat_2", "obj_notes_2@ws_seat_2"]
     assert goals("leave cup 1 where it is, but the rest of what is on the shelf belongs on seat 2")[0] == [
         "obj_cup_2@ws_seat_2", "obj_notes_1@ws_seat_2", "obj_notes_2@ws_seat_2"]
+
+
+def test_a_person_seen_elsewhere_the_first_set_a_thing_described_again_and_a_lid_opened():
+    # "the person standing over by the door": no place here, so not the one asking
+    assert goals("the person standing over by the door needs cup 1")[0] == ["obj_cup_1@user#2"]
+    # "the first set to seat 1": a noun after an ordinal, no verb
+    assert goals("hand-outs: the first set to seat 1, the second to seat 2")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+    flask = _variant(extra=({"name": "obj_flask", "position": "position#6", "weight": 200},))
+    # "..., the one with the narrow neck": the description goes on after the place
+    assert infer("the round glass thing on the shelf, the one with the narrow neck, I want it on seat 1",
+                 flask, LEX).goals.describe() == ["obj_flask@ws_seat_1"]
+    # a lid screwed on tight, where robots open but none unscrews: opened
+    opener = RobotCard(name="ro_opener", kind="human", workload=5000, position="position#1",
+                       skills=["moveto(name, position#x)", "pick(name)", "place(position#x)", "open(name)"])
+    spec = SITE.model_dump()
+    spec["objects"].append({"name": "obj_jar", "position": "position#6", "weight": 200})
+    jar = WorldState.build(Site.model_validate(spec), [opener])
+    assert infer("someone screwed the lid on the jar so tight, would you be so kind?", jar,
+                 LEX).goals.describe() == ["open:obj_jar"]
+    assert assess(jar, infer("unscrew the lid of the jar", jar, LEX).goals).signal == "LoSError"  # asked

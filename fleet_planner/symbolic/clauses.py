@@ -284,8 +284,10 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     if kind:
         toks = [kind if counted[i] and toks[i - 1:i] != [kind] else t for i, t in enumerate(toks)]
     # "first open the cap": the order of steps, not the first of a kind
+    # (not "the first set to seat 1": a noun)
     toks = [t for i, t in enumerate(toks) if not (t == "first" and toks[i + 1:i + 2]
-                                                  and _verb_word(toks[i + 1]))]
+                                                  and _verb_word(toks[i + 1])
+                                                  and toks[i - 1:i] not in (["the"], ["a"]))]
     toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
                                                  or (t == "mean" and toks[i - 1:i] == ["i"]))]
     views = []

@@ -3,7 +3,8 @@ clips pages together", "something to cut the bread with", "the conical glass thi
 
 A phrase whose head is a word for any thing ("thing", "gadget", "something") says what the
 object is in the words around it: its own describing words and the clause's words after it, up
-to a phrase that names a place ("... goes back in the cupboard"). Those words are compared with
+to a phrase that names a place ("... goes back in the cupboard"), and those of a "the one with ..."
+after that ("the round glass thing on the shelf, the one with the narrow neck"). Those words are compared with
 each object's definition (WordNet's, after its name: "stapler: a machine that inserts staples
 into sheets of paper in order to fasten them together") by the sentence model, and by the
 description's own words found in the definition ("drink" / "used for drinking"). The best
@@ -72,7 +73,14 @@ def _description(view: ClauseView, span: Span) -> tuple[list[str], list[Span]]:
             stop = _position(toks, t, start)
             break
         inside.append(t)
-    return span.words + toks[start + 1:stop], inside
+    # "the round glass thing on the shelf, the one with the narrow neck": described again
+    again = next((i + 2 for i in range(stop, len(toks) - 2) if toks[i] == "one"
+                  and toks[i + 1] in ("with", "that", "which")), None)
+    end = next((k for k in range(again, len(toks)) if toks[k] in ",.;"), len(toks)) if again else 0
+    more = toks[again:end] if again else []
+    inside += [t for t in view.spans
+               if more and t.words and t.words[0] in more and t.place_score < PLACE_MATCH]
+    return span.words + toks[start + 1:stop] + more, inside
 
 
 def _position(toks: list[str], span: Span, after: int) -> int:

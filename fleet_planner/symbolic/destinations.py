@@ -108,6 +108,10 @@ class Destinations:
         others = [u for u in self.users if u != self.requester]
         if len(others) == 1 and span is not None and _possessed(view, span):
             return others[0], 0.6  # "pass the knife to my colleague": not the one asking
+        after = view.spans[span.index + 1:span.index + 2] if span is not None else []
+        if len(others) == 1 and self.requester and any(
+                s.prep in AT_PREPS and s.place_score < PLACE_MATCH for s in after):
+            return others[0], 0.5  # "the person standing over by the door": someone the speaker sees
         return self.requester, 0.45
 
     def _ranked_places(self, view: ClauseView, objs: list[str], spans: list[Span]) -> list[Scored]:

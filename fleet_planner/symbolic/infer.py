@@ -532,6 +532,9 @@ class Chooser(Destinations):
                 L.STATE_SKILLS.get(view.states[0])
             if skill in (None, "open") and state_skill:
                 skill = state_skill
+        if skill == "unscrew" and view.verb != "unscrew" and "unscrew" not in self.skills_here and \
+                "open" in self.skills_here and self.task_parts & {"lid", "cap", "top"}:
+            skill = "open"  # "screwed the lid on this jar so tight": opened (not "unscrew the lid")
         if skill == "open" and (self.locked or (objs and all(
                 set(name_words(o)) & LOCK_WORDS for o in objs) and "unlock" in self.skills_here)):
             skill = "unlock"  # "pop the padlock open": opening a lock is unlocking it

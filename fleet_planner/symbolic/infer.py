@@ -428,15 +428,10 @@ class Chooser(Destinations):
             # "water spots all over that wine glass": the thing named surely, whatever the preposition
             objs = objs or [s.objects[0].name for s in view.spans if s.obj_score >= 0.9 and not s.person]
             dirty = [o for o in objs if set(name_words(o)) & L.DIRT_WORDS and self.is_dish(o)]
-            if dirty and (sink := self.washing_place()) is not None and (
-                    target := self.place_for(sink)) is not None:
-                # "table one is still covered in dirty plates": they are cleared away, not wiped
-                for o in dirty:
-                    goal = PlaceGoal(o, target.targets, target.label)
-                    self.out.chosen.append(GoalChoice(goal, 0.6, 0.5, f"{' '.join(view.tokens)} -> cleared"))
-                    self.places.append(goal)
-                self.out.notes.append(f"nothing is asked for: clearing them to {sink} puts it right")
-                self.out.missing.clear()
+            # "table one is still covered in dirty plates": they are cleared away, not wiped
+            if dirty and (sink := self.washing_place()) is not None and self._implied_move(
+                    dirty, sink, f"{' '.join(view.tokens)} -> cleared",
+                    f"nothing is asked for: clearing them to {sink} puts it right"):
                 return
             found = complaints.remedy(view, objs, self.state, self.skills_here)
             if found is None:
@@ -460,14 +455,21 @@ class Chooser(Destinations):
 
     def wanted_where(self, views: list[ClauseView]) -> None:
         """A thing said to stand elsewhere, wanted where the trouble is (complaints.py)."""
-        if (found := complaints.wanted_where(views, self.state)) is None or \
-                (target := self.place_for(found[1])) is None:
-            return
-        goal = PlaceGoal(found[0], target.targets, target.label)
-        self.out.chosen.append(GoalChoice(goal, 0.6, 0.5, f"{found[0]} -> where the trouble is"))
-        self.places.append(goal)
-        self.out.notes.append(f"nothing is asked for: {found[0]} is wanted at {found[1]}")
+        if (found := complaints.wanted_where(views, self.state)) is not None:
+            self._implied_move([found[0]], found[1], f"{found[0]} -> where the trouble is",
+                               f"nothing is asked for: {found[0]} is wanted at {found[1]}")
+
+    def _implied_move(self, objs: list[str], place: str, phrase: str, note: str) -> bool:
+        """Goals that a complaint implies (objs to place), in place of any missing phrase."""
+        if (target := self.place_for(place)) is None:
+            return False
+        for o in objs:
+            goal = PlaceGoal(o, target.targets, target.label)
+            self.out.chosen.append(GoalChoice(goal, 0.6, 0.5, phrase))
+            self.places.append(goal)
+        self.out.notes.append(note)
         self.out.missing.clear()
+        return True
 
     def own_actions(self) -> None:
         """What the speaker says they will do is no goal beside what they ask for ("bring the

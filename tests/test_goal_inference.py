@@ -626,7 +626,8 @@ def test_waste_words_as_a_destination_a_condition_at_a_place_and_a_kind_said_onc
     # "it is stifling in the OR, we could do with ...": the place the need is at
     assert goals("it is stifling in the operating room, we could do with cup 2")[0] == [
         "obj_cup_2@ws_operating_room"]
-    assert goals("cup 2, stat")[0] == ["obj_cup_2@user#1"]  # "stat" is "at once", no place
+    station = _variant(spaces=({"name": "ws_nurse_station", "positions": ["position#9"]},))
+    assert infer("cup 2, stat", station, LEX).goals.describe() == ["obj_cup_2@user#1"]  # "at once"
     # "notes number one on seat one, number two on seat two": notes 2, the kind said once
     assert goals("notes number one on seat one, number two on seat two")[0] == [
         "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]

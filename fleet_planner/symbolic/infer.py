@@ -82,8 +82,10 @@ from .spans import (
 PLURAL_MARGIN = 0.12  # plurals and category words take every object this close to the best
 ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
 # An object this close to a phrase that names nothing here is offered as what it may mean (the
-# absent reading stays first; a mission asks, llm+p lets the model choose)
-GUESS_MIN, MAX_GUESSES, GUESSED_CONFIDENCE = 0.25, 2, 0.4
+# absent reading stays first; a mission asks, llm+p lets the model choose). On the dev parts,
+# 0.35 offers the intended object for 15 of 18 that 0.25 finds, and asks of half as many absent
+# things (62 against 116)
+GUESS_MIN, MAX_GUESSES, GUESSED_CONFIDENCE = 0.35, 2, 0.4
 MAX_CHOICES = 4
 
 

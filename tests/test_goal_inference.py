@@ -10,7 +10,8 @@ from fleet_planner.symbolic.backend import SymbolicBackend
 from fleet_planner.symbolic.embeddings import LexicalEmbedder, MiniLMEmbedder, minilm_installed
 from fleet_planner.symbolic.feasibility import assess
 from fleet_planner.symbolic.infer import infer
-from fleet_planner.symbolic.spans import clause_view, correct
+from fleet_planner.symbolic.spans import clause_view
+from fleet_planner.symbolic.words import correct
 from fleet_planner.world import WorldState
 from protocol.site import RobotCard, Site
 

@@ -15,20 +15,8 @@ from . import lexicon as L
 from . import wordnet
 from .embeddings import Embedder
 from .parse import SEQUENCE, SUBORDINATORS, split_clauses
-from .spans import (
-    ACTION_VERBS,
-    CATEGORIES,
-    NEED_WORDS,
-    PERSON_WORDS,
-    STOP,
-    ClauseView,
-    Scored,
-    Span,
-    clause_view,
-    correct,
-    lexical,
-    name_words,
-)
+from .spans import ClauseView, Scored, Span, clause_view
+from .words import ACTION_VERBS, CATEGORIES, NEED_WORDS, PERSON_WORDS, STOP, correct, lexical, name_words
 
 OBJ_MATCH = 0.6  # an object span names an object at or above this score
 PLACE_MATCH = 0.55  # a place span names a workspace at or above this score

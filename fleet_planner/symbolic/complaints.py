@@ -15,7 +15,8 @@ from protocol import names as N
 from ..world import WorldState
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH
-from .spans import AT_PREPS, SPILL_WORDS, ClauseView, is_spill
+from .spans import ClauseView
+from .words import AT_PREPS, SPILL_WORDS, is_spill
 
 _EVERYTHING = L._w("everything everywhere all")
 

@@ -19,7 +19,8 @@ from __future__ import annotations
 from . import lexicon as L
 from . import wordnet
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
-from .spans import ClauseView, Scored, Span, is_spill, name_words
+from .spans import ClauseView, Scored, Span
+from .words import is_spill, name_words
 
 GENERIC = L._w("thing things something anything stuff gadget gizmo device contraption thingy "
                "doohickey whatsit thingamajig widget item object")

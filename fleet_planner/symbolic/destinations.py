@@ -26,17 +26,8 @@ from protocol import names as N
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .goals import PlaceGoal
-from .spans import (
-    AT_PREPS,
-    CATEGORIES,
-    DEST_PREPS,
-    SOURCE_PREPS,
-    ClauseView,
-    Scored,
-    Span,
-    is_spill,
-    name_words,
-)
+from .spans import ClauseView, Scored, Span
+from .words import AT_PREPS, CATEGORIES, DEST_PREPS, SOURCE_PREPS, is_spill, name_words
 
 if TYPE_CHECKING:
     from ..world import WorldState

@@ -22,7 +22,8 @@ from . import descriptions, wordnet
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer, split_trailing_place
 from .clauses import views as clause_views
-from .spans import AT_PREPS, DEST_PREPS, SOURCE_PREPS, ClauseView, Scored, Span, is_spill, name_words
+from .spans import ClauseView, Scored, Span
+from .words import AT_PREPS, DEST_PREPS, SOURCE_PREPS, is_spill, name_words
 
 
 def read(task: str, state: WorldState, scorer: Scorer, requester: str | None) -> list[ClauseView]:

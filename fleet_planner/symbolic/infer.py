@@ -21,7 +21,7 @@ next destination is, and a note says so.
 
 Each goal keeps its runner-ups and a confidence from the margin between the best and the next
 candidate; `Inference.choices` lists alternative goal sets, best first, for a question to the
-operator when the confidence is low (`ASK_BELOW`) or two readings nearly tie. Where a trained
+operator when the confidence is low (readings.py) or two readings nearly tie. Where a trained
 ranker is cached and opted in (ranker.py), it may replace a goal by a runner-up; where a trained
 calibrator is (calibration.py), the confidence is its probability that the goal set is right.
 
@@ -51,8 +51,7 @@ that is absent is then the missing one); "she needs it" is the person named befo
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
-from typing import Any
+from dataclasses import replace
 
 from protocol import names as N
 
@@ -63,8 +62,10 @@ from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .destinations import PERSON_PRONOUNS, Destinations, kept_with
 from .embeddings import Embedder
 from .feasibility import too_heavy_to_move
-from .goals import MISSING, GoalSet, PlaceGoal, SkillGoal, build
-from .spans import (
+from .goals import GoalSet, PlaceGoal, SkillGoal, build
+from .readings import GUESS_MIN, MAX_GUESSES, GoalChoice, Inference, margin_confidence, readings
+from .spans import ClauseView, Scored, Span
+from .words import (
     AT_PREPS,
     DEST_PREPS,
     LOCK_WORDS,
@@ -72,77 +73,11 @@ from .spans import (
     OBJECT_PREPS,
     SOURCE_PREPS,
     STOP,
-    ClauseView,
-    Scored,
-    Span,
     is_spill,
     name_words,
 )
 
 PLURAL_MARGIN = 0.12  # plurals and category words take every object this close to the best
-ASK_BELOW = 0.5  # a goal set this unsure becomes a question to the operator
-# An object this close to a phrase that names nothing here is offered as what it may mean (the
-# absent reading stays first; a mission asks, llm+p lets the model choose). On the dev parts,
-# 0.35 offers the intended object for 15 of 18 that 0.25 finds, and asks of half as many absent
-# things (62 against 116)
-GUESS_MIN, MAX_GUESSES, GUESSED_CONFIDENCE = 0.35, 2, 0.4
-MAX_CHOICES = 4
-
-
-@dataclass(slots=True)
-class GoalChoice:
-    """One inferred goal with what it beat."""
-
-    goal: PlaceGoal | SkillGoal
-    score: float
-    confidence: float
-    phrase: str
-    object_alternatives: list[Scored] = field(default_factory=list)
-    place_alternatives: list[Scored] = field(default_factory=list)
-    object_score: float = 1.0  # how well the phrase names the object
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"goal": str(self.goal), "score": round(self.score, 3),
-                "confidence": round(self.confidence, 3), "phrase": self.phrase,
-                "object_alternatives": [a.to_dict() for a in self.object_alternatives[:3]],
-                "place_alternatives": [a.to_dict() for a in self.place_alternatives[:3]]}
-
-
-@dataclass(slots=True)
-class Inference:
-    goals: GoalSet
-    chosen: list[GoalChoice] = field(default_factory=list)
-    choices: list[list[str]] = field(default_factory=list)  # alternative goal sets, best first
-    notes: list[str] = field(default_factory=list)
-    missing: list[str] = field(default_factory=list)
-    calibrated: float | None = None  # the trained calibrator's probability (calibration.py)
-    # goal sets that a phrase naming nothing here might mean ("the whiteboard pen": the marker?)
-    guesses: list[list[str]] = field(default_factory=list)
-
-    @property
-    def heuristic_confidence(self) -> float:
-        absent = GUESSED_CONFIDENCE if self.guesses else 1.0
-        return min((c.confidence for c in self.chosen), default=absent if self.missing else 0.0)
-
-    @property
-    def confidence(self) -> float:
-        return self.heuristic_confidence if self.calibrated is None else self.calibrated
-
-    @property
-    def ask(self) -> bool:
-        """Unsure by the margins, or by the calibrator (it may add a question, never drop one)."""
-        unsure = self.heuristic_confidence < ASK_BELOW or (
-            self.calibrated is not None and self.calibrated < ASK_BELOW)
-        return len(self.choices) > 1 and unsure
-
-
-# --- choosing --------------------------------------------------------------------------------
-def _confidence(ranked: list[Scored], chosen: float) -> float:
-    """From the margin over the runner-up and the score itself; 1 for an exact name."""
-    if chosen >= 1.0 and (len(ranked) < 2 or ranked[1].score < 1.0):
-        return 1.0
-    nxt = ranked[1].score if len(ranked) > 1 else 0.0
-    return max(0.0, min(1.0, 0.3 + 2.5 * (chosen - nxt) + 0.3 * (chosen - OBJ_MATCH)))
 
 
 class Chooser(Destinations):
@@ -355,7 +290,7 @@ class Chooser(Destinations):
         dest_spans = own + others
         phrase = " ".join(span.words) if span is not None else "it"
         alts = [c for c in (span.objects if span else []) if c.name not in objs]
-        obj_conf = min(1.0, _confidence(span.objects, span.obj_score)) if span else 0.8
+        obj_conf = min(1.0, margin_confidence(span.objects, span.obj_score)) if span else 0.8
         skill = self._skill(view, objs)
         self._guards(view, objs)
         if skill is not None:
@@ -406,7 +341,8 @@ class Chooser(Destinations):
         self.last_dest = name if why.startswith("named") else self.last_dest
         if why.startswith(_SAID):
             self.sent.update(objs)
-        dest_conf = _confidence([Scored(name, score), *ranked], score) if why.startswith("named") else score
+        dest_conf = margin_confidence([Scored(name, score), *ranked], score) if why.startswith("named") \
+            else score
         for o in objs:
             goal = PlaceGoal(o, target.targets, target.label)
             said = why.startswith(_SAID) or (why == "the requester" and {"me", "us"} & set(view.tokens))
@@ -629,7 +565,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                       out.missing if not (chooser.places or chooser.skills) else [])
     if chooser.actions and not out.goals and not out.goals.missing:
         out.goals = replace(out.goals, actions=tuple(dict.fromkeys(chooser.actions)))
-    out.choices = _choices(out)
+    out.choices = readings(out)
     if rank and out.chosen and ranker.enabled() and (learned := ranker.load()) is not None:
         out = ranker.apply(learned, out, task, state, embedder, chooser.requester)
     if out.chosen and (calibrator := calibration.load()) is not None:
@@ -648,23 +584,3 @@ def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> st
             and ws != state.workspace_of(state.user_position(chooser.requester) or ""):
         chooser.speaker_at = ws  # "im in seat 3": what is for them goes there (destination())
     return chooser.requester
-
-
-def _choices(out: Inference) -> list[list[str]]:
-    """The chosen goal set, then the same with its least sure goal replaced by a runner-up."""
-    base = [str(c.goal) for c in out.chosen]
-    if not base and out.missing and out.guesses:
-        return [[MISSING + out.missing[0]], *out.guesses][:MAX_CHOICES]
-    if not base:
-        return []
-    choices = [base]
-    weakest = min(range(len(out.chosen)), key=lambda i: out.chosen[i].confidence)
-    c = out.chosen[weakest]
-    for alt in [a for a in c.place_alternatives if a.score >= PLACE_MATCH][:2]:
-        if isinstance(c.goal, PlaceGoal):
-            choices.append([*base[:weakest], f"{c.goal.object}@{alt.name}", *base[weakest + 1:]])
-    for alt in [a for a in c.object_alternatives if a.score >= OBJ_MATCH][:2]:
-        text = (f"{alt.name}@{c.goal.label}" if isinstance(c.goal, PlaceGoal)
-                else f"{c.goal.skill}:{alt.name}")
-        choices.append([*base[:weakest], text, *base[weakest + 1:]])
-    return [list(x) for x in dict.fromkeys(tuple(x) for x in choices)][:MAX_CHOICES]

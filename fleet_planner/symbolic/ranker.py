@@ -37,7 +37,7 @@ from . import lexicon as L
 from .calibration import cache_root, load_weights, save_weights
 from .feasibility import assess
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
-from .spans import DEST_PREPS, SOURCE_PREPS, name_words
+from .words import DEST_PREPS, SOURCE_PREPS, name_words
 
 if TYPE_CHECKING:
     from ..world import WorldState

@@ -30,7 +30,9 @@ more such writers at the start of the session after that, before its changes wer
 `heldout_w.jsonl`), the same mix, two more writers at the start of the next session, and
 `human/tasks_x.txt` (ALL development, `dev_x.jsonl`) and `human/tasks_y.txt` (ALL held out,
 `heldout_y.jsonl`), two more after its first round of changes, and `human/tasks_z.txt` (ALL
-development, `dev_z.jsonl`) after its second.
+development, `dev_z.jsonl`) after its second; `human/tasks_aa.txt` (ALL development, `dev_aa.jsonl`)
+and `human/tasks_ab.txt` (ALL held out, `heldout_ab.jsonl`), two more writers at the start of
+the session after that.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -76,11 +78,12 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_s": ("tasks_s.txt", "humans"), "_t": ("tasks_t.txt", "humant"),
            "_u": ("tasks_u.txt", "humanu"), "_v": ("tasks_v.txt", "humanv"),
            "_w": ("tasks_w.txt", "humanw"), "_x": ("tasks_x.txt", "humanx"),
-           "_y": ("tasks_y.txt", "humany"), "_z": ("tasks_z.txt", "humanz")}  # file, id prefix
+           "_y": ("tasks_y.txt", "humany"), "_z": ("tasks_z.txt", "humanz"),
+           "_aa": ("tasks_aa.txt", "humanaa"), "_ab": ("tasks_ab.txt", "humanab")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y"}
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab"}
 # development whole (written to find failure classes)
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z"}
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa"}
 
 
 class HumanSetError(FleetError):

@@ -738,3 +738,31 @@ def test_a_person_seen_elsewhere_the_first_set_a_thing_described_again_and_a_lid
     assert infer("someone screwed the lid on the jar so tight, would you be so kind?", jar,
                  LEX).goals.describe() == ["open:obj_jar"]
     assert assess(jar, infer("unscrew the lid of the jar", jar, LEX).goals).signal == "LoSError"  # asked
+
+
+def test_modal_shall_an_idiom_for_throwing_away_a_new_subject_after_and_the_weathers_it():
+    state = _variant(extra=({"name": "obj_plastic_bottle", "position": "position#3", "weight": 30},),
+                     spaces=({"name": "ws_bin", "positions": ["position#9"]},
+                             {"name": "ws_hall", "positions": ["position#10"]}))
+
+    def said(task):
+        return sorted(infer(task, state, LEX).goals.describe())
+
+    # "shall" is no misspelt "hall"
+    assert said("Notes 1 shall be relocated from the shelf to seat 2.") == ["obj_notes_1@ws_seat_2"]
+    assert said("The bottle on the lectern is rubbish, get rid of it.") == ["obj_plastic_bottle@ws_bin"]
+    # "I'd like X, and my friend over in seat 2 wants Y": each their own
+    assert said("I'd like notes 1 please, and my friend over there in seat 2 wants notes 2.") == [
+        "obj_notes_1@user#1", "obj_notes_2@user#2"]
+    # "it is too dark": nobody wants the cup moved to the person there
+    assert said("Could cup 1 be moved to seat 2? The lady there says it is too dark to read.") == [
+        "obj_cup_1@ws_seat_2"]
+
+
+def test_a_compound_wordnet_spells_as_one_word_is_found():
+    from fleet_planner.symbolic import wordnet
+
+    db = wordnet.default()
+    assert db is not None  # the packaged WordNet 3.0 (a dependency)
+    # "flower pot" is a flowerpot, not a cooking pot
+    assert "plants" in wordnet.definition(db, ["flower", "pot"])

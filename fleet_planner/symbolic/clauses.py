@@ -246,6 +246,7 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     known |= L.FILLER | L.PRONOUNS | {L.CORRECTION}
     known |= L.REQUESTER_WORDS | set(L.ORDINALS) | SEQUENCE | SUBORDINATORS | set(CATEGORIES)
     known |= L.DIRT_WORDS | L.TIGHT_WORDS | L.DESCRIBING  # "dusty" is no misspelt "dust"
+    known |= _MODALS | {"shall", "must", "might", "ought"}  # "shall" is no misspelt "hall"
     # typed for "should", "could", "would": one edit from a word that says what is asked
     targets = targets | _MODALS
     db = wordnet.default()

@@ -99,6 +99,8 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"^\s*(?:ticket|request|req|ref|case|job|work order)\s*(?:no\.?|#)?\s*\d+\s*[:.]?",
                           re.IGNORECASE), " "),
               (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
+              # an idiom for throwing away: "the bottle is rubbish, get rid of it"
+              (re.compile(r"\b(?:get|gets|got|getting)\s+rid\s+of\b", re.IGNORECASE), "discard"),
               # voice typing: "beaker to in the sink" is beaker two (no "to" before a preposition)
               (re.compile(r"(?<=[a-z] )to(?= (?:in|on|into|onto|at|from)\b)", re.IGNORECASE), "two"),
               (re.compile(r"(?:^|(?<=\s))\d{1,2}\)(?=\s)"), " . "),  # "1) ... 2) ...": steps

@@ -90,7 +90,7 @@ def subject_at(toks: list[str], i: int, nouns: frozenset[str] = frozenset()) -> 
     phrase, then a modal or a need within a few words; not "the plate that is on the desk")."""
     if i >= len(toks) or not (toks[i] in L.DETERMINERS or toks[i] in nouns):
         return False
-    for k in range(i + 1, min(i + 7, len(toks))):
+    for k in range(i + 1, min(i + 9, len(toks))):
         if toks[k] in _RELATIVE or toks[k] in HARD_BREAKS or toks[k] in (",", "and") or \
                 toks[k] in SUBORDINATORS or (toks[k] in _SUBJECTS and toks[k - 1] not in L.PREPS):
             return False  # "... and the rosin before she goes on": not its subject
@@ -135,6 +135,7 @@ def _predicated(toks: list[str], nouns: frozenset[str]) -> bool:
     "both the chess set and ...": a verb-looking word inside a name)."""
     return any(t in _PREDICATE or (is_verb(t) and not (k and (toks[k - 1] in L.DETERMINERS
                                                               or toks[k - 1] in nouns)))
+               or (t == "like" and toks[k - 1:k] in (["d"], ["would"]))  # "I'd like the bill"
                for k, t in enumerate(toks))
 
 

@@ -275,7 +275,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 prep = None  # "possible to have the drive": an infinitive, no preposition
             view.need = True
         elif (tok in L.PRONOUNS | {"they"} and tok not in ("this", "that", "these", "those", "one") and
-              prev not in _PLACE_PREPS) or (tok == "one" and prev in ("that", "this") and i == 1) or (
+              prev not in _PLACE_PREPS and not _ambient(tokens, i)) or (
+                tok == "one" and prev in ("that", "this") and i == 1) or (
                 tok in ("that", "this") and i == 0 and tokens[1:2] and tokens[1] in _SAID_OF):
             view.pronoun = True  # "those printouts next to it": where, not what; "that one has to go"
             recipient_at = i if prev_verb and tok in _RECIPIENTS else recipient_at
@@ -403,6 +404,21 @@ def _in_relative(tokens: list[str], i: int) -> bool:
 def _opens_name(tok: str, nouns: frozenset[str]) -> bool:
     """The first word of a two-word name of this site ("notes" of notes 1, "seat" of seat 2)."""
     return any(n.startswith(tok + " ") for n in nouns)
+
+
+_AMBIENT = L._w("dark dim cold hot warm chilly freezing boiling stuffy stifling humid noisy loud bright "
+                "sunny gloomy")
+_DEGREE = L._w("too so very really quite a bit getting far way")
+
+
+def _ambient(tokens: list[str], i: int) -> bool:
+    """"it is too dark to read": the weather's "it", no thing said before."""
+    if tokens[i] != "it" or tokens[i + 1:i + 2] not in (["is"], ["s"], ["was"], ["gets"], ["feels"]):
+        return False
+    k = i + 2
+    while k < len(tokens) and tokens[k] in _DEGREE:
+        k += 1
+    return k < len(tokens) and tokens[k] in _AMBIENT
 
 
 def _negated(tokens: list[str]) -> bool:

@@ -757,12 +757,3 @@ def test_modal_shall_an_idiom_for_throwing_away_a_new_subject_after_and_the_weat
     # "it is too dark": nobody wants the cup moved to the person there
     assert said("Could cup 1 be moved to seat 2? The lady there says it is too dark to read.") == [
         "obj_cup_1@ws_seat_2"]
-
-
-def test_a_compound_wordnet_spells_as_one_word_is_found():
-    from fleet_planner.symbolic import wordnet
-
-    db = wordnet.default()
-    assert db is not None  # the packaged WordNet 3.0 (a dependency)
-    # "flower pot" is a flowerpot, not a cooking pot
-    assert "plants" in wordnet.definition(db, ["flower", "pot"])

@@ -388,9 +388,7 @@ def _senses(db: WordNet, words: list[str]) -> tuple[list[Synset], bool]:
     words = [w for w in words if not w.isdigit()]
     for k in range(min(3, len(words)), 0, -1):
         # the tokenizer splits "walkie-talkie"; WordNet spells some compounds with a hyphen
-        # and some as one word: "flower pot" is a flowerpot, no cooking pot
-        found = db.synsets(" ".join(words[-k:])) or (
-            (db.synsets("-".join(words[-k:])) or db.synsets("".join(words[-k:]))) if k > 1 else [])
+        found = db.synsets(" ".join(words[-k:])) or (db.synsets("-".join(words[-k:])) if k > 1 else [])
         if found:
             return found, k == len(words)
     return [], False

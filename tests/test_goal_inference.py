@@ -757,3 +757,11 @@ def test_modal_shall_an_idiom_for_throwing_away_a_new_subject_after_and_the_weat
     # "it is too dark": nobody wants the cup moved to the person there
     assert said("Could cup 1 be moved to seat 2? The lady there says it is too dark to read.") == [
         "obj_cup_1@ws_seat_2"]
+
+
+def test_a_thing_that_sits_somewhere_is_said_and_what_was_supposed_to_be_elsewhere_goes_there():
+    # "the tape sits on the packing table": where it is, said; nothing asked of it there
+    said = L.tokens("the tape for resealing them sits on the packing table")
+    assert clause_view(said, set()).statement
+    assert goals("Is cup 1 still on the shelf? It was meant to be on seat 2.")[0] == ["obj_cup_1@ws_seat_2"]
+

@@ -235,11 +235,13 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif lacking:
             close()
             prep = None
-        elif tok in _RESTING and words and tokens[i + 1:i + 2] and tokens[i + 1] in L.PREPS:
+        elif tok in _RESTING | _RESTS and words and tokens[i + 1:i + 2] and tokens[i + 1] in L.PREPS:
             close()  # "the spare cartridge sitting by the printer": where it is comes next
             prep = None
+            copula = copula or tok in _RESTS  # "the tape sits on the packing table": says
         elif tok in _OBLIGED and tokens[i + 1:i + 2] == ["to"] and (
-                words or view.spans or prev in ("it", "that", "this", "one", "they")):
+                words or view.spans or prev in ("it", "that", "this", "one", "they")
+                or (tok in ("supposed", "meant") and prev in _OBLIGED)):
             view.need = True  # "the piano has to come off the stage", "each is to be stowed"
             if close():
                 prep = None
@@ -434,10 +436,11 @@ _PLACE_PREPS = L._w("to beside near by next on onto under behind into in at")
 _COUNTS = L._w("two three four five six seven eight nine ten twenty dozen")  # "make ten copies"
 _QUANTIFIERS = L.PLURAL_QUANTIFIERS | L._w("no another")
 _PHRASE_ENDS = L._w("with in on from at of , . ? ! and")
-_OBLIGED = L._w("has have is are was were")
+_OBLIGED = L._w("has have is are was were supposed meant")  # "it was supposed to be at the desk"
 _LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
 _RESTING = L._w("sitting lying standing sat lain stood kept stored resting waiting held located situated "
                    "hanging parked")
+_RESTS = L._w("sits lies stands rests hangs")
 _DESCRIBING_SKILLS = L._w("open clean dry empty")  # also adjectives ("a polish" is the action)
 _SAID_OF = NEED_WORDS | _OBLIGED | L._w("goes can should must will belongs")  # "that needs doing"
 # what may follow "it wants pruning": no noun ("needs packing tape" asks for tape)

@@ -740,6 +740,19 @@ def test_a_person_seen_elsewhere_the_first_set_a_thing_described_again_and_a_lid
     assert assess(jar, infer("unscrew the lid of the jar", jar, LEX).goals).signal == "LoSError"  # asked
 
 
+def test_a_thing_named_by_nothing_here_but_said_to_stand_at_a_place_is_what_stands_there():
+    found = infer("The usbstick is on the lectern. The person in seat 2 needs it.", STATE, LEX)
+    assert found.goals.describe() == ["obj_usb_drive@user#2"]
+    # a guess: the mission asks, the absent reading offered next
+    assert found.ask and found.choices[:2] == [["obj_usb_drive@user#2"], ["missing: usbstick"]]
+    # no place said: nothing to take it from, so it is missing
+    assert goals("The person in seat 2 needs the usbstick.")[0] == []
+    # a phrase that names a thing absent here stays the missing thing, whatever stands there
+    assert goals("bring me the scissors from the lectern")[1].missing == ["scissors"]
+    # where nothing names an object here, the reason names the phrase after an article
+    assert goals("pass me the jack")[1].missing == ["jack"]
+
+
 def test_modal_shall_an_idiom_for_throwing_away_a_new_subject_after_and_the_weathers_it():
     state = _variant(extra=({"name": "obj_plastic_bottle", "position": "position#3", "weight": 30},),
                      spaces=({"name": "ws_bin", "positions": ["position#9"]},
@@ -759,9 +772,24 @@ def test_modal_shall_an_idiom_for_throwing_away_a_new_subject_after_and_the_weat
         "obj_cup_1@ws_seat_2"]
 
 
+def test_a_goal_that_holds_already_is_read_again_towards_the_one_other_place_named():
+    found = infer("cup 1 on the shelf, seat 2 is complaining, put it on the shelf", STATE, LEX)
+    assert found.goals.describe() == ["obj_cup_1@ws_seat_2"]  # not "nothing to do"
+    assert found.ask and ["obj_cup_1@ws_shelf"] in found.choices  # the literal reading offered
+    # a place said where the thing already is, and no other place: it holds, and it says so
+    found = infer("put cup 1 on the shelf", STATE, LEX)
+    assert found.goals.describe() == [] and "every goal the task names holds already" in found.notes
+
+
+def test_a_complaint_of_the_speakers_own_wants_the_thing_said_to_stand_elsewhere_brought_to_them():
+    assert goals("My chips have no taste at all. Cup 2 is over on the shelf.")[0] == ["obj_cup_2@user#1"]
+    assert goals("I have nothing to read. Notes 2 is on the shelf.")[0] == ["obj_notes_2@user#1"]
+    # a place of trouble named: there, as before
+    assert goals("Seat 1 has nothing to read. Notes 2 is on the shelf.")[0] == ["obj_notes_2@ws_seat_1"]
+
+
 def test_a_thing_that_sits_somewhere_is_said_and_what_was_supposed_to_be_elsewhere_goes_there():
     # "the tape sits on the packing table": where it is, said; nothing asked of it there
     said = L.tokens("the tape for resealing them sits on the packing table")
     assert clause_view(said, set()).statement
     assert goals("Is cup 1 still on the shelf? It was meant to be on seat 2.")[0] == ["obj_cup_1@ws_seat_2"]
-

@@ -19,6 +19,7 @@ from .spans import ClauseView
 from .words import AT_PREPS, SPILL_WORDS, is_spill
 
 _EVERYTHING = L._w("everything everywhere all")
+_SPEAKERS = L._w("my our mine ours")
 
 
 def remedy(view: ClauseView, objs: list[str], state: WorldState, skills_here: set[str]
@@ -46,10 +47,12 @@ def remedy(view: ClauseView, objs: list[str], state: WorldState, skills_here: se
     return None
 
 
-def wanted_where(views: list[ClauseView], state: WorldState) -> tuple[str, str] | None:
-    """(object, workspace): a task that only says things ("the orchid on the bench is drooping
+def wanted_where(views: list[ClauseView], state: WorldState, requester: str | None = None
+                 ) -> tuple[str, str] | None:
+    """(object, place): a task that only says things ("the orchid on the bench is drooping
     and the can is still in the shed") wants the thing it says last to stand somewhere (the can,
-    truly in the shed) where the trouble is: the one other workspace it names (the bench)."""
+    truly in the shed) where the trouble is: the one other workspace it names (the bench), or,
+    naming none, the speaker's own ("my chips have no taste. The salt is over on the pass")."""
     if any(v.verb is not None or v.skill for v in views):
         return None
     stands: list[tuple[str, str]] = []  # (object, the workspace the text says it is at, as it is)
@@ -72,4 +75,7 @@ def wanted_where(views: list[ClauseView], state: WorldState) -> tuple[str, str] 
     thing, now = stands[-1]
     trouble = set(named) | {ws for _, ws in stands[:-1]}
     trouble.discard(now)
+    if not trouble and requester is not None and any(
+            v.requester or v.subject_i or _SPEAKERS & set(v.tokens) for v in views):
+        return thing, requester
     return (thing, trouble.pop()) if len(trouble) == 1 else None

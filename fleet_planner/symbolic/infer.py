@@ -62,8 +62,18 @@ from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .destinations import PERSON_PRONOUNS, Destinations, kept_with
 from .embeddings import Embedder
 from .feasibility import too_heavy_to_move
-from .goals import GoalSet, PlaceGoal, SkillGoal, build
-from .readings import GUESS_MIN, MAX_GUESSES, GoalChoice, Inference, margin_confidence, readings
+from .goals import MISSING, GoalSet, PlaceGoal, SkillGoal, build
+from .located import find as find_located
+from .located import unnamed
+from .readings import (
+    GUESS_MIN,
+    GUESSED_CONFIDENCE,
+    MAX_GUESSES,
+    GoalChoice,
+    Inference,
+    margin_confidence,
+    readings,
+)
 from .spans import ClauseView, Scored, Span
 from .words import (
     AT_PREPS,
@@ -393,9 +403,51 @@ class Chooser(Destinations):
 
     def wanted_where(self, views: list[ClauseView]) -> None:
         """A thing said to stand elsewhere, wanted where the trouble is (complaints.py)."""
-        if (found := complaints.wanted_where(views, self.state)) is not None:
+        found = complaints.wanted_where(views, self.state, self.speaker_at or self.requester)
+        if found is not None:
             self._implied_move([found[0]], found[1], f"{found[0]} -> where the trouble is",
                                f"nothing is asked for: {found[0]} is wanted at {found[1]}")
+
+    def at_a_place(self, views: list[ClauseView], task: str) -> None:
+        """A thing no name here matches, said to stand at a place: the object there it resembles
+        (located.py), sent where the clause that asks sends it; a guess, so a mission asks."""
+        said = {w for t in L.tokens(task) for w in (t, t.removesuffix("s"))}
+        # (not where a phrase named a thing absent here: "the scissors from the cupboard" is
+        # no stapler, and the sentence model cannot tell that from "the scope in storage")
+        if self.out.missing or (found := find_located(views, self.state, said)) is None:
+            return
+        view = ([v for v in views if not v.statement and (v.need or v.verb in L.TRANSPORT_VERBS)]
+                or views)[-1]
+        name, score, ranked, why = self.destination(view, [found.obj], [], view.spans)
+        if name is None or name == found.source or (target := self.place_for(name)) is None or \
+                self._holds(goal := PlaceGoal(found.obj, target.targets, target.label)):
+            return
+        phrase = found.phrase or "it"
+        self.out.chosen.append(GoalChoice(goal, found.score, GUESSED_CONFIDENCE,
+                                          f"{phrase} (said to be at {found.source}) -> {why}",
+                                          found.others, ranked, found.score))
+        self.places.append(goal)
+        self.out.guesses = [[MISSING + (found.phrase or task.strip()[:80])]]
+        self.out.notes.append(f"{phrase!r} names nothing here; of what stands at {found.source}, "
+                              f"{found.obj} is nearest it")
+
+    def reexamine(self, views: list[ClauseView]) -> None:
+        """Every goal read holds already: the phrase said where the thing is, not where it goes
+        ("why does the printer say tray empty when the paper is in the cupboard"). Where the
+        task names one other workspace, the thing goes there; a guess, so a mission asks."""
+        for held in self.held:
+            now = self.state.workspace_of(self.state.where(held.object))
+            others = {s.places[0].name for v in views for s in v.spans if s.place_score >= PLACE_MATCH
+                      and not s.person and N.is_workspace(s.places[0].name)} - {now}
+            if len(others) != 1 or (target := self.place_for(place := others.pop())) is None:
+                continue
+            goal = PlaceGoal(held.object, target.targets, target.label)
+            self.out.chosen.append(GoalChoice(goal, 0.5, GUESSED_CONFIDENCE,
+                                              f"{held.object} -> the other place named"))
+            self.places.append(goal)
+            self.out.guesses.append([str(held)])
+            self.out.notes.append(f"{held.object} is already at {now}: the one other place named, "
+                                  f"{place}, is taken for where it goes")
 
     def _implied_move(self, objs: list[str], place: str, phrase: str, note: str) -> bool:
         """Goals that a complaint implies (objs to place), in place of any missing phrase."""
@@ -550,16 +602,26 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     out = chooser.out
     chooser.taken_instead()
     chooser.own_actions()
-    if not chooser.places and not chooser.skills and not chooser.actions and not chooser.held:
+    # (a phrase that said where a thing already is asks for nothing: the complaint may)
+    if not chooser.places and not chooser.skills and not chooser.actions:
         chooser.implied()
-    if not chooser.places and not chooser.skills and not chooser.actions and not chooser.held:
+    if not chooser.places and not chooser.skills and not chooser.actions:
         chooser.wanted_where(views)
+    if not chooser.places and not chooser.skills and not chooser.actions and not chooser.held:
+        chooser.at_a_place(views, task)
+    if not chooser.places and not chooser.skills and chooser.held and not out.missing:
+        chooser.reexamine(views)
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
         out.notes.append("every goal the task names holds already")
     elif chooser.actions and not chooser.places and not chooser.skills and not out.missing:
         out.notes.append(f"the task asks to {chooser.actions[0]} and names no object to do it on")
     elif not chooser.places and not chooser.skills and not out.missing:
-        out.missing.append(task.strip()[:80])
+        # the reason names the first noun phrase that names nothing here, else the whole task
+        # (after an article: "pass me the jack", not "you know what I need", "that changes")
+        said = L.tokens(task)
+        led = {said[i + 1] for i, t in enumerate(said[:-1]) if t in _ARTICLES}
+        nouns = [s for s in unnamed(views) if s.words[0] in led and wordnet.knows(s.words[-1])]
+        out.missing.append(" ".join(nouns[0].words) if nouns else task.strip()[:80])
         out.notes.append("the task names no object present here")
     out.goals = build(chooser.places, chooser.skills, state,
                       out.missing if not (chooser.places or chooser.skills) else [])
@@ -571,6 +633,9 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     if out.chosen and (calibrator := calibration.load()) is not None:
         out.calibrated = calibrator.probability(out)
     return out
+
+
+_ARTICLES = L._w("the a an my your our his her their some")
 
 
 def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> str | None:

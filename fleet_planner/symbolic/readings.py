@@ -84,7 +84,7 @@ def readings(out: Inference) -> list[list[str]]:
         return [[MISSING + out.missing[0]], *out.guesses][:MAX_CHOICES]
     if not base:
         return []
-    choices = [base]
+    choices = [base, *(out.guesses if not out.missing else [])]  # a located guess: "missing" next
     weakest = min(range(len(out.chosen)), key=lambda i: out.chosen[i].confidence)
     c = out.chosen[weakest]
     for alt in [a for a in c.place_alternatives if a.score >= PLACE_MATCH][:2]:

@@ -1,0 +1,75 @@
+"""A thing that no name here matches, but that the task says stands at a place: one of the
+objects there ("the scope out of storage", "the handset for talking to control, it's in the
+hall", "the flathead is hanging on the tool wall").
+
+Goal inference (infer.py) asks this only when it found no goal at all. The place must be said
+as where the thing is now: after a source preposition ("from", "out of", "off"), or after "in",
+"on", "at" in a clause that moves nothing ("it's in the hall", "that big terracotta thing on the
+potting bench would do"). Of the objects standing there, not named by the task themselves, the
+one the unnamed phrase resembles most is taken when it stands clear of the next one there; a
+place holding one such object gives it when the phrase resembles it at all. Else nothing is
+taken and the phrase stays the missing thing (LoOError). What is taken is a guess: its
+confidence is low, so a mission asks the operator (with the absent reading offered too).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from protocol import names as N
+
+from ..world import WorldState
+from .clauses import OBJ_MATCH, PLACE_MATCH
+from .feasibility import too_heavy_to_move
+from .spans import ClauseView, Scored, Span
+from .words import AT_PREPS, SOURCE_PREPS, is_spill, name_words
+
+SOURCE_SURE = 0.8  # the place phrase names the workspace at least this well
+MIN_SCORE = 0.2  # the phrase resembles the object taken at least this much
+MIN_MARGIN = 0.08  # and the next object at that place this much less
+
+
+@dataclass(frozen=True, slots=True)
+class Found:
+    obj: str
+    score: float
+    source: str  # the workspace the task says it stands at
+    phrase: str  # the words that named nothing ("" where no phrase was found)
+    others: list[Scored]  # the other objects there, best first
+
+
+def sources(views: list[ClauseView]) -> list[str]:
+    """Workspaces the task names as where something is now, in order."""
+    out: list[str] = []
+    for v in views:
+        moving = v.verb is not None and not v.statement
+        for s in v.spans:
+            if s.person or s.place_score < SOURCE_SURE or N.is_user(s.places[0].name):
+                continue
+            if s.prep in SOURCE_PREPS or (not moving and (s.prep in AT_PREPS or s.prep is None)):
+                out.append(s.places[0].name)
+    return list(dict.fromkeys(out))
+
+
+def unnamed(views: list[ClauseView]) -> list[Span]:
+    """Phrases that may name the thing but name nothing here."""
+    return [s for v in views for s in v.spans if s.prep in (None, "for", "of") and not s.person
+            and s.obj_score < OBJ_MATCH and s.place_score < PLACE_MATCH and s.objects]
+
+
+def find(views: list[ClauseView], state: WorldState, task_words: set[str]) -> Found | None:
+    places = sources(views)
+    phrases = unnamed(views)
+    for ws in places:
+        there = [o for o in state.objects if state.workspace_of(state.where(o)) == ws
+                 and not is_spill(o) and not too_heavy_to_move(state, o)
+                 and not set(name_words(o)) <= task_words]
+        if not there:
+            continue
+        scored = sorted((Scored(o, max((c.score for p in phrases for c in p.objects if c.name == o),
+                                       default=0.0)) for o in there), key=lambda c: -c.score)
+        best, nxt = scored[0], scored[1].score if len(scored) > 1 else 0.0
+        if best.score >= MIN_SCORE and best.score - nxt >= MIN_MARGIN:
+            phrase = max(phrases, key=lambda p: next((c.score for c in p.objects if c.name == best.name), 0))
+            return Found(best.name, best.score, ws, " ".join(phrase.words) if phrases else "", scored[1:])
+    return None

@@ -776,6 +776,9 @@ def test_a_goal_that_holds_already_is_read_again_towards_the_one_other_place_nam
     found = infer("cup 1 on the shelf, seat 2 is complaining, put it on the shelf", STATE, LEX)
     assert found.goals.describe() == ["obj_cup_1@ws_seat_2"]  # not "nothing to do"
     assert found.ask and ["obj_cup_1@ws_shelf"] in found.choices  # the literal reading offered
+    # sent to a place that is none here, where it already stands elsewhere: that place is missing
+    found = infer("cup 1 is drying on the shelf, pop it back on the worktop would you", STATE, LEX)
+    assert found.missing == ["worktop"] and found.ask and ["obj_cup_1@ws_shelf"] in found.choices
     # a place said where the thing already is, and no other place: it holds, and it says so
     found = infer("put cup 1 on the shelf", STATE, LEX)
     assert found.goals.describe() == [] and "every goal the task names holds already" in found.notes

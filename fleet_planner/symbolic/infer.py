@@ -440,6 +440,7 @@ class Chooser(Destinations):
             others = {s.places[0].name for v in views for s in v.spans if s.place_score >= PLACE_MATCH
                       and not s.person and N.is_workspace(s.places[0].name)} - {now}
             if len(others) != 1 or (target := self.place_for(place := others.pop())) is None:
+                self._unread_destination(views, held)
                 continue
             goal = PlaceGoal(held.object, target.targets, target.label)
             self.out.chosen.append(GoalChoice(goal, 0.5, GUESSED_CONFIDENCE,
@@ -448,6 +449,15 @@ class Chooser(Destinations):
             self.out.guesses.append([str(held)])
             self.out.notes.append(f"{held.object} is already at {now}: the one other place named, "
                                   f"{place}, is taken for where it goes")
+
+    def _unread_destination(self, views: list[ClauseView], held: PlaceGoal) -> None:
+        """"pop it back on the worktop", and no worktop here: the place it was sent to is the
+        missing one (LoOError), not a success with nothing done; the literal reading is offered."""
+        unknown = [s for v in views if not v.statement for s in v.spans if s.prep in DEST_PREPS - {"for"}
+                   and not s.person and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH]
+        if unknown and not self.out.missing:
+            self.out.missing.append(" ".join(unknown[-1].words))
+            self.out.guesses.append([str(held)])
 
     def _implied_move(self, objs: list[str], place: str, phrase: str, note: str) -> bool:
         """Goals that a complaint implies (objs to place), in place of any missing phrase."""

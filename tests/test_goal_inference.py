@@ -796,3 +796,11 @@ def test_a_thing_that_sits_somewhere_is_said_and_what_was_supposed_to_be_elsewhe
     said = L.tokens("the tape for resealing them sits on the packing table")
     assert clause_view(said, set()).statement
     assert goals("Is cup 1 still on the shelf? It was meant to be on seat 2.")[0] == ["obj_cup_1@ws_seat_2"]
+
+
+def test_who_says_where_a_thing_goes_is_no_recipient_and_a_rare_sense_of_an_object_is_no_kind():
+    # "Miss" is a person, not an action; the one who says it is not the one it goes to
+    assert goals("Miss says the cup goes back on seat 2.")[0] == ["obj_cup_1@ws_seat_2"]
+    assert goals("Teacher says the cup goes back on seat 2.")[0] == ["obj_cup_1@ws_seat_2"]
+    # a cup is also "a punch served in a pitcher": the hole punch is absent, no cup
+    assert goals("bring the hole punch to seat 1")[1].missing == ["hole punch"]

@@ -150,9 +150,10 @@ class Destinations:
             return was, 0.7, best, "where the thing before stood"
         if (not best or best[0].score < PLACE_MATCH) and view.home and (home := self._home(objs)):
             return home, 0.6, best, "where its kind is kept"
-        # "could someone clear our plates": the one asked to do it, no recipient
+        # "could someone clear our plates": the one asked to do it, no recipient; "Miss says
+        # the cup goes back on seat 2": the one who said it
         person = next((s for s in view.spans if s.person and not (
-            s.prep is None and set(s.words) <= _AGENTS)), None)
+            s.prep is None and set(s.words) <= _AGENTS) and not _reporter(view, s)), None)
         beneficiary = person is not None and person.prep == "for" and not any(
             s.index == person.index + 1 and s.prep in AT_PREPS for s in view.spans)
         if best and best[0].score >= PLACE_MATCH and person is not None and not beneficiary:
@@ -281,6 +282,13 @@ _KEEPING = L._w("put place set leave keep store file shelve stack")
 _NAMING_VERBS = L._w("return recycle wash charge")  # a workspace may be named for them
 _BY_A_THING = L._w("to beside near by next onto")
 HOME_MIN, HOME_MARGIN = 0.3, 0.1  # "where it belongs": one workspace clearly nearest its name
+
+
+def _reporter(view: ClauseView, span: Span) -> bool:
+    """The person span is the subject of a reporting verb: "Miss says ...", "the nurse said"."""
+    toks = view.tokens
+    at = next((i for i in range(len(toks) - 1) if toks[i] == span.words[-1]), None)
+    return span.prep is None and at is not None and toks[at + 1] in L.REPORTING
 
 
 def kept_with(view: ClauseView, span: Span) -> bool:

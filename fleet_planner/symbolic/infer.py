@@ -282,6 +282,9 @@ class Chooser(Rereading):
                    and s.place_score < PLACE_MATCH]
         # "any chance you could find the scissors": the scissors, not the chance
         things = [s for s in phrases if wordnet.is_thing(wordnet.default(), s.words[-1:])]
+        # one after an article first: "whoever borrowed the hole punch" misses the punch
+        led = {t for i, t in enumerate(view.tokens[1:]) if view.tokens[i] in _ARTICLES}
+        things.sort(key=lambda s: s.words[0] not in led)
         if view.action and view.action not in self.skills_here and not view.statement:
             (self.own if view.own else self.actions).append(view.action)
         elif acting and things:

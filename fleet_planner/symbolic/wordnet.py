@@ -186,6 +186,7 @@ NARROWER = 0.7  # the phrase is a kind of the object: "dropper" / pipette
 SIBLING = 0.6  # another kind of the same thing, only with describing words that fit
 GLOSS = 0.7  # the object's definition names the phrase: "wooden box" / crate ("a rugged box")
 PHRASE_SENSES = 3  # what a word in a request means: its commonest senses ("can" is no toilet)
+OBJECT_SENSES = 3  # an object is a kind of what a phrase says in one of its commoner senses
 DESCRIBED = 0.1  # the definition also has the phrase's describing words
 KIND_DEPTH = 3  # "container" / jar: jar -> vessel -> container
 _GLOSS_STOP = L._w("a an the of or and to in on for with by as that which is are used usually "
@@ -343,8 +344,10 @@ def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[f
     if mine_off & {s.offset for s in theirs}:
         return SYNONYM, "same sense"
     # the phrase is a category of the object, in any of its senses: a bandage is a kind of
-    # "dressing" (the medical one, its fourth sense): only a real kind, never a rare synonym
-    if {s.offset for s in every} & _closure(db, theirs, KIND_DEPTH):
+    # "dressing" (the medical one, its fourth sense): only a real kind, never a rare synonym;
+    # and only of the object's commoner senses (a cup is also "a punch served in a pitcher":
+    # the hole punch is no cup)
+    if {s.offset for s in every} & _closure(db, theirs[:OBJECT_SENSES], KIND_DEPTH):
         return KIND, "a kind of it"
     if exact and {s.offset for s in theirs} & _closure(db, mine, 2):
         return NARROWER, "it is a kind of that"

@@ -20,7 +20,7 @@ worker workers supervisor boss manager waiter diner diners lady gentleman man wo
 chef cook technician engineer reader client friend team staff clerk receptionist director
 kid kids child children guy guys couple pupil pupils family intern boy girl dad mum mom grandpa
 grandma officer runner porter attendant physician bartender host hostess ladies men women resident
-dr mr mrs ms prof sir madam someone somebody anyone anybody everyone everybody
+dr mr mrs ms miss prof sir madam someone somebody anyone anybody everyone everybody
 """)
 NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
                   "have forgot missing run lacks requires require read asking wanting needing "

@@ -804,3 +804,22 @@ def test_who_says_where_a_thing_goes_is_no_recipient_and_a_rare_sense_of_an_obje
     assert goals("Teacher says the cup goes back on seat 2.")[0] == ["obj_cup_1@ws_seat_2"]
     # a cup is also "a punch served in a pitcher": the hole punch is absent, no cup
     assert goals("bring the hole punch to seat 1")[1].missing == ["hole punch"]
+
+
+def test_idioms_for_an_action_no_robot_here_has():
+    # "top up" refills, "stick it on charge" charges: actions no robot here has (LoSError)
+    found = infer("Can one of you top up cup 1 on the shelf?", STATE, LEX)
+    assert found.goals.describe() == ["refill:obj_cup_1"]
+    assert assess(STATE, found.goals).signal == "LoSError"
+    found = infer("Can somebody stick cup 2 on charge? Battery's dead.", STATE, LEX)
+    assert "charge:obj_cup_2" in found.goals.describe()
+    assert assess(STATE, found.goals).signal == "LoSError"
+
+
+def test_in_the_middle_of_a_place_is_on_that_place():
+    view = clause_view(L.tokens("the big black instrument in the middle of the stage has to be moved"), set())
+    assert [(s.prep, s.words) for s in view.spans][1] == ("in", ["stage"])
+    # the one of two cups standing where the phrase says (cup 2 on the lectern)
+    state = _variant(moves={"obj_cup_2": "position#3"})
+    assert infer("the cup in the middle of the lectern has to go to seat 1", state, LEX).goals.describe() == [
+        "obj_cup_2@ws_seat_1"]

@@ -99,6 +99,9 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"^\s*(?:ticket|request|req|ref|case|job|work order)\s*(?:no\.?|#)?\s*\d+\s*[:.]?",
                           re.IGNORECASE), " "),
               (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
+              # idioms for an action: "top up the shaker" refills it, "stick it on charge" charges it
+              (re.compile(r"\btop(?:s|ped|ping)?\s+(?:it\s+|them\s+)?up\b", re.IGNORECASE), "refill"),
+              (re.compile(r"\s+on\s+charge\b", re.IGNORECASE), " . charge it"),
               # an idiom for throwing away: "the bottle is rubbish, get rid of it"
               (re.compile(r"\b(?:get|gets|got|getting)\s+rid\s+of\b", re.IGNORECASE), "discard"),
               # voice typing: "beaker to in the sink" is beaker two (no "to" before a preposition)

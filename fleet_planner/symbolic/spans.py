@@ -313,7 +313,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif tok == "ready":
             view.need = True  # "the soup for table 2 is ready"
         elif tok == "of":
-            pass
+            if prep is not None and words and words[-1] in _WHERE_IN and len(words) == 1:
+                words.clear()  # "in the middle of the stage": on the stage
         elif tok in _COUNTS and not words and tokens[i + 1:i + 2] and tokens[i + 1].isalpha() and \
                 tokens[i + 1] not in L.PREPS and tokens[i + 1] not in STOP:
             quantified = True  # "two lots of notes", "bring two cups": a count, not notes 2
@@ -440,6 +441,7 @@ _OBLIGED = L._w("has have is are was were supposed meant")  # "it was supposed t
 _LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
 _RESTING = L._w("sitting lying standing sat lain stood kept stored resting waiting held located situated "
                    "hanging parked")
+_WHERE_IN = L._w("middle centre center back front top bottom end side corner edge rear far")
 _RESTS = L._w("sits lies stands rests hangs")
 _DESCRIBING_SKILLS = L._w("open clean dry empty")  # also adjectives ("a polish" is the action)
 _SAID_OF = NEED_WORDS | _OBLIGED | L._w("goes can should must will belongs")  # "that needs doing"

@@ -823,3 +823,38 @@ def test_in_the_middle_of_a_place_is_on_that_place():
     state = _variant(moves={"obj_cup_2": "position#3"})
     assert infer("the cup in the middle of the lectern has to go to seat 1", state, LEX).goals.describe() == [
         "obj_cup_2@ws_seat_1"]
+
+
+def test_wants_throwing_away_stored_away_the_rest_of_a_kind_and_a_lid_said_first():
+    state = _variant(spaces=({"name": "ws_bin", "positions": ["position#9"]},
+                             {"name": "ws_storage", "positions": ["position#10"]}))
+
+    def said(task):
+        return sorted(infer(task, state, LEX).goals.describe())
+
+    assert said("Both notes on the shelf want throwing away.") == ["obj_notes_1@ws_bin", "obj_notes_2@ws_bin"]
+    assert said("Once the lecture is finished, the usb drive is to be stored away.") == [
+        "obj_usb_drive@ws_storage"]  # the place the verb names
+    # "the rest of the notes on the shelf": those notes, from there (not what is on the lectern)
+    assert said("Notes 1 to me at the lectern, the rest of the notes on the shelf go to seat 1.") == [
+        "obj_notes_1@user#1", "obj_notes_2@ws_seat_1"]
+    # a lid said first in its sentence is the part: opened by unscrewing where no robot opens
+    turner = RobotCard(name="ro_turner", kind="human", workload=5000, position="position#1",
+                       skills=["moveto(name, position#x)", "pick(name)", "place(position#x)",
+                               "unscrew(name)"])
+    spec = SITE.model_dump()
+    spec["objects"].append({"name": "obj_bolt_jar", "position": "position#6", "weight": 200})
+    jars = WorldState.build(Site.model_validate(spec), [turner])
+    assert infer("Lid on the bolt jar is seized. Crack it open.", jars, LEX).goals.describe() == [
+        "unscrew:obj_bolt_jar"]
+
+
+def test_a_thing_reserved_or_ordered_is_wanted():
+    assert goals("Hi, I reserved notes 2. I'm at the lectern.")[0] == ["obj_notes_2@user#1"]
+
+
+def test_of_two_things_a_phrase_names_alike_the_one_another_phrase_of_the_list_took_is_not_it():
+    state = _variant(extra=({"name": "obj_music_stand", "position": "position#6", "weight": 900},
+                            {"name": "obj_sheet_music", "position": "position#7", "weight": 50}))
+    found = infer("The stand and the music from the shelf, both onto seat 1.", state, LEX)
+    assert found.goals.describe() == ["obj_music_stand@ws_seat_1", "obj_sheet_music@ws_seat_1"]

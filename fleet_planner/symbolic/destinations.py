@@ -181,8 +181,9 @@ class Destinations:
         if view.verb in _NAMING_VERBS and not any(t[i:i + 2] in (["to", "me"], ["to", "us"]) for i in
                                                   range(len(t))) and len(named := [
                 w.name for w in self.state.site.workspaces
-                if any(word.startswith(view.verb) for word in name_words(w.name))]) == 1:
-            return named[0], 0.7, best, "the place the verb names"  # "return it for me": returns desk
+                if any(word.startswith(view.verb.removesuffix("e")) for word in name_words(w.name))]) == 1:
+            # "return it for me": the returns desk; "to be stored away": the storage
+            return named[0], 0.7, best, "the place the verb names"
         if view.verb is None and view.tokens[:1] == ["and"] and self.last_dest and not view.requester:
             return self.last_dest, 0.7, best, "where the thing before goes"  # "... And napkins"
         if view.requester and self.here and not set(view.tokens) & _ME:
@@ -279,7 +280,7 @@ def _possessed(view: ClauseView, span: Span) -> bool:
 
 
 _KEEPING = L._w("put place set leave keep store file shelve stack")
-_NAMING_VERBS = L._w("return recycle wash charge")  # a workspace may be named for them
+_NAMING_VERBS = L._w("return recycle wash charge store")  # a workspace may be named for them
 _BY_A_THING = L._w("to beside near by next onto")
 HOME_MIN, HOME_MARGIN = 0.3, 0.1  # "where it belongs": one workspace clearly nearest its name
 

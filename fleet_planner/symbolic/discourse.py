@@ -119,7 +119,11 @@ def _resolve_rest(views: list[ClauseView], state: WorldState) -> None:
     """"clear the potting bench except for the orchid: the rest goes to the shed": every object
     (not a spill) on the first workspace the task names, but those it names and the last place
     of the clause (where the rest goes)."""
-    named = {s.objects[0].name for v in views for s in v.spans if s.obj_score >= 0.9 and not s.person}
+    kinds = {id(v.spans[s.index + 1]) for v in views for s in v.spans if s.words[:1] == ["rest"]
+             and s.index + 1 < len(v.spans) and v.spans[s.index + 1].prep is None
+             and v.spans[s.index + 1].obj_score >= 0.9}  # "the rest of the notes"
+    named = {s.objects[0].name for v in views for s in v.spans if s.obj_score >= 0.9 and not s.person
+             and id(s) not in kinds}
     for v in views:
         for s in v.spans:
             if s.prep is not None or s.words[:1] != ["rest"]:
@@ -128,10 +132,19 @@ def _resolve_rest(views: list[ClauseView], state: WorldState) -> None:
             places = [t.places[0].name for w in views for t in w.spans if t.place_score >= 0.9
                       and not t.person and N.is_workspace(t.places[0].name)
                       and t.places[0].name not in goes[-1:]]
+            # the place said right after it first: "the rest of the notes on the shelf go ..."
+            after = [t.places[0].name for t in v.spans if t.index > s.index and t.prep in AT_PREPS
+                     and t.place_score >= 0.9 and N.is_workspace(t.places[0].name)]
+            places = [p for p in after if p not in goes[-1:]][:1] + places
+            kind = v.spans[s.index + 1] if s.index + 1 < len(v.spans) and id(v.spans[s.index + 1]) in kinds \
+                else None
+            of_kind = {c.name for c in kind.objects if c.score >= 0.9} if kind is not None else None
             here = [o for o in state.objects if places and o not in named and not is_spill(o)
-                    and state.workspace_of(state.where(o)) == places[0]]
+                    and state.workspace_of(state.where(o)) == places[0] and (of_kind is None or o in of_kind)]
             if here:
                 s.objects, s.plural = [Scored(o, 0.9) for o in here], True
+                if kind is not None:
+                    kind.objects, kind.places = [], []  # said as the rest's kind, no objects of its own
 
 
 _PARTS = frozenset(L.PART_WORDS["unwrap"] + L.PART_WORDS["unscrew"])  # a lock is the object itself

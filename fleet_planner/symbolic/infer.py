@@ -148,6 +148,14 @@ class Chooser(Rereading):
         """Of near-tied objects, the one standing where a source phrase says ("the device
         from my desk": the laptop there, not the stapler in the cupboard)."""
         near = [c for c in span.objects if c.score >= span.obj_score - 0.05 and c.score >= OBJ_MATCH]
+        # "the stand and the music": not the one another phrase of the clause names surely
+        sure = {s.objects[0].name for s in view.spans if s is not span and s.prep is None
+                and s.obj_score >= OBJ_MATCH
+                and (len(s.objects) < 2 or s.objects[1].score < s.obj_score - 0.1)}
+        if len(near) > 1 and (rest := [c for c in near if c.name not in sure]):
+            near = rest
+            if len(near) == 1:
+                return near
         sources = {s.places[0].name for s in view.spans if s.prep in SOURCE_PREPS | AT_PREPS
                    and s is not span and s.place_score >= PLACE_MATCH}
         there = [c for c in near if self.state.workspace_of(self.state.where(c.name)) in sources]
@@ -497,8 +505,10 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
                                     or (i > 1 and v.tokens[i - 2] in L.DETERMINERS))}
     # (and in a part the discourse reading folded into a topic: "the bottle: the cap is tight")
     said = L.tokens(task)
-    chooser.task_parts |= {t for i, t in enumerate(said) if said[i + 1:i + 2] in (["is"], ["are"]) and (
-        not i or said[i - 1] in ".?!,;:" or said[i - 1] in L.DETERMINERS)}
+    # ("Lid on the bolt jar is seized": a sentence's first word before a preposition, too)
+    chooser.task_parts |= {t for i, t in enumerate(said) if (said[i + 1:i + 2] in (["is"], ["are"]) and (
+        not i or said[i - 1] in ".?!,;:" or said[i - 1] in L.DETERMINERS)) or (
+        (not i or said[i - 1] in ".?!;:") and said[i + 1:i + 2] and said[i + 1] in ("on", "of", "in"))}
     for v in views:
         chooser.clause(v)
         # where "there" is: the place named last, the speaker's own too ("I'm moving to the

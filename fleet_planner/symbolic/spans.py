@@ -166,14 +166,16 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                 _dictionary_verb(tok, skills)
         elif verb is None and view.verb is None and prev in NEED_WORDS and tok.endswith("ing") and \
                 not words and wordnet.knows(tok, "verb") and (
-                    tokens[i + 1:i + 2] in ([],) or tokens[i + 1] in _AFTER_GERUND) and (
-                    tokens[max(0, i - 2)] in L.PRONOUNS or (view.spans and _a_thing(
-                        view.spans[-1].words[-1], nouns))):  # not "my hands need protecting"
+                    tokens[i + 1:i + 2] in ([],) or tokens[i + 1] in _AFTER_GERUND | {"away"}) and (
+                    tokens[max(0, i - 2)] in L.PRONOUNS or any(
+                        sp.prep is None and _a_thing(sp.words[-1], nouns) for sp in view.spans)):
+            # (not "my hands need protecting"; "both cups on the shelf want throwing away")
             # "it wants pruning back": the action asked for, a skill here or one nobody has
             base = _wordnet_base(wordnet.default("verb"), tok)
             verb, skill = _verb_of(base, skills)
             verb, skill = (verb, skill) if verb is not None else _dictionary_verb(base, skills)
-            verb = verb if skill is not None else None  # "needs washing, so drop it in the sink"
+            # ("needs washing, so drop it in the sink"; "want throwing away": into the bin)
+            verb = verb if skill is not None or verb in L.DISPOSE_VERBS else None
         elif verb is None and view.verb is None and view.need and prev == "be" and \
                 tok.endswith("ed") and tok not in _NOTICE and wordnet.knows(tok, "verb"):
             base = _wordnet_base(wordnet.default("verb"), tok)  # "the cup should be washed"
@@ -441,6 +443,7 @@ _OBLIGED = L._w("has have is are was were supposed meant")  # "it was supposed t
 _LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
 _RESTING = L._w("sitting lying standing sat lain stood kept stored resting waiting held located situated "
                    "hanging parked")
+_ADVERB_PARTICLES = L._w("away out up off back down")
 _WHERE_IN = L._w("middle centre center back front top bottom end side corner edge rear far")
 _RESTS = L._w("sits lies stands rests hangs")
 _DESCRIBING_SKILLS = L._w("open clean dry empty")  # also adjectives ("a polish" is the action)
@@ -531,7 +534,8 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     verb-looking word inside a name of this site, or right after a determiner."""
     if tokens[i + 1:i + 2] == ["of"]:
         return True  # "the third set of notes"
-    if tokens[i].endswith("ing") and i + 1 < len(tokens) and _compound(tokens[i], tokens[i + 1]):
+    if tokens[i].endswith("ing") and i + 1 < len(tokens) and tokens[i + 1] not in _ADVERB_PARTICLES \
+            and _compound(tokens[i], tokens[i + 1]):  # (not "wants throwing away": no noun)
         return True  # "chopping board's done drying": a noun WordNet knows, not "chop"
     prev = tokens[i - 1] if i > 0 else ""
     if f"{tokens[i]} {(tokens[i + 1:i + 2] or [''])[0]}" in nouns:

@@ -24,7 +24,7 @@ dr mr mrs ms miss prof sir madam someone somebody anyone anybody everyone everyb
 """)
 NEED_WORDS = L._w("need needs needed want wants wanted asks asked ask like waiting wait borrow "
                   "have forgot missing run lacks requires require read asking wanting needing "
-                  "requesting requested requests looking short love see required")
+                  "requesting requested requests looking short love see required reserved ordered booked")
 # Words after which an action verb is a verb, not a noun ("please water the plants", "to heat";
 # not "ugly water spots"): the start of a clause, politeness, a modal, a subject.
 VERB_LEAD = L._w("please pls plz kindly can could would will you to and then just also now first "

@@ -291,7 +291,7 @@ class Chooser(Rereading):
         # "any chance you could find the scissors": the scissors, not the chance
         things = [s for s in phrases if wordnet.is_thing(wordnet.default(), s.words[-1:])]
         # one after an article first: "whoever borrowed the hole punch" misses the punch
-        led = {t for i, t in enumerate(view.tokens[1:]) if view.tokens[i] in _ARTICLES}
+        led = _after_article(view.tokens)
         things.sort(key=lambda s: s.words[0] not in led)
         if view.action and view.action not in self.skills_here and not view.statement:
             (self.own if view.own else self.actions).append(view.action)
@@ -535,8 +535,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     elif not chooser.places and not chooser.skills and not out.missing:
         # the reason names the first noun phrase that names nothing here, else the whole task
         # (after an article: "pass me the jack", not "you know what I need", "that changes")
-        said = L.tokens(task)
-        led = {said[i + 1] for i, t in enumerate(said[:-1]) if t in _ARTICLES}
+        led = _after_article(said)
         nouns = [s for s in unnamed(views) if s.words[0] in led and wordnet.knows(s.words[-1])]
         out.missing.append(" ".join(nouns[0].words) if nouns else task.strip()[:80])
         out.notes.append("the task names no object present here")
@@ -553,6 +552,11 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
 
 
 _ARTICLES = L._w("the a an my your our his her their some")
+
+
+def _after_article(tokens: list[str]) -> set[str]:
+    """The words right after an article or a possessive: where a noun phrase opens."""
+    return {t for i, t in enumerate(tokens[1:]) if tokens[i] in _ARTICLES}
 
 
 def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> str | None:

@@ -2,14 +2,16 @@
 objects there ("the scope out of storage", "the handset for talking to control, it's in the
 hall", "the flathead is hanging on the tool wall").
 
-Goal inference (infer.py) asks this only when it found no goal at all. The place must be said
-as where the thing is now: after a source preposition ("from", "out of", "off"), or after "in",
-"on", "at" in a clause that moves nothing ("it's in the hall", "that big terracotta thing on the
-potting bench would do"). Of the objects standing there, not named by the task themselves, the
-one the unnamed phrase resembles most is taken when it stands clear of the next one there; a
-place holding one such object gives it when the phrase resembles it at all. Else nothing is
-taken and the phrase stays the missing thing (LoOError). What is taken is a guess: its
-confidence is low, so a mission asks the operator (with the absent reading offered too).
+Goal inference asks this (rereading.py) only when it found no goal at all and no phrase named a
+thing absent here: "the scissors from the cupboard" stays missing, not the stapler there (on
+the dev parts such absent things outnumber the nicknames, and the sentence model cannot tell
+them apart). The place must be said as where the thing is now: after a source preposition
+("from", "out of", "off"), or after "in", "on", "at" in a clause that moves nothing ("it's in the
+hall", "that big terracotta thing on the potting bench would do"). Of the objects standing
+there, not named by the task themselves, the one the unnamed phrases resemble most is taken when
+it stands clear of the next one there (a place holding one such object gives it when the
+resemblance reaches MIN_SCORE). Else the task names nothing here (LoOError). What is taken is a
+guess: its confidence is low, so a mission asks the operator (the absent reading offered too).
 """
 
 from __future__ import annotations

@@ -67,7 +67,7 @@ from .destinations import PERSON_PRONOUNS, kept_with
 from .embeddings import Embedder
 from .feasibility import too_heavy_to_move
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
-from .located import unnamed
+from .located import absent_phrase, after_article
 from .readings import (
     GUESS_MIN,
     MAX_GUESSES,
@@ -291,7 +291,7 @@ class Chooser(Rereading):
         # "any chance you could find the scissors": the scissors, not the chance
         things = [s for s in phrases if wordnet.is_thing(wordnet.default(), s.words[-1:])]
         # one after an article first: "whoever borrowed the hole punch" misses the punch
-        led = _after_article(view.tokens)
+        led = after_article(view.tokens)
         things.sort(key=lambda s: s.words[0] not in led)
         if view.action and view.action not in self.skills_here and not view.statement:
             (self.own if view.own else self.actions).append(view.action)
@@ -533,11 +533,9 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     elif chooser.actions and not chooser.places and not chooser.skills and not out.missing:
         out.notes.append(f"the task asks to {chooser.actions[0]} and names no object to do it on")
     elif not chooser.places and not chooser.skills and not out.missing:
-        # the reason names the first noun phrase that names nothing here, else the whole task
-        # (after an article: "pass me the jack", not "you know what I need", "that changes")
-        led = _after_article(said)
-        nouns = [s for s in unnamed(views) if s.words[0] in led and wordnet.knows(s.words[-1])]
-        out.missing.append(" ".join(nouns[0].words) if nouns else task.strip()[:80])
+        # the reason names the phrase that names nothing here, else the whole task
+        absent = absent_phrase(views, said)
+        out.missing.append(" ".join(absent.words) if absent else task.strip()[:80])
         out.notes.append("the task names no object present here")
     out.goals = build(chooser.places, chooser.skills, state,
                       out.missing if not (chooser.places or chooser.skills) else [])
@@ -551,12 +549,6 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     return out
 
 
-_ARTICLES = L._w("the a an my your our his her their some")
-
-
-def _after_article(tokens: list[str]) -> set[str]:
-    """The words right after an article or a possessive: where a noun phrase opens."""
-    return {t for i, t in enumerate(tokens[1:]) if tokens[i] in _ARTICLES}
 
 
 def _speaker(views: list[ClauseView], state: WorldState, chooser: Chooser) -> str | None:

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from protocol import names as N
 
 from ..world import WorldState
+from . import lexicon as L
+from . import wordnet
 from .clauses import OBJ_MATCH, PLACE_MATCH
 from .feasibility import too_heavy_to_move
 from .spans import ClauseView, Scored, Span
@@ -57,6 +59,21 @@ def unnamed(views: list[ClauseView]) -> list[Span]:
     """Phrases that may name the thing but name nothing here."""
     return [s for v in views for s in v.spans if s.prep in (None, "for", "of") and not s.person
             and s.obj_score < OBJ_MATCH and s.place_score < PLACE_MATCH and s.objects]
+
+
+_ARTICLES = L._w("the a an my your our his her their some")
+
+
+def after_article(tokens: list[str]) -> set[str]:
+    """The words right after an article or a possessive: where a noun phrase opens."""
+    return {t for i, t in enumerate(tokens[1:]) if tokens[i] in _ARTICLES}
+
+
+def absent_phrase(views: list[ClauseView], tokens: list[str]) -> Span | None:
+    """The first phrase naming nothing here that opens after an article and ends in a noun:
+    what a reason calls missing ("pass me the jack"; not "you know what I need")."""
+    led = after_article(tokens)
+    return next((s for s in unnamed(views) if s.words[0] in led and wordnet.knows(s.words[-1])), None)
 
 
 def find(views: list[ClauseView], state: WorldState, task_words: set[str]) -> Found | None:

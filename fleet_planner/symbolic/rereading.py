@@ -22,6 +22,7 @@ from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH
 from .destinations import Destinations
 from .goals import MISSING, PlaceGoal, SkillGoal
+from .located import absent_phrase
 from .located import find as find_located
 from .readings import GUESSED_CONFIDENCE, GoalChoice
 from .spans import ClauseView
@@ -92,12 +93,14 @@ class Rereading(Destinations):
         if name is None or name == found.source or (target := self.place_for(name)) is None or \
                 self._holds(goal := PlaceGoal(found.obj, target.targets, target.label)):
             return
-        phrase = found.phrase or "it"
+        # the phrase a reason would call missing ("the handset"), else the one nearest it
+        absent = absent_phrase(views, L.tokens(task))
+        phrase = " ".join(absent.words) if absent else found.phrase or "it"
         self.out.chosen.append(GoalChoice(goal, found.score, GUESSED_CONFIDENCE,
                                           f"{phrase} (said to be at {found.source}) -> {why}",
                                           found.others, ranked, found.score))
         self.places.append(goal)
-        self.out.guesses = [[MISSING + (found.phrase or task.strip()[:80])]]
+        self.out.guesses = [[MISSING + (phrase if phrase != "it" else task.strip()[:80])]]
         self.out.notes.append(f"{phrase!r} names nothing here; of what stands at {found.source}, "
                               f"{found.obj} is nearest it")
 

@@ -34,7 +34,8 @@ development, `dev_z.jsonl`) after its second; `human/tasks_aa.txt` (ALL developm
 and `human/tasks_ab.txt` (ALL held out, `heldout_ab.jsonl`), two more writers at the start of
 the session after that, and `human/tasks_ac.txt` (ALL development, `dev_ac.jsonl`) and
 `human/tasks_ad.txt` (ALL held out, `heldout_ad.jsonl`) after its first changes, and
-`human/tasks_ae.txt` (ALL development, `dev_ae.jsonl`) after its second.
+`human/tasks_ae.txt` (ALL development, `dev_ae.jsonl`) after its second and
+`human/tasks_af.txt` (ALL development, `dev_af.jsonl`) after its third.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -83,11 +84,12 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_y": ("tasks_y.txt", "humany"), "_z": ("tasks_z.txt", "humanz"),
            "_aa": ("tasks_aa.txt", "humanaa"), "_ab": ("tasks_ab.txt", "humanab"),
            "_ac": ("tasks_ac.txt", "humanac"), "_ad": ("tasks_ad.txt", "humanad"),
-           "_ae": ("tasks_ae.txt", "humanae")}  # file, id prefix
+           "_ae": ("tasks_ae.txt", "humanae"),
+           "_af": ("tasks_af.txt", "humanaf")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad"}
 # development whole (written to find failure classes)
-DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae"}
+DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae", "_af"}
 
 
 class HumanSetError(FleetError):

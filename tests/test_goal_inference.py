@@ -858,3 +858,28 @@ def test_of_two_things_a_phrase_names_alike_the_one_another_phrase_of_the_list_t
                             {"name": "obj_sheet_music", "position": "position#7", "weight": 50}))
     found = infer("The stand and the music from the shelf, both onto seat 1.", state, LEX)
     assert found.goals.describe() == ["obj_music_stand@ws_seat_1", "obj_sheet_music@ws_seat_1"]
+
+
+def test_a_lid_got_off_a_packet_a_thing_lying_next_to_another_and_a_thing_you_do_something_with():
+    opener = RobotCard(name="ro_opener", kind="human", workload=5000, position="position#1",
+                       skills=["moveto(name, position#x)", "pick(name)", "place(position#x)", "open(name)"])
+    spec = SITE.model_dump()
+    spec["objects"].append({"name": "obj_jar", "position": "position#6", "weight": 200})
+    jar = WorldState.build(Site.model_validate(spec), [opener])
+    # "get the lid off", where robots open but none unscrews: opened
+    found = infer("My hands are weak. Could you get the lid off the jar for me?", jar, LEX)
+    assert found.goals.describe() == ["open:obj_jar"]
+    state = _variant(spaces=({"name": "ws_bin", "positions": ["position#9"]},))
+
+    def said(task):
+        return sorted(infer(task, state, LEX).goals.describe())
+
+    assert said("Take notes 1 out of its packet.") == ["unwrap:obj_notes_1"]
+    # "lying next to it" says where it is; "while you are there" is no place
+    assert said("Someone spilled coffee on seat 1. Clean that up, and notes 2 lying next to it can be "
+                "thrown out while you're there.") == ["obj_notes_2@ws_bin", "wipe:obj_coffee_spill"]
+    # nothing asked: the thing said to stand elsewhere goes where the other thing it is about stands
+    assert said("The usb drive looks lonely and cup 1 is still on the shelf.") == ["obj_cup_1@ws_lectern"]
+    # "the red thing you spray on fires": what the thing is for, no action asked
+    view = clause_view(L.tokens("i need the red thing you spray on fires"), {"spray"})
+    assert view.skill is None and view.action is None

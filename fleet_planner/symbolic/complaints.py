@@ -52,7 +52,8 @@ def wanted_where(views: list[ClauseView], state: WorldState, requester: str | No
     """(object, place): a task that only says things ("the orchid on the bench is drooping
     and the can is still in the shed") wants the thing it says last to stand somewhere (the can,
     truly in the shed) where the trouble is: the one other workspace it names (the bench), or,
-    naming none, the speaker's own ("my chips have no taste. The salt is over on the pass")."""
+    naming none, the speaker's own ("my chips have no taste. The salt is over on the pass"), or
+    where the other thing it is about stands ("the orchid looks thirsty and the can is ...")."""
     if any(v.verb is not None or v.skill for v in views):
         return None
     stands: list[tuple[str, str]] = []  # (object, the workspace the text says it is at, as it is)
@@ -78,4 +79,8 @@ def wanted_where(views: list[ClauseView], state: WorldState, requester: str | No
     if not trouble and requester is not None and any(
             v.requester or v.subject_i or _SPEAKERS & set(v.tokens) for v in views):
         return thing, requester
+    if not trouble:  # "the orchid looks thirsty and the can is still in the shed": where the orchid is
+        about = {s.objects[0].name for v in views for s in v.spans if s.prep is None and not s.person
+                 and s.obj_score >= OBJ_MATCH} - {thing}
+        trouble = {state.workspace_of(state.where(o)) for o in about} - {now, None}
     return (thing, trouble.pop()) if len(trouble) == 1 else None

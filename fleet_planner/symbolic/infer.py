@@ -462,7 +462,11 @@ class Chooser(Rereading):
             # the part named says which skill
             for sk, parts in L.PART_WORDS.items():
                 if self.task_parts & set(parts) and not any(set(parts) & set(name_words(o)) for o in objs):
-                    return sk
+                    # "get the lid off it", where robots open but none unscrews: opened
+                    # (not an asked "unscrew the lid": no robot here does that)
+                    lid = skill is None and sk == "unscrew" and sk not in self.skills_here \
+                        and "open" in self.skills_here and bool(self.task_parts & {"lid", "cap", "top"})
+                    return "open" if lid else sk
         if skill is None and view.verb in ("clean", "clear") and any(map(is_spill, objs)):
             return "wipe"
         return skill

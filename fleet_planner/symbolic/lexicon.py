@@ -42,7 +42,7 @@ DIRT_WORDS = MARK_WORDS | _w("dirty filthy grimy grubby mucky dusty dust crust c
                              "greasy grease gunk stained stains")
 TIGHT_WORDS = _w("tight stuck seized jammed")
 # The part a gating skill removes, when a task names the part: "take the wrapping off".
-PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil", "film"),
+PART_WORDS = {"unwrap": ("wrapping", "wrapper", "packaging", "wrap", "foil", "film", "packet"),
               "unscrew": ("cap", "lid", "top", "screw", "screws"), "unlock": ("lock", "padlock", "latch")}
 # What a gating skill's object is usually called, when the text names the container instead.
 SKILL_OBJECT_WORDS: dict[str, tuple[str, ...]] = {
@@ -101,7 +101,9 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
               # idioms for an action: "top up the shaker" refills it, "stick it on charge" charges it
               (re.compile(r"\btop(?:s|ped|ping)?\s+(?:it\s+|them\s+)?up\b", re.IGNORECASE), "refill"),
-              (re.compile(r"\s+on\s+charge\b", re.IGNORECASE), " . charge it"),
+              # (not where the sentence sends it somewhere: "radio goes back to the gear room on charge")
+              (re.compile(r"(^|[.?!]\s*)((?:(?!\bto\b)[^.?!])*?)\s+on\s+charge\b", re.IGNORECASE),
+               r"\1\2 . charge it"),
               # an idiom for throwing away: "the bottle is rubbish, get rid of it"
               (re.compile(r"\b(?:get|gets|got|getting)\s+rid\s+of\b", re.IGNORECASE), "discard"),
               # voice typing: "beaker to in the sink" is beaker two (no "to" before a preposition)

@@ -237,7 +237,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif lacking:
             close()
             prep = None
-        elif tok in _RESTING | _RESTS and words and tokens[i + 1:i + 2] and tokens[i + 1] in L.PREPS:
+        elif tok in _RESTING | _RESTS and words and tokens[i + 1:i + 2] and (
+                tokens[i + 1] in L.PREPS or tokens[i + 1:i + 3] == ["next", "to"]):
             close()  # "the spare cartridge sitting by the printer": where it is comes next
             prep = None
             copula = copula or tok in _RESTS  # "the tape sits on the packing table": says
@@ -302,10 +303,12 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.need = True  # "there's no salt at our table", "table two has no napkins": a want
             copula = True
         elif tok == "there" and (view.verb is not None or view.need or i == len(tokens) - 1) and \
-                tokens[i + 1:i + 2] not in (["is"], ["are"], ["was"]):
+                tokens[i + 1:i + 2] not in (["is"], ["are"], ["was"]) and \
+                prev not in ("are", "re", "were"):  # "while you're there": meanwhile
             view.there = True  # "unwrap it there": at the place named before
         elif tok in ("it", "them") and (prev in ("beside", "alongside") or tokens[i - 2:i] == [
-                "next", "to"]) and view.verb is not None and not _in_relative(tokens, i - 1):
+                "next", "to"]) and view.verb is not None and not _in_relative(tokens, i - 1) and \
+                not set(tokens[max(0, i - 3):i - 1]) & (_RESTING | _RESTS):  # "lying next to it": where it is
             view.there = True  # "then put the screwdriver next to it": where that one went
         elif tok == "there" or (tok in ("is", "are", "was", "has") and (
                 view.spans or words or prev in ("it", "this", "that", "they"))):
@@ -403,7 +406,11 @@ def _in_relative(tokens: list[str], i: int) -> bool:
         if tokens[k] in ("that", "which", "who") and k > 0 and tokens[k - 1].isalpha() and \
                 tokens[k - 1] not in _NO_RELATIVE_HEAD:
             return True  # not "make sure that you put...", "I think that..."
-    return False
+    # "the red thing you spray on fires": a word for any thing, then who does it
+    return i >= 2 and tokens[i - 1] in ("you", "we", "they", "i") and tokens[i - 2] in _ANY_THING
+
+
+_ANY_THING = L._w("thing things stuff one ones gadget thingy")
 
 
 def _opens_name(tok: str, nouns: frozenset[str]) -> bool:

@@ -529,7 +529,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
     if not chooser.places and not chooser.skills and not chooser.actions:
         chooser.wanted_where(views)
     if not chooser.places and not chooser.skills and not chooser.actions and not chooser.held:
-        chooser.at_a_place(views, task)
+        chooser.at_a_place(views, task, said)
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
         chooser.reexamine(views)
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:

@@ -113,10 +113,6 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               # contractions typed without the apostrophe: "im at the easel", "wheres my key"
               (re.compile(r"\b(i)(m|ve)\b", re.IGNORECASE), r"\1 \2"),
               (re.compile(r"\b(where|what|there|that)s\b", re.IGNORECASE), r"\1 is"),
-              (re.compile(r"\bcant\b", re.IGNORECASE), "can not"),
-              (re.compile(r"\bwont\b", re.IGNORECASE), "will not"),
-              (re.compile(r"\b(do|does|did|is|are|was|were|could|would|should|has|have)nt\b", re.IGNORECASE),
-               r"\1 not"),
               # "I can't get this jar open": a plea for help, so a need
               (re.compile(r"\b(i|we) (?:can ?not|could not|am unable to|are unable to) (get|find|open)\b",
                           re.IGNORECASE), r"please \2"),
@@ -140,8 +136,9 @@ def tokens(text: str) -> list[str]:
     # "it's", "lid's seized": is; "the chef's knife": a possessive, dropped
     text = re.sub(r"\b(it|that|there|here|what|where|who|he|she)['’]s\b", r"\1 is", text.lower())
     text = re.sub(r"\b(we|you|they)['’]re\b", r"\1 are", text)  # "we're out of tape"
-    text = re.sub(r"\bcan['’]t\b", "can not", re.sub(r"\bwon['’]t\b", "will not", text))
-    text = re.sub(r"\b(has|have|is|are|was|were|does|do|did|could|would|should)n['’]t\b", r"\1 not",
+    # (typed without the apostrophe too: "i cant reach", "it isnt here")
+    text = re.sub(r"\bcan['’]?t\b", "can not", re.sub(r"\bwon['’]?t\b", "will not", text))
+    text = re.sub(r"\b(has|have|is|are|was|were|does|do|did|could|would|should)n['’]?t\b", r"\1 not",
                   text)  # "hasn't got": has not got
     text = re.sub(r"['’]s (seized|stuck|jammed|broken|empty|full|done|ready|gone|dead|locked|out|"
                   r"low|nearly|almost|all|still|not|just|really|so|too|very|completely|totally|"

@@ -79,10 +79,10 @@ class Rereading(Destinations):
             self._implied_move([found[0]], found[1], f"{found[0]} -> where the trouble is",
                                f"nothing is asked for: {found[0]} is wanted at {found[1]}")
 
-    def at_a_place(self, views: list[ClauseView], task: str) -> None:
+    def at_a_place(self, views: list[ClauseView], task: str, tokens: list[str]) -> None:
         """A thing no name here matches, said to stand at a place: the object there it resembles
         (located.py), sent where the clause that asks sends it; a guess, so a mission asks."""
-        said = {w for t in L.tokens(task) for w in (t, t.removesuffix("s"))}
+        said = {w for t in tokens for w in (t, t.removesuffix("s"))}
         # (not where a phrase named a thing absent here: "the scissors from the cupboard" is
         # no stapler, and the sentence model cannot tell that from "the scope in storage")
         if self.out.missing or (found := find_located(views, self.state, said)) is None:
@@ -94,7 +94,7 @@ class Rereading(Destinations):
                 self._holds(goal := PlaceGoal(found.obj, target.targets, target.label)):
             return
         # the phrase a reason would call missing ("the handset"), else the one nearest it
-        absent = absent_phrase(views, L.tokens(task))
+        absent = absent_phrase(views, tokens)
         phrase = " ".join(absent.words) if absent else found.phrase or "it"
         self.out.chosen.append(GoalChoice(goal, found.score, GUESSED_CONFIDENCE,
                                           f"{phrase} (said to be at {found.source}) -> {why}",

@@ -20,10 +20,8 @@ from . import lexicon as L
 from . import wordnet
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .spans import ClauseView, Scored, Span
-from .words import is_spill, name_words
+from .words import GENERIC, is_spill, name_words
 
-GENERIC = L._w("thing things something anything stuff gadget gizmo device contraption thingy "
-               "doohickey whatsit thingamajig widget item object")
 # Category words whose several fitting objects the words around them tell apart.
 CATEGORY_HEADS = L._w("tool tools device instrument container machine appliance implement utensil "
                       "equipment vessel")

@@ -16,6 +16,7 @@ from . import wordnet
 from .words import (
     ACTION_VERBS,
     AT_PREPS,
+    GENERIC,
     MORE_TRANSPORT,
     NEED_WORDS,
     PARTICLES,
@@ -410,7 +411,7 @@ def _in_relative(tokens: list[str], i: int) -> bool:
     return i >= 2 and tokens[i - 1] in ("you", "we", "they", "i") and tokens[i - 2] in _ANY_THING
 
 
-_ANY_THING = L._w("thing things stuff one ones gadget thingy")
+_ANY_THING = GENERIC | {"one", "ones"}
 
 
 def _opens_name(tok: str, nouns: frozenset[str]) -> bool:
@@ -450,7 +451,6 @@ _OBLIGED = L._w("has have is are was were supposed meant")  # "it was supposed t
 _LIGHT = L._w("a good quick proper little")  # "give it a good shake": the noun is the action
 _RESTING = L._w("sitting lying standing sat lain stood kept stored resting waiting held located situated "
                    "hanging parked")
-_ADVERB_PARTICLES = L._w("away out up off back down")
 _WHERE_IN = L._w("middle centre center back front top bottom end side corner edge rear far")
 _RESTS = L._w("sits lies stands rests hangs")
 _DESCRIBING_SKILLS = L._w("open clean dry empty")  # also adjectives ("a polish" is the action)
@@ -541,7 +541,7 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     verb-looking word inside a name of this site, or right after a determiner."""
     if tokens[i + 1:i + 2] == ["of"]:
         return True  # "the third set of notes"
-    if tokens[i].endswith("ing") and i + 1 < len(tokens) and tokens[i + 1] not in _ADVERB_PARTICLES \
+    if tokens[i].endswith("ing") and i + 1 < len(tokens) and tokens[i + 1] not in PARTICLES \
             and _compound(tokens[i], tokens[i + 1]):  # (not "wants throwing away": no noun)
         return True  # "chopping board's done drying": a noun WordNet knows, not "chop"
     prev = tokens[i - 1] if i > 0 else ""

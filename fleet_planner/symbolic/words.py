@@ -72,6 +72,9 @@ DEST_PREPS = L._w("to into onto on in at inside toward towards near beside by ne
 AT_PREPS = L._w("at in on by near beside next inside")  # "the crew at the engine"
 OBJECT_PREPS = L._w("for of with")  # "waiting for her violin", "a tube of paint"
 PARTICLES = L._w("out up down away back off over")
+# Words for any thing: "the conical glass thing", "the gadget that clips pages together".
+GENERIC = L._w("thing things something anything stuff gadget gizmo device contraption thingy "
+               "doohickey whatsit thingamajig widget item object")
 
 
 def name_words(name: str) -> list[str]:

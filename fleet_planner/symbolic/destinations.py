@@ -285,6 +285,12 @@ _BY_A_THING = L._w("to beside near by next onto")
 HOME_MIN, HOME_MARGIN = 0.3, 0.1  # "where it belongs": one workspace clearly nearest its name
 
 
+def names_no_place(span: Span) -> bool:
+    """A phrase that sends a thing to a place that is none here ("in the fridge", no fridge)."""
+    return span.prep in DEST_PREPS - {"for"} and not span.person and span.place_score < PLACE_MATCH \
+        and span.obj_score < OBJ_MATCH
+
+
 def _reporter(view: ClauseView, span: Span) -> bool:
     """The person span is the subject of a reporting verb: "Miss says ...", "the nurse said"."""
     toks = view.tokens

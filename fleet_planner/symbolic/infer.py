@@ -63,7 +63,7 @@ from ..world import WorldState
 from . import calibration, discourse, ranker, wordnet
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
-from .destinations import PERSON_PRONOUNS, kept_with
+from .destinations import PERSON_PRONOUNS, kept_with, names_no_place
 from .embeddings import Embedder
 from .feasibility import too_heavy_to_move
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
@@ -343,8 +343,7 @@ class Chooser(Rereading):
             return
         if name is None:
             fetching = view.need or view.verb in L.TO_REQUESTER_VERBS
-            unknown = [s for s in dest_spans if s.prep in DEST_PREPS - {"for"} and not s.person
-                       and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH
+            unknown = [s for s in dest_spans if names_no_place(s)
                        # "fetch me the cup on the windowsill": where it is, no destination
                        and not (fetching and span is not None and s.index == span.index + 1
                                 and s.prep in AT_PREPS)]
@@ -446,9 +445,7 @@ class Chooser(Rereading):
                 L.STATE_SKILLS.get(view.states[0])
             if skill in (None, "open") and state_skill:
                 skill = state_skill
-        if skill == "unscrew" and view.verb != "unscrew" and "unscrew" not in self.skills_here and \
-                "open" in self.skills_here and self.task_parts & {"lid", "cap", "top"}:
-            skill = "open"  # "screwed the lid on this jar so tight": opened (not "unscrew the lid")
+        skill = self._lid_opened(skill, view)  # "screwed the lid on this jar so tight": opened
         if skill == "open" and (self.locked or (objs and all(
                 set(name_words(o)) & LOCK_WORDS for o in objs) and "unlock" in self.skills_here)):
             skill = "unlock"  # "pop the padlock open": opening a lock is unlocking it
@@ -462,13 +459,17 @@ class Chooser(Rereading):
             # the part named says which skill
             for sk, parts in L.PART_WORDS.items():
                 if self.task_parts & set(parts) and not any(set(parts) & set(name_words(o)) for o in objs):
-                    # "get the lid off it", where robots open but none unscrews: opened
-                    # (not an asked "unscrew the lid": no robot here does that)
-                    lid = skill is None and sk == "unscrew" and sk not in self.skills_here \
-                        and "open" in self.skills_here and bool(self.task_parts & {"lid", "cap", "top"})
-                    return "open" if lid else sk
+                    return self._lid_opened(sk, view)  # "get the lid off it": opened, as above
         if skill is None and view.verb in ("clean", "clear") and any(map(is_spill, objs)):
             return "wipe"
+        return skill
+
+    def _lid_opened(self, skill: str | None, view: ClauseView) -> str | None:
+        """A lid or cap taken off where robots open but none unscrews: opened (not an asked
+        "unscrew the lid": no robot here does that)."""
+        if skill == "unscrew" and view.verb != "unscrew" and "unscrew" not in self.skills_here and \
+                "open" in self.skills_here and self.task_parts & {"lid", "cap", "top"}:
+            return "open"
         return skill
 
     def _spills(self, view: ClauseView) -> list[str]:

@@ -19,14 +19,14 @@ from protocol import names as N
 
 from . import complaints
 from . import lexicon as L
-from .clauses import OBJ_MATCH, PLACE_MATCH
-from .destinations import Destinations
+from .clauses import PLACE_MATCH
+from .destinations import Destinations, names_no_place
 from .goals import MISSING, PlaceGoal, SkillGoal
 from .located import absent_phrase
 from .located import find as find_located
 from .readings import GUESSED_CONFIDENCE, GoalChoice
 from .spans import ClauseView
-from .words import DEST_PREPS, name_words
+from .words import name_words
 
 
 class Rereading(Destinations):
@@ -126,8 +126,7 @@ class Rereading(Destinations):
     def _unread_destination(self, views: list[ClauseView], held: PlaceGoal) -> None:
         """"pop it back on the worktop", and no worktop here: the place it was sent to is the
         missing one (LoOError), not a success with nothing done; the literal reading is offered."""
-        unknown = [s for v in views if not v.statement for s in v.spans if s.prep in DEST_PREPS - {"for"}
-                   and not s.person and s.place_score < PLACE_MATCH and s.obj_score < OBJ_MATCH]
+        unknown = [s for v in views if not v.statement for s in v.spans if names_no_place(s)]
         if unknown and not self.out.missing:
             self.out.missing.append(" ".join(unknown[-1].words))
             self.out.guesses.append([str(held)])

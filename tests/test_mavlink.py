@@ -41,8 +41,11 @@ mav = mavutil.mavlink
 SITE = {"name": "mavtest", "workspaces": [
     {"name": "ws_ground", "positions": [f"position#{i}" for i in range(1, 9)]},
     {"name": "ws_table", "furniture": "table", "positions": ["position#10", "position#11"]}],
+    # the brick stands where no drone lands: at position#8, a corner ro_drone2 lands at, a drone
+    # came down on its edge and rested tilted 30 degrees (one run in two), and in CI the flights
+    # after such a landing never climbed or never landed
     "objects": [{"name": "obj_letter", "position": "position#10", "weight": 50},
-                {"name": "obj_brick", "position": "position#8", "weight": 2000}]}
+                {"name": "obj_brick", "position": "position#3", "weight": 2000}]}
 MOVE = ["moveto(name, position#x)"]
 
 
@@ -145,7 +148,12 @@ class GroundStation:
                                                 0, 0, 0, 0, 0).pack(self.out))
 
     def grounded(self, timeout: float = 60) -> None:
-        assert wait_until(lambda: not self.armed and self.altitude < 0.2, timeout), self.latest
+        assert wait_until(lambda: not self.armed and self.altitude < 0.2, timeout), self.report()
+
+    def report(self) -> str:
+        """What the vehicle says it is doing, for a failed wait."""
+        return (f"mode {self.mode}, armed {self.armed}, altitude {self.altitude:.2f} m, "
+                f"texts {self.texts[-8:]}")
 
     def close(self) -> None:
         with contextlib.suppress(OSError):
@@ -301,6 +309,9 @@ def drone(world, linked):
     """The driver, its radio relay and a fresh ground station (no backlog from earlier tests)."""
     gcs = GroundStation(world["ports"][3])
     yield (*linked, gcs)
+    # a test that failed mid-flight leaves its flight running: the next test waits it out
+    while BACKGROUND:
+        BACKGROUND.pop().join(100)
     gcs.close()
 
 
@@ -315,6 +326,14 @@ def above(driver, height: float) -> bool:
     return t.armed and t.local is not None and -t.local[2] > height
 
 
+def climbed(driver, gcs, height: float, box: list) -> None:
+    """Wait for a flight in the background to be this high; if it ended first, or never got
+    there, say what the flight and the vehicle reported."""
+    wait_until(lambda: above(driver, height) or box, 30)
+    assert above(driver, height), (f"flight outcome {box[0] if box else 'still running'}; "
+                                   f"driver {driver.state()}; {gcs.report()}")
+
+
 def far_target(world, driver) -> str:
     """Of the site's far corners, the one farther from where the drone is: a flight long enough
     for a test to interfere with it mid-way."""
@@ -323,10 +342,14 @@ def far_target(world, driver) -> str:
                key=lambda p: math.hypot(world["ned"][p][0] - n, world["ned"][p][1] - e))
 
 
+BACKGROUND: list[threading.Thread] = []  # flights a test started, joined before the next test
+
+
 def in_background(fn, *args, **kw):
     box: list = []
     t = threading.Thread(target=lambda: box.append(fn(*args, **kw)), daemon=True)
     t.start()
+    BACKGROUND.append(t)
     return t, box
 
 
@@ -360,7 +383,7 @@ def test_bad_mavlink_input_does_not_stop_the_driver(world, drone):
     forger = mavutil.mavlink.MAVLink(None, srcSystem=7, srcComponent=1)
     old = mavutil.mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
     t, box = in_background(fly, driver, "position#5")
-    assert wait_until(lambda: above(driver, 0.5), 30)
+    climbed(driver, gcs, 0.5, box)
     stranger = mavutil.mavlink.MAVLink(None, srcSystem=250, srcComponent=1)
     for _ in range(5):
         gcs.write(os.urandom(300))  # and at the vehicle: its flight goes on
@@ -387,7 +410,7 @@ def test_cancel_in_flight_holds_position_then_a_new_call_lands(world, drone):
     cancel = threading.Event()
     target = far_target(world, driver)
     t, box = in_background(fly, driver, target, cancel)
-    assert wait_until(lambda: above(driver, 0.9), 30)
+    climbed(driver, gcs, 0.9, box)
     cancel.set()
     t.join(20)
     out = box[0]
@@ -405,7 +428,7 @@ def test_cancel_in_flight_holds_position_then_a_new_call_lands(world, drone):
 def test_heartbeat_loss_in_flight_ends_the_skill_and_the_vehicle_fails_safe(world, drone):
     driver, relay, gcs = drone
     t, box = in_background(fly, driver, far_target(world, driver))
-    assert wait_until(lambda: above(driver, 0.9), 30)
+    climbed(driver, gcs, 0.9, box)
     relay.cut.set()
     try:
         t.join(20)
@@ -413,9 +436,7 @@ def test_heartbeat_loss_in_flight_ends_the_skill_and_the_vehicle_fails_safe(worl
         assert not out.ok and out.code is SkillErrorCode.ROBOT_LOST, out
         assert "no HEARTBEAT" in out.message and "link lost" in out.message
         # the vehicle heard no GCS heartbeat for FS_GCS_TIMEOUT: RTL, then it lands at home
-        assert wait_until(lambda: gcs.mode == 6, 30), (  # what the vehicle did instead
-            f"mode {gcs.mode}, armed {gcs.armed}, altitude {gcs.altitude:.2f} m, "
-            f"texts {gcs.texts}")
+        assert wait_until(lambda: gcs.mode == 6, 30), gcs.report()  # what it did instead
         gcs.grounded(90)
     finally:
         relay.cut.clear()
@@ -425,7 +446,7 @@ def test_a_failsafe_mode_change_ends_the_skill_with_its_cause(world, drone):
     driver, _, gcs = drone
     assert wait_until(lambda: driver.link.telemetry.heartbeat_age(time.monotonic()) < 1.5, 10)
     t, box = in_background(fly, driver, far_target(world, driver))
-    assert wait_until(lambda: above(driver, 0.4), 30)
+    climbed(driver, gcs, 0.4, box)
     while t.is_alive():  # someone (a failsafe, the pilot) switches to LAND, and insists
         gcs.set_mode(9)
         t.join(0.3)

@@ -35,7 +35,9 @@ and `human/tasks_ab.txt` (ALL held out, `heldout_ab.jsonl`), two more writers at
 the session after that, and `human/tasks_ac.txt` (ALL development, `dev_ac.jsonl`) and
 `human/tasks_ad.txt` (ALL held out, `heldout_ad.jsonl`) after its first changes, and
 `human/tasks_ae.txt` (ALL development, `dev_ae.jsonl`) after its second and
-`human/tasks_af.txt` (ALL development, `dev_af.jsonl`) after its third.
+`human/tasks_af.txt` (ALL development, `dev_af.jsonl`) after its third; `human/tasks_ag.txt`
+(ALL development, `dev_ag.jsonl`) and `human/tasks_ah.txt` (ALL held out, `heldout_ah.jsonl`),
+two more writers at the start of the session after that.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -85,12 +87,13 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_aa": ("tasks_aa.txt", "humanaa"), "_ab": ("tasks_ab.txt", "humanab"),
            "_ac": ("tasks_ac.txt", "humanac"), "_ad": ("tasks_ad.txt", "humanad"),
            "_ae": ("tasks_ae.txt", "humanae"),
-           "_af": ("tasks_af.txt", "humanaf")}  # file, id prefix
+           "_af": ("tasks_af.txt", "humanaf"), "_ag": ("tasks_ag.txt", "humanag"),
+           "_ah": ("tasks_ah.txt", "humanah")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad"}
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
-            "_af"}
+            "_af", "_ag"}
 
 
 class HumanSetError(FleetError):

@@ -883,3 +883,25 @@ def test_a_lid_got_off_a_packet_a_thing_lying_next_to_another_and_a_thing_you_do
     # "the red thing you spray on fires": what the thing is for, no action asked
     view = clause_view(L.tokens("i need the red thing you spray on fires"), {"spray"})
     assert view.skill is None and view.action is None
+
+
+def test_a_thing_listed_beside_one_named_that_names_nothing_here_is_missing_not_dropped():
+    # the notebook is most like notes 1, named beside it: another thing, not here
+    found = infer("bring me notes 1 and the notebook", STATE, LEX)
+    assert found.goals.describe() == ["obj_notes_1@user#1"] and found.missing == ["notebook"]
+    assert assess(STATE, found.goals).signal == "LoOError"
+    assert goals("bring me notes 1 and cup 2")[0] == ["obj_cup_2@user#1", "obj_notes_1@user#1"]
+
+
+def test_what_the_speaker_has_or_knows_is_not_asked_for():
+    # "I have a stack of cups to wash": the speaker's, not wanted ("can I have" still asks)
+    assert goals("I have a stack of cups to wash, bring me notes 1")[0] == ["obj_notes_1@user#1"]
+    assert goals("can I have a cup 2")[0] == ["obj_cup_2@user#1"]
+    # "you know the USB drive on the lectern?": a way of pointing at it, not a skill to use
+    assert goals("you know the USB drive on the lectern? bring it to seat 2")[0] == [
+        "obj_usb_drive@ws_seat_2"]
+
+
+def test_what_the_speaker_cannot_do_without_is_wanted():
+    assert goals("I can't start without cup 2")[0] == ["obj_cup_2@user#1"]
+    assert goals("we cannot begin the class without notes 1")[0] == ["obj_notes_1@user#1"]

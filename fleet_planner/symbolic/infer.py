@@ -67,7 +67,7 @@ from .destinations import PERSON_PRONOUNS, kept_with, names_no_place
 from .embeddings import Embedder
 from .feasibility import too_heavy_to_move
 from .goals import GoalSet, PlaceGoal, SkillGoal, build
-from .located import absent_phrase, after_article
+from .located import absent_phrase, after_article, listed_absent
 from .readings import (
     GUESS_MIN,
     MAX_GUESSES,
@@ -126,6 +126,7 @@ class Chooser(Rereading):
         self.header: str | None = None  # "for the display in the hall: the helmet and the axe"
         self.described: list[tuple[ClauseView, list[str]]] = []  # clauses that ask for nothing
         self.skills_here = {s for r in state.robots.values() for s in r.skills}
+        self.listed_absent: list[str] = []  # "the stapler and the scissors": LoO beside goals
 
     # objects
     def objects_of(self, span: Span, view: ClauseView) -> list[Scored]:
@@ -209,6 +210,10 @@ class Chooser(Rereading):
         spans = self.object_spans(view)
         groups = [(s, [c.name for c in self.objects_of(s, view)]) for s in spans]
         groups = [(s, objs) for s, objs in groups if objs]
+        if groups and (view.verb in L.TRANSPORT_VERBS or view.need) and not view.statement and \
+                (absent := listed_absent(view, [s for s, _ in groups])) is not None:
+            self.out.missing.append(" ".join(absent.words))
+            self.listed_absent.append(self.out.missing[-1])
         dangling, self.dangling = self.dangling, []
         dangling = [o for o in dangling if all(o not in objs for _, objs in groups)]
         if groups and dangling and not view.statement and not view.skill:
@@ -543,7 +548,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
         out.missing.append(" ".join(absent.words) if absent else task.strip()[:80])
         out.notes.append("the task names no object present here")
     out.goals = build(chooser.places, chooser.skills, state,
-                      out.missing if not (chooser.places or chooser.skills) else [])
+                      out.missing if not (chooser.places or chooser.skills) else chooser.listed_absent)
     if chooser.actions and not out.goals and not out.goals.missing:
         out.goals = replace(out.goals, actions=tuple(dict.fromkeys(chooser.actions)))
     out.choices = readings(out)

@@ -26,7 +26,7 @@ from . import wordnet
 from .clauses import OBJ_MATCH, PLACE_MATCH
 from .feasibility import too_heavy_to_move
 from .spans import ClauseView, Scored, Span
-from .words import AT_PREPS, SOURCE_PREPS, is_spill, name_words
+from .words import AT_PREPS, GENERIC, SOURCE_PREPS, is_spill, name_words
 
 SOURCE_SURE = 0.8  # the place phrase names the workspace at least this well
 MIN_SCORE = 0.2  # the phrase resembles the object taken at least this much
@@ -74,6 +74,27 @@ def absent_phrase(views: list[ClauseView], tokens: list[str]) -> Span | None:
     what a reason calls missing ("pass me the jack"; not "you know what I need")."""
     led = after_article(tokens)
     return next((s for s in unnamed(views) if s.words[0] in led and wordnet.knows(s.words[-1])), None)
+
+
+def listed_absent(view: ClauseView, named: list[Span]) -> Span | None:
+    """"bring me the stapler and the scissors": a thing listed right after an object named
+    surely, that names nothing here: the object it resembles most is the one named beside it,
+    so it is another thing (resembling an object not named, "the violin and the bough", it may
+    be that one misnamed). Without it the mission would bring the stapler alone and say it did
+    what was asked."""
+    sure = {s.index: s.objects[0].name for s in named if s.prep is None and s.obj_score >= 0.9}
+    for s in view.spans:
+        if s in named or s.prep is not None or s.person or not s.objects or \
+                sure.get(s.index - 1) != s.objects[0].name or \
+                s.obj_score >= OBJ_MATCH or s.place_score >= PLACE_MATCH or s.words[-1] in GENERIC:
+            continue
+        at = next((k for k, t in enumerate(view.tokens) if t == s.words[0]), 0)
+        while at > 0 and view.tokens[at - 1] in _ARTICLES:
+            at -= 1
+        if at and view.tokens[at - 1] == "and" and wordnet.knows(s.words[-1]) and \
+                wordnet.is_thing(wordnet.default(), s.words[-1:]):
+            return s
+    return None
 
 
 def find(views: list[ClauseView], state: WorldState, task_words: set[str]) -> Found | None:

@@ -8,7 +8,7 @@ inference (infer.py) scores the spans and chooses the goals.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from . import lexicon as L
@@ -195,6 +195,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         if verb is not None and L.verb_stem(tok) in ("keep", "kept") and tokens[i + 1:i + 2] and \
                 tokens[i + 1].endswith("ing"):
             verb = skill = None  # "I keep sneezing": goes on happening, nothing kept anywhere
+        if verb is not None and tok in _MINDING:
+            verb = skill = None  # "you know the hinge on the bench": what is known, no task
         if verb is not None and not _noun_use(tokens, i, nouns):
             close()
             prep = None
@@ -256,6 +258,12 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.need = True  # "the thermometer is due back in pharmacy"
             if close():
                 prep = None
+        elif tok == "without" and ("cannot" in tokens[:i] or (
+                "not" in tokens[:i] and set(tokens[:i]) & _ABLE)):
+            close()  # "I can't sow anything without the seeds": those are wanted
+            view.spans = [replace(sp, index=k) for k, sp in enumerate(
+                sp for sp in view.spans if sp.prep != "not")]  # what cannot be done, no exclusion
+            prep, view.need = None, True
         elif tok in L.PREPS and prev == "except":
             close()  # "except for the orchid": not that one
         elif tok in L.PREPS:
@@ -387,8 +395,10 @@ _ASKED = L._w("you u someone somebody anyone anybody robot robots bot")
 
 def _own_infinitive(tokens: list[str], i: int) -> bool:
     """"I need to scan them", "we'd like to rehearse it": what the speaker will do, once the
-    thing asked for is there (not "I need you to wipe it")."""
+    thing asked for is there (not "I need you to wipe it"); "I have a pile of handouts to sort"."""
     before = set(tokens[max(0, i - 5):i - 2])
+    if i >= 3 and tokens[i - 1] == "to" and any(_thing_has(tokens, k) for k in range(1, i - 2)):
+        return True
     return i >= 3 and tokens[i - 1] == "to" and tokens[i - 2] in _WANTING and \
         bool(before & {"i", "we"}) and not before & _ASKED
 
@@ -527,13 +537,19 @@ def _a_thing(word: str, nouns: frozenset[str]) -> bool:
 
 def _thing_has(tokens: list[str], i: int) -> bool:
     """"why does my mug always have water spots": a thing has something, nobody wants it
-    ("could I have", "we have to have", and an imperative "have it sent" do)."""
+    ("could I have", "we have to have", and an imperative "have it sent" do); "I have a pile
+    of handouts to sort": the speaker has it ("can I have a pen" asks)."""
     before = set(tokens[:i])
-    return tokens[i] == "have" and bool(before & _COMPLAINING) and not before & _HAVERS
+    owned = i and tokens[i - 1] in ("i", "we") and tokens[i - 2:i - 1] not in _ASKING and \
+        tokens[i + 1:i + 2] in (["a"], ["an"], ["some"], ["loads"], ["lots"], ["plenty"])
+    return tokens[i] == "have" and (owned or (bool(before & _COMPLAINING) and not before & _HAVERS))
 
 
 _COMPLAINING = L._w("why does do did always never usually still")
+_ABLE = L._w("can could will would")
+_MINDING = L._w("know knows knew think thinks reckon guess suppose believe mean wonder hope")
 _HAVERS = REQUESTER_SUBJECTS | L._w("you u anyone anybody someone somebody")
+_ASKING = [[w] for w in ("can", "could", "may", "might", "would", "shall", "should", "do")]
 
 
 def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:

@@ -37,7 +37,9 @@ the session after that, and `human/tasks_ac.txt` (ALL development, `dev_ac.jsonl
 `human/tasks_ae.txt` (ALL development, `dev_ae.jsonl`) after its second and
 `human/tasks_af.txt` (ALL development, `dev_af.jsonl`) after its third; `human/tasks_ag.txt`
 (ALL development, `dev_ag.jsonl`) and `human/tasks_ah.txt` (ALL held out, `heldout_ah.jsonl`),
-two more writers at the start of the session after that.
+two more writers at the start of the session after that, and `human/tasks_ai.txt` (ALL
+development, `dev_ai.jsonl`) and `human/tasks_aj.txt` (ALL held out, `heldout_aj.jsonl`) after
+its first changes.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -88,12 +90,14 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_ac": ("tasks_ac.txt", "humanac"), "_ad": ("tasks_ad.txt", "humanad"),
            "_ae": ("tasks_ae.txt", "humanae"),
            "_af": ("tasks_af.txt", "humanaf"), "_ag": ("tasks_ag.txt", "humanag"),
-           "_ah": ("tasks_ah.txt", "humanah")}  # file, id prefix
+           "_ah": ("tasks_ah.txt", "humanah"), "_ai": ("tasks_ai.txt", "humanai"),
+           "_aj": ("tasks_aj.txt", "humanaj")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
-HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah"}
+HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah",
+                 "_aj"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
-            "_af", "_ag"}
+            "_af", "_ag", "_ai"}
 
 
 class HumanSetError(FleetError):

@@ -905,3 +905,13 @@ def test_what_the_speaker_has_or_knows_is_not_asked_for():
 def test_what_the_speaker_cannot_do_without_is_wanted():
     assert goals("I can't start without cup 2")[0] == ["obj_cup_2@user#1"]
     assert goals("we cannot begin the class without notes 1")[0] == ["obj_notes_1@user#1"]
+
+
+def test_a_machine_run_dry_wants_its_supply_and_a_thing_said_to_be_done_is_no_task():
+    state = _variant(extra=({"name": "obj_paper_ream", "position": "position#6", "weight": 2500},),
+                     spaces=({"name": "ws_printer", "positions": ["position#9"]},))
+    found = infer("The printer's run dry and the new ream of paper is just sitting on the shelf.", state, LEX)
+    assert found.goals.describe() == ["obj_paper_ream@ws_printer"]  # as "run out", not "dry" it
+    # "cup 2 is scrubbed already": how it is ("isn't cleaned" still asks)
+    assert goals("Bring me cup 1, would you? Cup 2 is scrubbed already.")[0] == ["obj_cup_1@user#1"]
+    assert goals("the spill on seat 1 is not cleaned")[0] == ["wipe:obj_coffee_spill"]

@@ -144,6 +144,7 @@ def tokens(text: str) -> list[str]:
                   r"low|nearly|almost|all|still|not|just|really|so|too|very|completely|totally|"
                   r"always|never|missing|in|on|at|under|over|back)\b", r" is \1", text)
     text = text.replace("'s ", " ").replace("’s ", " ")
+    text = re.sub(r"\b(run|ran|running|gone|going|went) dry\b", r"\1 out", text)  # "the printer's run dry"
     for pattern, repl in _SHORTHAND:
         text = pattern.sub(repl, text)
     text = _POSITION.sub(lambda m: f" position#{m.group(1)} ", text)

@@ -189,6 +189,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             verb = skill = None  # "a cap that nobody can shift": what the cap is, no request
         if verb is not None and tok.endswith("ing") and prev in ("is", "are", "was", "were", "am"):
             verb = skill = None  # "it's getting cold": how things go, no request
+        if verb is not None and tok.endswith("ed") and prev in ("is", "are", "am") and \
+                "not" not in tokens[:i]:
+            verb = skill = None  # "my gloves are scrubbed in": how things are (not "isn't cleaned")
         if verb is not None and ((prev == "be" and tok in _NOTICE) or (
                 prev == "not" and tokens[i - 2:i - 1] in (["can"], ["could"]))):
             verb = skill = None  # "please be advised that", "can't serve it like that": no action

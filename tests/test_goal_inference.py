@@ -915,3 +915,9 @@ def test_a_machine_run_dry_wants_its_supply_and_a_thing_said_to_be_done_is_no_ta
     # "cup 2 is scrubbed already": how it is ("isn't cleaned" still asks)
     assert goals("Bring me cup 1, would you? Cup 2 is scrubbed already.")[0] == ["obj_cup_1@user#1"]
     assert goals("the spill on seat 1 is not cleaned")[0] == ["wipe:obj_coffee_spill"]
+
+
+def test_a_verb_of_throwing_or_lifting_carries_and_what_the_speaker_is_out_of_is_wanted():
+    # "heave" is a kind of throwing: a transport, not a skill nobody has
+    assert goals("Heave notes 1 onto seat 1.")[0] == ["obj_notes_1@ws_seat_1"]
+    assert goals("I'm out of coffee cups over here")[0] == ["obj_cup_1@user#1", "obj_cup_2@user#1"]

@@ -91,13 +91,14 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_ae": ("tasks_ae.txt", "humanae"),
            "_af": ("tasks_af.txt", "humanaf"), "_ag": ("tasks_ag.txt", "humanag"),
            "_ah": ("tasks_ah.txt", "humanah"), "_ai": ("tasks_ai.txt", "humanai"),
-           "_aj": ("tasks_aj.txt", "humanaj")}  # file, id prefix
+           "_aj": ("tasks_aj.txt", "humanaj"), "_ak": ("tasks_ak.txt", "humanak"),
+           "_al": ("tasks_al.txt", "humanal")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah",
-                 "_aj"}
+                 "_aj", "_al"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
-            "_af", "_ag", "_ai"}
+            "_af", "_ag", "_ai", "_ak"}
 
 
 class HumanSetError(FleetError):

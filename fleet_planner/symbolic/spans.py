@@ -217,7 +217,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.subject_first = view.subject_first or 0 <= i - last_i <= 3
             if verb in L.DISPOSE_VERBS or (verb in ("take", "throw") and tokens[i + 1:i + 2] == ["out"]):
                 view.dispose = True
-        elif tok == "out" and prev in ("run", "is", "are", "been"):
+        elif tok == "out" and (prev in ("run", "is", "are", "been") or (
+                prev in ("m", "am", "re") and tokens[i + 1:i + 2] == ["of"])):  # "I'm out of paint"
             view.need = True  # "the printer has run out of paper", "table 2 is out of napkins"
             speaking = False  # "we're out of tape at rack A": where it is short, not who speaks
         elif (tok in L.STATE_SKILLS or tok in ("padlocked", "screwed")) and \
@@ -512,7 +513,7 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
     return False
 
 
-_PLACING = L._w("put place set lay position bring carry transport take")
+_PLACING = L._w("put place set lay position bring carry transport take throw lift")
 
 
 def _dictionary_verb(tok: str, skills: set[str]) -> tuple[str, str | None]:

@@ -39,7 +39,8 @@ the session after that, and `human/tasks_ac.txt` (ALL development, `dev_ac.jsonl
 (ALL development, `dev_ag.jsonl`) and `human/tasks_ah.txt` (ALL held out, `heldout_ah.jsonl`),
 two more writers at the start of the session after that, and `human/tasks_ai.txt` (ALL
 development, `dev_ai.jsonl`) and `human/tasks_aj.txt` (ALL held out, `heldout_aj.jsonl`) after
-its first changes.
+its first changes, and `human/tasks_ak.txt` (ALL development, `dev_ak.jsonl`) and
+`human/tasks_al.txt` (ALL held out, `heldout_al.jsonl`) after its second.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval

@@ -12,6 +12,7 @@ there, not named by the task themselves, the one the unnamed phrases resemble mo
 it stands clear of the next one there (a place holding one such object gives it when the
 resemblance reaches MIN_SCORE). Else the task names nothing here (LoOError). What is taken is a
 guess: its confidence is low, so a mission asks the operator (the absent reading offered too).
+A thing listed beside one named surely, and most like that one, is absent (`listed_absent`).
 """
 
 from __future__ import annotations

@@ -544,7 +544,7 @@ def _thing_has(tokens: list[str], i: int) -> bool:
     ("could I have", "we have to have", and an imperative "have it sent" do); "I have a pile
     of handouts to sort": the speaker has it ("can I have a pen" asks)."""
     before = set(tokens[:i])
-    owned = i and tokens[i - 1] in ("i", "we") and tokens[i - 2:i - 1] not in _ASKING and \
+    owned = i > 0 and tokens[i - 1] in ("i", "we") and (i < 2 or tokens[i - 2] not in _ASKING) and \
         tokens[i + 1:i + 2] in (["a"], ["an"], ["some"], ["loads"], ["lots"], ["plenty"])
     return tokens[i] == "have" and (owned or (bool(before & _COMPLAINING) and not before & _HAVERS))
 
@@ -553,7 +553,7 @@ _COMPLAINING = L._w("why does do did always never usually still")
 _ABLE = L._w("can could will would")
 _MINDING = L._w("know knows knew think thinks reckon guess suppose believe mean wonder hope")
 _HAVERS = REQUESTER_SUBJECTS | L._w("you u anyone anybody someone somebody")
-_ASKING = [[w] for w in ("can", "could", "may", "might", "would", "shall", "should", "do")]
+_ASKING = L._w("can could may might would shall should do")
 
 
 def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) -> bool:

@@ -40,7 +40,9 @@ the session after that, and `human/tasks_ac.txt` (ALL development, `dev_ac.jsonl
 two more writers at the start of the session after that, and `human/tasks_ai.txt` (ALL
 development, `dev_ai.jsonl`) and `human/tasks_aj.txt` (ALL held out, `heldout_aj.jsonl`) after
 its first changes, and `human/tasks_ak.txt` (ALL development, `dev_ak.jsonl`) and
-`human/tasks_al.txt` (ALL held out, `heldout_al.jsonl`) after its second.
+`human/tasks_al.txt` (ALL held out, `heldout_al.jsonl`) after its second, and
+`human/tasks_am.txt` (ALL development, `dev_am.jsonl`) and `human/tasks_an.txt` (ALL held out,
+`heldout_an.jsonl`) after its third.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -93,13 +95,14 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_af": ("tasks_af.txt", "humanaf"), "_ag": ("tasks_ag.txt", "humanag"),
            "_ah": ("tasks_ah.txt", "humanah"), "_ai": ("tasks_ai.txt", "humanai"),
            "_aj": ("tasks_aj.txt", "humanaj"), "_ak": ("tasks_ak.txt", "humanak"),
-           "_al": ("tasks_al.txt", "humanal")}  # file, id prefix
+           "_al": ("tasks_al.txt", "humanal"), "_am": ("tasks_am.txt", "humanam"),
+           "_an": ("tasks_an.txt", "humanan")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah",
-                 "_aj", "_al"}
+                 "_aj", "_al", "_an"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
-            "_af", "_ag", "_ai", "_ak"}
+            "_af", "_ag", "_ai", "_ak", "_am"}
 
 
 class HumanSetError(FleetError):

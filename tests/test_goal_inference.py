@@ -921,3 +921,19 @@ def test_a_verb_of_throwing_or_lifting_carries_and_what_the_speaker_is_out_of_is
     # "heave" is a kind of throwing: a transport, not a skill nobody has
     assert goals("Heave notes 1 onto seat 1.")[0] == ["obj_notes_1@ws_seat_1"]
     assert goals("I'm out of coffee cups over here")[0] == ["obj_cup_1@user#1", "obj_cup_2@user#1"]
+
+
+def test_a_describing_word_before_a_noun_a_relative_clause_without_that_and_a_later_plan():
+    state = _variant(extra=({"name": "obj_tape_roll", "position": "position#6", "weight": 200},
+                            {"name": "obj_palette", "position": "position#7", "weight": 300}))
+
+    def said(task):
+        return sorted(infer(task, state, LEX).goals.describe())
+
+    # "the sticky roll": an adjective WordNet knows, so "roll" is the noun, no rolling
+    assert said("the sticky roll for sealing boxes, put it on seat 1") == ["obj_tape_roll@ws_seat_1"]
+    # "the board I mix my colours on": what the board is, no mixing asked
+    assert said("where's my palette gone, the board I mix my colours on? I need it here") == [
+        "obj_palette@user#1"]
+    # ", tomorrow I go for holiday": the speaker's plans, a clause of their own
+    assert said("Please to put notes 1 on seat 1, tomorrow I go for holiday") == ["obj_notes_1@ws_seat_1"]

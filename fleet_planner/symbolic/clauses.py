@@ -207,6 +207,7 @@ def _possessed_places(toks: list[str], state: WorldState, requester: str | None)
 
 
 _NUMBERS = L._w("one two three four five six seven eight nine")
+_WHEN = L._w("tomorrow today tonight later then afterwards now yesterday soon")
 
 
 _NO_THING = L.PRONOUNS | L._w("they their theirs hers his yours ours mine")
@@ -254,6 +255,9 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     # "... so I can rinse it", "... if not, put it there": a new clause
     toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
             else t for i, t in enumerate(toks)]
+    # "..., tomorrow I go for holiday": a time, then the speaker's own plans
+    toks = ["." if t == "," and toks[i + 1:i + 2] and toks[i + 1] in _WHEN and toks[i + 2:i + 3] in (
+        ["i"], ["we"]) else t for i, t in enumerate(toks)]
     toks = ["." if t == "so" and toks[i + 1:i + 2] and L.verb_stem(toks[i + 1]) in L.TRANSPORT_VERBS
             and not _said_need(toks[:i]) else t for i, t in enumerate(toks)]
     # "it's historical fiction so put it with...": a new clause; "it needs washing, so drop it

@@ -87,7 +87,6 @@ class ClauseView:
     own: bool = False  # "I need to scan them", "I'd like to read it": the speaker's own action
 
 
-
 # --- spans -----------------------------------------------------------------------------------
 def _verb_of(tok: str, skills: set[str]) -> tuple[str | None, str | None]:
     """(verb stem, skill) for a token that is a verb we know, else (None, None)."""
@@ -384,8 +383,6 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     return view
 
 
-
-
 _ROBOT_WORDS = L._w("bot bots robot robots arm arms drone drones dog dogs droid machine")
 
 
@@ -421,8 +418,11 @@ def _in_relative(tokens: list[str], i: int) -> bool:
         if tokens[k] in ("that", "which", "who") and k > 0 and tokens[k - 1].isalpha() and \
                 tokens[k - 1] not in _NO_RELATIVE_HEAD:
             return True  # not "make sure that you put...", "I think that..."
-    # "the red thing you spray on fires": a word for any thing, then who does it
-    return i >= 2 and tokens[i - 1] in ("you", "we", "they", "i") and tokens[i - 2] in _ANY_THING
+    # "the red thing you spray on fires", "the board I mix my colours on": a noun after an
+    # article, then who does it
+    return i >= 2 and tokens[i - 1] in ("you", "we", "they", "i") and (tokens[i - 2] in _ANY_THING or (
+        tokens[i - 2] not in _NOT_VERBS and wordnet.knows(tokens[i - 2])
+        and any(t in L.DETERMINERS for t in tokens[max(0, i - 4):i - 2])))
 
 
 _ANY_THING = GENERIC | {"one", "ones"}
@@ -587,7 +587,8 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
             return True
         modifier = tokens[i - 1] if i > 1 else ""
         if i > 1 and tokens[i - 2] in L.DETERMINERS and modifier.isalpha() and \
-                modifier not in L.LOOKS | STOP | _LIGHT and (wordnet.knows(modifier) or modifier in nouns) \
+                modifier not in L.LOOKS | STOP | _LIGHT and (
+                    wordnet.knows(modifier) or wordnet.knows(modifier, "adj") or modifier in nouns) \
                 and _a_thing(tokens[i], nouns) and wordnet.knows(tokens[i]):
             return True
     return i > 0 and tokens[i - 1] in L.DETERMINERS | {"of"} and tokens[i] not in L.SKILL_WORDS

@@ -30,7 +30,8 @@ PART = ("%p", "%m", "%s", "#p", "#m", "#s")  # meronyms and holonyms: a part of 
 _SUFFIXES = {"noun": (("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), ("shes", "sh"),
                       ("men", "man"), ("ies", "y"), ("s", "")),
              "verb": (("ies", "y"), ("es", "e"), ("es", ""), ("ed", "e"), ("ed", ""),
-                      ("ing", "e"), ("ing", ""), ("s", ""))}
+                      ("ing", "e"), ("ing", ""), ("s", "")),
+             "adj": (("ier", "y"), ("iest", "y"), ("er", "e"), ("er", ""), ("est", "e"), ("est", ""))}
 
 
 FOUND_LIMIT = 100_000  # remembered look-ups, about 10 MB at most

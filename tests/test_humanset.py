@@ -47,3 +47,22 @@ def test_a_bad_line_names_its_file_and_line(tmp_path):
     path.write_text("# comment\noffice | obj_cup@user#1\n", encoding="utf-8")
     with pytest.raises(HumanSetError, match=r"tasks_x.txt line 2: write 'site \| goals \| task'"):
         read_tasks(path)
+
+
+def test_an_impractical_line_with_the_goals_meant_is_checked_against_the_rules(tmp_path):
+    from fleet_lab.data.humanset import reference_plan, site_from
+
+    raw = yaml.safe_load((HERE / "sites.yaml").read_text(encoding="utf-8"))["hospital"]
+    site, robots = site_from("hospital", raw)
+    path = tmp_path / "tasks_x.txt"
+    # no arm on the ward lifts the oxygen tank; the thermometer rides a carrier to the ward
+    path.write_text("hospital | LoA: obj_oxygen_tank@ws_pharmacy | move the oxygen tank to the pharmacy\n"
+                    "hospital | LoA: obj_thermometer@ws_ward | the thermometer to the ward\n"
+                    "hospital | LoS | polish the scalpel\n", encoding="utf-8")
+    stuck, carried, plain = read_tasks(path)
+    assert stuck.goals == ["LoAError"] and stuck.meant == ["obj_oxygen_tank@ws_pharmacy"]
+    assert reference_plan(site, robots, stuck) == ["LoAError()"]
+    assert plain.meant == [] and reference_plan(site, robots, plain) == ["LoSError()"]
+    with pytest.raises(HumanSetError, match=r"line 2: LoAError annotated, but \['obj_thermometer@ws_ward'\] "
+                                            r"give a practical task"):
+        reference_plan(site, robots, carried)

@@ -1,7 +1,9 @@
 """The hand-written development set: tasks worded as people write them, with their goals.
 
 Sources (ours, hand-written, not from fleet_lab/datagen): `human/sites.yaml` (sites and teams in
-a compact form) and the task files (`site | goals | task` per line): `human/tasks.txt`, and
+a compact form) and the task files (`site | goals | task` per line; an impractical line's goals
+are its signal, or its signal and the goals meant, `LoA: obj_x@ws_y`, which the build checks
+give that signal): `human/tasks.txt`, and
 `human/tasks_b.txt`, a second batch written by another hand in other styles before the inference
 was changed against it (built into `dev_b.jsonl` / `heldout_b.jsonl`, ids `humanb-...`), and
 `human/tasks_c.txt`, a third batch written before the learned candidate ranker, ALL of it held
@@ -42,7 +44,8 @@ development, `dev_ai.jsonl`) and `human/tasks_aj.txt` (ALL held out, `heldout_aj
 its first changes, and `human/tasks_ak.txt` (ALL development, `dev_ak.jsonl`) and
 `human/tasks_al.txt` (ALL held out, `heldout_al.jsonl`) after its second, and
 `human/tasks_am.txt` (ALL development, `dev_am.jsonl`) and `human/tasks_an.txt` (ALL held out,
-`heldout_an.jsonl`) after its third.
+`heldout_an.jsonl`) after its third, and `human/tasks_ao.txt` (ALL development, `dev_ao.jsonl`)
+and `human/tasks_ap.txt` (ALL held out, `heldout_ap.jsonl`) after its fourth.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -56,7 +59,7 @@ uses for goal-condition success. Every fourth task is held out (`heldout.jsonl`)
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -96,13 +99,14 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_ah": ("tasks_ah.txt", "humanah"), "_ai": ("tasks_ai.txt", "humanai"),
            "_aj": ("tasks_aj.txt", "humanaj"), "_ak": ("tasks_ak.txt", "humanak"),
            "_al": ("tasks_al.txt", "humanal"), "_am": ("tasks_am.txt", "humanam"),
-           "_an": ("tasks_an.txt", "humanan")}  # file, id prefix
+           "_an": ("tasks_an.txt", "humanan"), "_ao": ("tasks_ao.txt", "humanao"),
+           "_ap": ("tasks_ap.txt", "humanap")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah",
-                 "_aj", "_al", "_an"}
+                 "_aj", "_al", "_an", "_ap"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
-            "_af", "_ag", "_ai", "_ak", "_am"}
+            "_af", "_ag", "_ai", "_ak", "_am", "_ao"}
 
 
 class HumanSetError(FleetError):
@@ -116,6 +120,7 @@ class Task:
     goals: list[str]  # GoalSpec texts, or one impractical signal name (LoOError...)
     text: str
     source: str = "tasks.txt"
+    meant: list[str] = field(default_factory=list)  # an impractical line's goals: "LoA: obj@ws"
 
 
 def _signature(skill: str) -> str:
@@ -149,6 +154,11 @@ def read_tasks(path: Path = HERE / "tasks.txt") -> list[Task]:
         if len(parts) != 3:
             raise HumanSetError(f"{path.name} line {number}: write 'site | goals | task'")
         site, goals, text = parts
+        signal, colon, meant = goals.partition(":")
+        if colon and signal.strip() in SIGNALS:  # "LoA: obj_x@ws_y": the signal and what was meant
+            out.append(Task(number, site, [SIGNALS[signal.strip()]], text, path.name,
+                            [g.strip() for g in meant.split(";") if g.strip()]))
+            continue
         names = [SIGNALS[goals]] if goals in SIGNALS else [g.strip() for g in goals.split(";")]
         out.append(Task(number, site, names, text, path.name))
     return out
@@ -158,6 +168,12 @@ def reference_plan(site: Site, robots: list[RobotCard], task: Task) -> list[str]
     """The annotated goals' plan (symbolic planner, structured goals) or the signal, checked."""
     state = WorldState.build(site, robots)
     if task.goals[0].endswith("Error"):
+        if task.meant:  # the annotated signal must be the one the rules give for those goals
+            said = assess(state, from_specs([GoalSpec.parse(g) for g in task.meant], state, "user#1"))
+            if said.signal != task.goals[0]:
+                raise HumanSetError(f"{task.source} line {task.line}: {task.goals[0]} annotated, but "
+                                    f"{task.meant} give {said.signal or 'a practical task'}"
+                                    + (f" ({said.reason})" if said.reason else ""))
         return [f"{task.goals[0]}()"]
     specs = [GoalSpec.parse(g) for g in task.goals]
     verdict = assess(state, from_specs(specs, state, "user#1"))

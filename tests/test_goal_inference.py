@@ -937,3 +937,16 @@ def test_a_describing_word_before_a_noun_a_relative_clause_without_that_and_a_la
         "obj_palette@user#1"]
     # ", tomorrow I go for holiday": the speaker's plans, a clause of their own
     assert said("Please to put notes 1 on seat 1, tomorrow I go for holiday") == ["obj_notes_1@ws_seat_1"]
+
+
+def test_a_second_plain_verb_a_pronoun_before_a_listed_thing_and_a_request_after_plans():
+    state = _variant(extra=({"name": "obj_bottle", "position": "position#6", "weight": 500},))
+    # "decant": a verb WordNet has no noun for opens a clause of its own (a kind of pouring)
+    assert sorted(infer("Unscrew the cap of the bottle and decant it.", state, LEX).goals.describe()) == [
+        "pour:obj_bottle", "unscrew:obj_bottle"]
+    # "bring it here, and notes 1 too": "it" is brought as well
+    assert goals("My cup 2 is on the shelf going cold! Bring it here, and notes 1 too.")[0] == [
+        "obj_cup_2@user#1", "obj_notes_1@user#1"]
+    # "i go home now, please you put ...": the request after the speaker's plans
+    assert goals("i go home now, please you put notes 1 on seat 1 for the night")[0] == [
+        "obj_notes_1@ws_seat_1"]

@@ -255,9 +255,11 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     # "... so I can rinse it", "... if not, put it there": a new clause
     toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
             else t for i, t in enumerate(toks)]
-    # "..., tomorrow I go for holiday": a time, then the speaker's own plans
-    toks = ["." if t == "," and toks[i + 1:i + 2] and toks[i + 1] in _WHEN and toks[i + 2:i + 3] in (
-        ["i"], ["we"]) else t for i, t in enumerate(toks)]
+    # "..., tomorrow I go for holiday": a time, then the speaker's own plans; "i go home now,
+    # please you put my laptop...": the request after the speaker's plans
+    toks = ["." if t == "," and toks[i + 1:i + 2] and ((toks[i + 1] in _WHEN and toks[i + 2:i + 3] in (
+        ["i"], ["we"])) or (toks[i + 1] == "please" and toks[i + 2:i + 3] in (["you"], ["u"]))) else t
+        for i, t in enumerate(toks)]
     toks = ["." if t == "so" and toks[i + 1:i + 2] and L.verb_stem(toks[i + 1]) in L.TRANSPORT_VERBS
             and not _said_need(toks[:i]) else t for i, t in enumerate(toks)]
     # "it's historical fiction so put it with...": a new clause; "it needs washing, so drop it

@@ -227,10 +227,12 @@ class Chooser(Rereading):
         elif groups and view.pronoun and self.previous and all(
                 s is not None and s.prep == "with" for s, _ in groups):
             groups = [(None, list(self.previous)), *groups]  # "bring it with some napkins"
-        elif groups and view.pronoun and self.previous and groups[0][0] is not None and any(
+        elif groups and view.pronoun and self.previous and groups[0][0] is not None and (any(
                 s.prep in DEST_PREPS and s.place_score >= PLACE_MATCH for s in view.spans
-                if s.index < groups[0][0].index) and not set(self.previous) & set(groups[0][1]):
-            # "set it down on their table, and the salt with it": "it" is sent there first
+                if s.index < groups[0][0].index) or _verb_then_pronoun(view, groups[0][0])) \
+                and not set(self.previous) & set(groups[0][1]):
+            # "set it down on their table, and the salt with it", "bring it here, and the salt
+            # too": "it" is sent first
             groups = [(None, list(self.previous)), *groups]
         if not groups and view.skill == "wipe" and (spills := self._spills(view)):
             groups = [(None, spills)]  # "could one of you mop that up": the spill here
@@ -484,6 +486,15 @@ class Chooser(Rereading):
             {self.last_place} if self.last_place else set())
         there = [o for o in spills if self.state.workspace_of(self.state.where(o)) in named]
         return there[:1] if len(there) == 1 else spills if len(spills) == 1 else []
+
+def _verb_then_pronoun(view: ClauseView, first: Span) -> bool:
+    """"bring it here, and the salt too": the verb's own object is a pronoun, said before the
+    first object phrase."""
+    toks = view.tokens
+    at = next((i for i, t in enumerate(toks) if t in ("it", "them")), None)
+    return at is not None and at > 0 and L.verb_stem(toks[at - 1]) == view.verb and \
+        first.words[0] in toks[at + 1:]
+
 
 def _about_the_speaker(view: ClauseView, nouns: frozenset[str]) -> bool:
     """"my hands are useless with these gloves on": an aside on the speaker's own body or

@@ -72,8 +72,14 @@ class Clause:
 
 
 def is_verb(word: str) -> bool:
+    """A transport or skill word, or a plain verb WordNet has no noun for ("and decant it",
+    "undo it"; not "please" or "up", nor an inflected "washed")."""
     stem = L.verb_stem(word)
-    return stem in L.TRANSPORT_VERBS or stem in L.SKILL_WORDS
+    if stem in L.TRANSPORT_VERBS or stem in L.SKILL_WORDS:
+        return True
+    db = wordnet.default("verb")
+    return len(word) >= 4 and word.isalpha() and word not in L.POLITE | L.FILLER | L.PREPS and \
+        db is not None and db.lemmas(word) == [word] and not wordnet.knows(word)
 
 
 _OBJECT_START = L.DETERMINERS | L.PRONOUNS | L.FILLER | L.REQUESTER_WORDS | L.PLURAL_QUANTIFIERS | L.PREPS

@@ -487,6 +487,7 @@ class Chooser(Rereading):
         there = [o for o in spills if self.state.workspace_of(self.state.where(o)) in named]
         return there[:1] if len(there) == 1 else spills if len(spills) == 1 else []
 
+
 def _verb_then_pronoun(view: ClauseView, first: Span) -> bool:
     """"bring it here, and the salt too": the verb's own object is a pronoun, said before the
     first object phrase."""

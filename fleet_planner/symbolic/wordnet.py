@@ -59,7 +59,7 @@ def data_dir() -> Path | None:
 
 
 class WordNet:
-    """Read-only database of one part of speech ("noun", "verb"); thread-safe (one lock
+    """Read-only database of one part of speech ("noun", "verb", "adj"); thread-safe (one lock
     around the shared maps)."""
 
     def __init__(self, folder: Path, pos: str = "noun") -> None:
@@ -174,7 +174,7 @@ def _parse(line: str, offset: int, pos: str) -> Synset:
     return Synset(offset, words, tuple(ptrs), gloss.strip())
 
 
-@lru_cache(maxsize=2)
+@lru_cache(maxsize=3)  # noun, verb, adj: one database each, kept
 def default(pos: str = "noun") -> WordNet | None:
     folder = data_dir()
     return WordNet(folder, pos) if folder is not None else None

@@ -67,7 +67,7 @@ import yaml
 
 from fleet_planner.loop import InProcessExecutor, Mission, PlanningLoop
 from fleet_planner.symbolic.backend import SymbolicBackend
-from fleet_planner.symbolic.feasibility import assess
+from fleet_planner.symbolic.feasibility import Feasibility, assess
 from fleet_planner.symbolic.goals import from_specs
 from fleet_planner.world import WorldState
 from protocol.errors import FleetError
@@ -164,19 +164,24 @@ def read_tasks(path: Path = HERE / "tasks.txt") -> list[Task]:
     return out
 
 
+def _verdict(state: WorldState, goals: list[str]) -> Feasibility:
+    """What the feasibility rules say of these goal texts, for the requester user#1."""
+    return assess(state, from_specs([GoalSpec.parse(g) for g in goals], state, "user#1"))
+
+
 def reference_plan(site: Site, robots: list[RobotCard], task: Task) -> list[str]:
     """The annotated goals' plan (symbolic planner, structured goals) or the signal, checked."""
     state = WorldState.build(site, robots)
     if task.goals[0].endswith("Error"):
         if task.meant:  # the annotated signal must be the one the rules give for those goals
-            said = assess(state, from_specs([GoalSpec.parse(g) for g in task.meant], state, "user#1"))
+            said = _verdict(state, task.meant)
             if said.signal != task.goals[0]:
                 raise HumanSetError(f"{task.source} line {task.line}: {task.goals[0]} annotated, but "
                                     f"{task.meant} give {said.signal or 'a practical task'}"
                                     + (f" ({said.reason})" if said.reason else ""))
         return [f"{task.goals[0]}()"]
     specs = [GoalSpec.parse(g) for g in task.goals]
-    verdict = assess(state, from_specs(specs, state, "user#1"))
+    verdict = _verdict(state, task.goals)
     if not verdict.ok:
         raise HumanSetError(f"{task.source} line {task.line}: goals {task.goals} are impractical "
                             f"({verdict.signal}: {verdict.reason})")

@@ -106,6 +106,8 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
                r"\1\2 . charge it"),
               # an idiom for throwing away: "the bottle is rubbish, get rid of it"
               (re.compile(r"\b(?:get|gets|got|getting)\s+rid\s+of\b", re.IGNORECASE), "discard"),
+              # "the printer's run dry": run out
+              (re.compile(r"\b(run|ran|running|gone|going|went) dry\b", re.IGNORECASE), r"\1 out"),
               # voice typing: "beaker to in the sink" is beaker two (no "to" before a preposition)
               (re.compile(r"(?<=[a-z] )to(?= (?:in|on|into|onto|at|from)\b)", re.IGNORECASE), "two"),
               (re.compile(r"(?:^|(?<=\s))\d{1,2}\)(?=\s)"), " . "),  # "1) ... 2) ...": steps
@@ -144,7 +146,6 @@ def tokens(text: str) -> list[str]:
                   r"low|nearly|almost|all|still|not|just|really|so|too|very|completely|totally|"
                   r"always|never|missing|in|on|at|under|over|back)\b", r" is \1", text)
     text = text.replace("'s ", " ").replace("’s ", " ")
-    text = re.sub(r"\b(run|ran|running|gone|going|went) dry\b", r"\1 out", text)  # "the printer's run dry"
     for pattern, repl in _SHORTHAND:
         text = pattern.sub(repl, text)
     text = _POSITION.sub(lambda m: f" position#{m.group(1)} ", text)

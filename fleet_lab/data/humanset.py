@@ -45,7 +45,12 @@ its first changes, and `human/tasks_ak.txt` (ALL development, `dev_ak.jsonl`) an
 `human/tasks_al.txt` (ALL held out, `heldout_al.jsonl`) after its second, and
 `human/tasks_am.txt` (ALL development, `dev_am.jsonl`) and `human/tasks_an.txt` (ALL held out,
 `heldout_an.jsonl`) after its third, and `human/tasks_ao.txt` (ALL development, `dev_ao.jsonl`)
-and `human/tasks_ap.txt` (ALL held out, `heldout_ap.jsonl`) after its fourth.
+and `human/tasks_ap.txt` (ALL held out, `heldout_ap.jsonl`) after its fourth; `human/tasks_aq.txt`,
+`human/tasks_as.txt` and `human/tasks_au.txt` (ALL development, `dev_aq.jsonl`, `dev_as.jsonl`,
+`dev_au.jsonl`) and `human/tasks_ar.txt`, `human/tasks_at.txt` and `human/tasks_av.txt` (ALL held
+out, `heldout_ar.jsonl`, `heldout_at.jsonl`, `heldout_av.jsonl`), six more writers at the start of
+the session after that, in three pairs of slants (phone typing and slang, situations that leave
+the request implicit, formal tickets), before its changes.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -100,13 +105,16 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_aj": ("tasks_aj.txt", "humanaj"), "_ak": ("tasks_ak.txt", "humanak"),
            "_al": ("tasks_al.txt", "humanal"), "_am": ("tasks_am.txt", "humanam"),
            "_an": ("tasks_an.txt", "humanan"), "_ao": ("tasks_ao.txt", "humanao"),
-           "_ap": ("tasks_ap.txt", "humanap")}  # file, id prefix
+           "_ap": ("tasks_ap.txt", "humanap"), "_aq": ("tasks_aq.txt", "humanaq"),
+           "_ar": ("tasks_ar.txt", "humanar"), "_as": ("tasks_as.txt", "humanas"),
+           "_at": ("tasks_at.txt", "humanat"), "_au": ("tasks_au.txt", "humanau"),
+           "_av": ("tasks_av.txt", "humanav")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah",
-                 "_aj", "_al", "_an", "_ap"}
+                 "_aj", "_al", "_an", "_ap", "_ar", "_at", "_av"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
-            "_af", "_ag", "_ai", "_ak", "_am", "_ao"}
+            "_af", "_ag", "_ai", "_ak", "_am", "_ao", "_aq", "_as", "_au"}
 
 
 class HumanSetError(FleetError):

@@ -950,3 +950,49 @@ def test_a_second_plain_verb_a_pronoun_before_a_listed_thing_and_a_request_after
     # "i go home now, please you put ...": the request after the speaker's plans
     assert goals("i go home now, please you put notes 1 on seat 1 for the night")[0] == [
         "obj_notes_1@ws_seat_1"]
+
+
+def test_a_kind_of_the_phrase_named_like_the_object_a_clipped_name_and_a_joined_compound():
+    state = _variant(extra=({"name": "obj_marker", "position": "position#6", "weight": 20},
+                            {"name": "obj_microscope", "position": "position#7", "weight": 3000},
+                            {"name": "obj_key_card", "position": "position#2", "weight": 10}))
+
+    def said(task):
+        return sorted(infer(task, state, LEX).goals.describe())
+
+    # a felt-tip pen is also a "magic marker": the whiteboard pen is the marker
+    assert said("can i have the whiteboard pen, the one on the shelf") == ["obj_marker@user#1"]
+    assert said("Could you pass me a felt tip from the shelf?") == ["obj_marker@user#1"]
+    assert said("I can't count cells without the scope.") == ["obj_microscope@user#1"]
+    # "left my keycard ...": what the speaker did, then the request ("u" is "you")
+    assert said("left my keycard on the floor, can u bring it to me") == ["obj_key_card@user#1"]
+
+
+def test_a_described_thing_whose_commonest_sense_is_no_thing_and_a_list_said_before_both():
+    state = _variant(extra=({"name": "obj_palette", "position": "position#6", "weight": 300},
+                            {"name": "obj_rag", "position": "position#7", "weight": 50}))
+
+    def said(task):
+        return sorted(infer(task, state, LEX).goals.describe())
+
+    # a palette is first "the range of colour" of a painter, then the board paints are mixed on
+    assert said("the flat board thing with the paint blobs on it, onto seat 1 please") == [
+        "obj_palette@ws_seat_1"]
+    assert said("The thing I mix my colours on, and notes 1: both to seat 1 please.") == [
+        "obj_notes_1@ws_seat_1", "obj_palette@ws_seat_1"]
+
+
+def test_shorthand_and_a_thing_that_comes_somewhere():
+    state = _variant(extra=({"name": "obj_crate", "position": "position#2", "weight": 2000},
+                            {"name": "obj_paper_ream", "position": "position#6", "weight": 2500}),
+                     spaces=({"name": "ws_printer", "positions": ["position#9"]},))
+
+    def said(task):
+        return sorted(infer(task, state, LEX).goals.describe())
+
+    assert said("notes 1 n notes 2 to seat 1 plz") == ["obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
+    assert said("Notes 2 is still on the shelf. Could it come to seat 1?") == ["obj_notes_2@ws_seat_1"]
+    assert said("crate on the floor still shrinkwrapped, strip it") == ["unwrap:obj_crate"]
+    # "can you sort it": see to it, no sorting
+    assert said("printer's out of paper again, there's a ream on the shelf, can u sort it") == [
+        "obj_paper_ream@ws_printer"]

@@ -66,10 +66,15 @@ def _description(view: ClauseView, span: Span) -> tuple[list[str], list[Span]]:
     toks = view.tokens
     start = next((i for i, t in enumerate(toks) if t == span.words[-1]), len(toks))
     inside: list[Span] = []
-    stop = len(toks)
+    # a list goes on: "the thing I mix my colours on, and a tube of paint" names two things (not
+    # "that round thing that spins, a map of the world,": described again)
+    stop = cut = next((i for i in range(start + 1, len(toks)) if toks[i] in ";:" or (
+        toks[i] == "," and toks[i + 1:i + 2] in (["and"], ["plus"]))), len(toks))
     for t in view.spans[span.index + 1:]:
         if t.prep is not None and (t.place_score >= PLACE_MATCH or t.person):
-            stop = _position(toks, t, start)
+            stop = min(cut, _position(toks, t, start))
+            break
+        if next((i for i in range(start + 1, len(toks)) if t.words and toks[i] == t.words[0]), cut) >= cut:
             break
         inside.append(t)
     # "the round glass thing on the shelf, the one with the narrow neck": described again
@@ -93,9 +98,12 @@ def _rank(words: list[str], scorer: Scorer, physical: bool = True
           ) -> tuple[list[Scored], dict[str, int]]:
     """Objects by how well their definitions fit, and how many description words each has;
     only things (artifacts for "... with") unless a category word said what they are."""
-    tool = "with" in words  # "something to write with": an instrument, not what is written
-    names = [o for o in scorer.objects if not is_spill(o)
-             and (not physical or wordnet.is_thing(scorer.wordnet, name_words(o), made=tool))]
+    # "something to write with": an instrument, not what is written ("the thing with the holes" has them)
+    tool = any(w == "with" and words[i + 1:i + 2] in ([], [","], ["."], [";"]) for i, w in enumerate(words))
+    # an object here is a thing in one of its two commonest senses: a palette is first "the range
+    # of colour" of a painter, then the board they mix paints on (a tool, in its commonest)
+    names = [o for o in scorer.objects if not is_spill(o) and (not physical or wordnet.is_thing(
+        scorer.wordnet, name_words(o), made=tool, senses_read=1 if tool else 2))]
     if not names:
         return [], {}
     defs = [scorer.definition(o) for o in names]

@@ -33,7 +33,8 @@ SKILL_WORDS: dict[str, str] = {
     "open": "open", "press": "press",
 }
 # Adjectives that imply a gating skill on the thing they describe ("the locked drawer").
-STATE_SKILLS: dict[str, str] = {"locked": "unlock", "wrapped": "unwrap", "screwed": "unscrew"}
+STATE_SKILLS: dict[str, str] = {"locked": "unlock", "wrapped": "unwrap", "shrinkwrapped": "unwrap",
+                               "screwed": "unscrew"}
 # What is wrong with a thing, said as a complaint with no request, and the skill that puts it
 # right: "the wine glass has water marks all over it" (polish), "the cap is far too tight".
 MARK_WORDS = _w("marks marked fingerprints fingermarks smudges smudged smears smeared streaks "
@@ -99,6 +100,11 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"^\s*(?:ticket|request|req|ref|case|job|work order)\s*(?:no\.?|#)?\s*\d+\s*[:.]?",
                           re.IGNORECASE), " "),
               (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
+              (re.compile(r"(?<=\w)\s+n\s+(?=[a-z])", re.IGNORECASE), " and "),  # "knife n plate"
+              (re.compile(r"(?<![\w#'-])u(?![\w#'-])", re.IGNORECASE), "you"),  # "can u bring it"
+              # "there's a pack in the cupboard, can you sort it": deal with it, no sorting
+              (re.compile(r"\bsort\s+(?:it|that|this)(?:\s+out)?(?=\s*(?:[.?!,;]|$))", re.IGNORECASE),
+               "please"),
               # idioms for an action: "top up the shaker" refills it, "stick it on charge" charges it
               (re.compile(r"\btop(?:s|ped|ping)?\s+(?:it\s+|them\s+)?up\b", re.IGNORECASE), "refill"),
               # (not where the sentence sends it somewhere: "radio goes back to the gear room on charge")

@@ -13,11 +13,11 @@ from typing import Any
 
 from . import lexicon as L
 from . import wordnet
+from .verbs import dictionary_verb, narrated_past, verb_of, wordnet_base
 from .words import (
     ACTION_VERBS,
     AT_PREPS,
     GENERIC,
-    MORE_TRANSPORT,
     NEED_WORDS,
     PARTICLES,
     PERSON_WORDS,
@@ -88,23 +88,6 @@ class ClauseView:
 
 
 # --- spans -----------------------------------------------------------------------------------
-def _verb_of(tok: str, skills: set[str]) -> tuple[str | None, str | None]:
-    """(verb stem, skill) for a token that is a verb we know, else (None, None)."""
-    stem = L.verb_stem(tok)
-    for cand in (stem, tok, tok.removesuffix("ing"), tok.removesuffix("s"), tok.removesuffix("ed")):
-        if cand in skills:
-            return cand, cand
-    if stem in L.SKILL_WORDS:
-        return stem, L.SKILL_WORDS[stem]
-    if stem in L.TRANSPORT_VERBS or stem in MORE_TRANSPORT or tok in MORE_TRANSPORT:
-        return stem, None
-    for cand in (tok, stem, tok.removesuffix("ing"), tok.removesuffix("e"), tok.removesuffix("s"),
-                 tok.removesuffix("ing") + "e"):  # "needs tuning", "needs sterilising"
-        if cand in ACTION_VERBS:
-            return cand, cand
-    return None, None
-
-
 def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = frozenset()) -> ClauseView:
     view = ClauseView(tokens, [])
     copula = False
@@ -142,10 +125,12 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             speaking = True
         prev_verb = bool(view.verb) and prev != "" and L.verb_stem(prev) == view.verb
         nounish = tok in PERSON_WORDS or tok in L.STATE_SKILLS
-        verb, skill = (None, None) if nounish else _verb_of(tok, skills)
+        verb, skill = (None, None) if nounish else verb_of(tok, skills)
+        if tok in ("come", "comes") and tokens[i + 1:i + 2] and tokens[i + 1] in _COMING:
+            verb = "go"  # "could it come to the table" (not "her dressing has come loose")
         if verb is None and view.verb == "give" and prev in _LIGHT and tok.isalpha() and \
                 tok not in nouns and wordnet.knows(tok, "verb"):
-            verb, skill = _dictionary_verb(tok, skills)  # "could it be given a good shake"
+            verb, skill = dictionary_verb(tok, skills)  # "could it be given a good shake"
         lacking = tok == "got" and tokens[max(0, i - 2):i] in (["has", "not"], ["have", "not"])
         if lacking:
             verb = skill = None  # "the pupil hasn't got handout two": a lack, so a want
@@ -158,12 +143,12 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         # "read the novel to me": the action, not a need
         if verb is None and view.verb is None and not view.spans and not words and not nouned and \
                 not view.subject_i and (imperative or _unknown_verb(tokens, i, nouns)):
-            verb, skill = _dictionary_verb(tok, skills)  # "shred the documents", "shelve it"
+            verb, skill = dictionary_verb(tok, skills)  # "shred the documents", "shelve it"
         elif view.verb is None and words and _robot_asked(tokens, i, words) and tok.isalpha() and \
                 tok not in _NOT_VERBS and tok not in nouns:
             words.clear()  # "could housekeeping bot iron the sheet": the robot, then its verb
-            verb, skill = verb_of if (verb_of := _verb_of(tok, skills))[0] else \
-                _dictionary_verb(tok, skills)
+            verb, skill = found if (found := verb_of(tok, skills))[0] else \
+                dictionary_verb(tok, skills)
         elif verb is None and view.verb is None and prev in NEED_WORDS and tok.endswith("ing") and \
                 not words and wordnet.knows(tok, "verb") and (
                     tokens[i + 1:i + 2] in ([],) or tokens[i + 1] in _AFTER_GERUND | {"away"}) and (
@@ -171,16 +156,16 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
                         sp.prep is None and _a_thing(sp.words[-1], nouns) for sp in view.spans)):
             # (not "my hands need protecting"; "both cups on the shelf want throwing away")
             # "it wants pruning back": the action asked for, a skill here or one nobody has
-            base = _wordnet_base(wordnet.default("verb"), tok)
-            verb, skill = _verb_of(base, skills)
-            verb, skill = (verb, skill) if verb is not None else _dictionary_verb(base, skills)
+            base = wordnet_base(wordnet.default("verb"), tok)
+            verb, skill = verb_of(base, skills)
+            verb, skill = (verb, skill) if verb is not None else dictionary_verb(base, skills)
             # ("needs washing, so drop it in the sink"; "want throwing away": into the bin)
             verb = verb if skill is not None or verb in L.DISPOSE_VERBS else None
         elif verb is None and view.verb is None and view.need and prev == "be" and \
                 tok.endswith("ed") and tok not in _NOTICE and wordnet.knows(tok, "verb"):
-            base = _wordnet_base(wordnet.default("verb"), tok)  # "the cup should be washed"
-            verb, skill = _verb_of(base, skills)
-            verb, skill = (verb, skill) if verb is not None else _dictionary_verb(base, skills)
+            base = wordnet_base(wordnet.default("verb"), tok)  # "the cup should be washed"
+            verb, skill = verb_of(base, skills)
+            verb, skill = (verb, skill) if verb is not None else dictionary_verb(base, skills)
         polishing = tok.endswith("ing") and skill  # "needs polishing"
         if skill is not None and prev == "to" and view.need and (words or view.spans):
             break  # "needs tape to seal the boxes": what it is for, not another goal
@@ -197,6 +182,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         if verb is not None and L.verb_stem(tok) in ("keep", "kept") and tokens[i + 1:i + 2] and \
                 tokens[i + 1].endswith("ing"):
             verb = skill = None  # "I keep sneezing": goes on happening, nothing kept anywhere
+        narrated = verb is not None and i == 0 and tokens[1:2] in (["my"], ["our"]) and narrated_past(tok)
+        if narrated:
+            verb = skill = None  # "left my keycard in the wardrobe, ...": what the speaker did
         if verb is not None and tok in _MINDING:
             verb = skill = None  # "you know the hinge on the bench": what is known, no task
         if verb is not None and not _noun_use(tokens, i, nouns):
@@ -230,7 +218,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             close()
             after = tokens[i + 1] if i + 1 < len(tokens) else ","
             if after in (",", ".", "!", "?", ";") or after in L.POLITE | {"thanks", "thank"} or \
-                    _verb_of(after, skills)[0] is not None:
+                    verb_of(after, skills)[0] is not None:
                 said = view.spans[-1] if view.spans else None  # "the key for the bolts, wrench
                 same = [sp for sp in view.spans[:-1] if said and (sp.prep is None) == (said.prep is None)]
                 if same:  # i mean, give me": the wrench instead of the key (for the bolts)
@@ -240,7 +228,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             elif view.spans:  # "on the printer no wait in the cupboard": the cupboard instead
                 view.spans.pop()
             prep = None
-        elif lacking:
+        elif lacking or narrated:
             close()
             prep = None
         elif tok in _RESTING | _RESTS and words and tokens[i + 1:i + 2] and (
@@ -298,8 +286,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             view.pronoun = True  # "those printouts next to it": where, not what; "that one has to go"
             recipient_at = i if prev_verb and tok in _RECIPIENTS else recipient_at
         elif tok in ("both", "all") and i == 0 and tokens[1:2] and tokens[1] in _SAID_OF | {
-                "are", "were", "have", "go", "need"}:
-            view.pronoun = True  # "... Both are to be stored in the gear room": those said before
+                "are", "were", "have", "go", "need", "to", "into", "onto"}:
+            view.pronoun = True  # "... Both are to be stored in the gear room", "...: both to the easel"
         elif tok in ("these", "those") and (tokens[i + 1:i + 2] in ([],) or (
                 tokens[i + 1] not in nouns and not wordnet.knows(tokens[i + 1]))):
             view.pronoun = True  # "both of those should be on stage" (not "those printouts")
@@ -386,6 +374,7 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
 _ROBOT_WORDS = L._w("bot bots robot robots arm arms drone drones dog dogs droid machine")
 
 
+_COMING = L._w("to into onto over through back down up in here round across")
 _NOTICE = L._w("advised informed notified reminded aware noted told")  # "please be advised that"
 # what may follow a noun that ends its phrase: "the memory stick that is up at the lectern"
 _AFTER_NOUN = L.PREPS | L._w("that which is was ? ! please , . and")
@@ -508,31 +497,9 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
             # to seat three": a noun of a name said on its way somewhere)
             return not (wordnet.knows(tok) and tokens[i + 2:i + 3] in (["to"], ["onto"], ["into"]))
         if j == i + 2 or not nxt.isalpha() or nxt in nouns or nxt in _NOT_VERBS or \
-                _verb_of(nxt, set())[0] is not None:
+                verb_of(nxt, set())[0] is not None:
             return False
     return False
-
-
-_PLACING = L._w("put place set lay position bring carry transport take throw lift")
-
-
-def _dictionary_verb(tok: str, skills: set[str]) -> tuple[str, str | None]:
-    """An imperative verb no list knows, read through WordNet: a kind of a skill ("sponge the
-    spill": wipe), a kind of placing ("shelve the magazine": put, a transport), else an action
-    of its own that no robot may have (LoSError later)."""
-    db = wordnet.default("verb")
-    stem = _wordnet_base(db, tok)
-    kin = wordnet.verb_kin(db, stem, skills | set(L.SKILL_WORDS))
-    if kin is not None:
-        return kin, kin if kin in skills else L.SKILL_WORDS[kin]
-    if wordnet.verb_kin(db, stem, set(_PLACING)) is not None:
-        return "put", None
-    return stem, stem
-
-
-def _wordnet_base(db: wordnet.WordNet | None, tok: str) -> str:
-    forms = db.lemmas(tok) if db is not None else []
-    return forms[0] if forms else tok
 
 
 def _a_thing(word: str, nouns: frozenset[str]) -> bool:

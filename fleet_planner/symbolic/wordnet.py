@@ -352,6 +352,8 @@ def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[f
         return KIND, "a kind of it"
     if exact and {s.offset for s in theirs} & _closure(db, mine, 2):
         return NARROWER, "it is a kind of that"
+    if len(name) == 1 and _kind_named(db, mine[:1], name[0]):
+        return KIND, "a kind of it goes by that name"  # "the whiteboard pen": a felt-tip pen, or marker
     # the phrase's own noun only: a synonym of a rare sense ("table" ~ board) misleads here
     # (not for a compound with an entry of its own: a franking machine is no stapler, "a
     # machine that inserts staples")
@@ -366,10 +368,10 @@ def _relation(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[f
 PHYSICAL, ARTIFACT = 1930, 21939  # physical_entity.n.01, artifact.n.01
 
 
-def is_thing(db: WordNet | None, name: list[str], made: bool = False) -> bool:
-    """The name's commonest sense is a physical thing (an artifact if `made`: the documents'
-    is writing); a name WordNet lacks may be anything."""
-    found = senses(db, name)[:1]
+def is_thing(db: WordNet | None, name: list[str], made: bool = False, senses_read: int = 1) -> bool:
+    """The name's commonest sense (or one of its `senses_read` commonest) is a physical thing (an
+    artifact if `made`: the documents' is writing); a name WordNet lacks may be anything."""
+    found = senses(db, name)[:senses_read]
     top = ARTIFACT if made else PHYSICAL
     return not found or any(top in _closure(db, [s], 16) for s in found)
 
@@ -406,6 +408,13 @@ def _closure(db: WordNet, start: list[Synset], depth: int) -> set[int]:
         frontier = [h for off in frontier for h in db.synset(off).related(HYPERNYM) if h not in seen]
         seen.update(frontier)
     return seen
+
+
+def _kind_named(db: WordNet, senses: list[Synset], word: str) -> bool:
+    """A kind of one of these senses has a compound name ending in `word`: a felt-tip pen is
+    also a "magic marker", so a marker is what "the pen" may be."""
+    kinds = [*senses, *(db.synset(h) for s in senses for h in s.related(HYPONYM))]  # "felt tip" too
+    return any(len(lemma.split()) > 1 and lemma.split()[-1] == word for s in kinds for lemma in s.words)
 
 
 def _defines(senses: list[Synset], heads: set[str]) -> bool:

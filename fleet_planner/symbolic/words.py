@@ -11,6 +11,7 @@ from collections.abc import Callable
 from protocol import names as N
 
 from . import lexicon as L
+from . import wordnet
 
 PERSON_WORDS = L._w("""
 user users person people operator owner customer customers guest guests visitor patient him her she he
@@ -131,7 +132,12 @@ def _word_match(a: str, b: str) -> float:
         return 0.9  # "dripped" ~ drip
     if len(a) >= 4 and len(b) > len(a) + 2 and b.startswith(a):
         return 0.9  # "chem book" ~ chemistry book
-    return 0.8 if len(b) >= 4 and len(a) > len(b) + 2 and a.endswith(b) else 0.0
+    if len(b) >= 4 and len(a) > len(b) + 2 and a.endswith(b):
+        return 0.8
+    # a clipped word: "the scope" for the microscope, whose "micro" is no word of its own (the
+    # driver is no screwdriver, the board no cupboard: compounds of two words)
+    clipped = len(a) >= 5 and len(b) > len(a) + 2 and b.endswith(a)
+    return 0.7 if clipped and wordnet.default() is not None and not wordnet.is_word(b[:-len(a)]) else 0.0
 
 
 def lexical(words: list[str], name: str) -> float:
@@ -154,6 +160,8 @@ def lexical(words: list[str], name: str) -> float:
     score = 0.5 * hit_name / len(plain) + 0.5 * hit_words / len(words)
     if (ini := _initials(name)) and ini in words:
         score = max(score, 0.9)
+    if len(plain) > 1 and "".join(plain) in {L.singular(w) for w in words}:
+        score = max(score, 0.95)  # "the keycard": the key card
     for w in words:
         if w in CATEGORIES and any(n in CATEGORIES[w] for n in plain):
             score = max(score, 0.7)

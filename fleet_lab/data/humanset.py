@@ -50,7 +50,9 @@ and `human/tasks_ap.txt` (ALL held out, `heldout_ap.jsonl`) after its fourth; `h
 `dev_au.jsonl`) and `human/tasks_ar.txt`, `human/tasks_at.txt` and `human/tasks_av.txt` (ALL held
 out, `heldout_ar.jsonl`, `heldout_at.jsonl`, `heldout_av.jsonl`), six more writers at the start of
 the session after that, in three pairs of slants (phone typing and slang, situations that leave
-the request implicit, formal tickets), before its changes.
+the request implicit, formal tickets), before its changes, and `human/tasks_aw.txt`, `human/tasks_ay.txt`
+(ALL development) and `human/tasks_ax.txt`, `human/tasks_az.txt` (ALL held out), four more after its
+first changes (visitors describing things, transcribed speech).
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -108,13 +110,15 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_ap": ("tasks_ap.txt", "humanap"), "_aq": ("tasks_aq.txt", "humanaq"),
            "_ar": ("tasks_ar.txt", "humanar"), "_as": ("tasks_as.txt", "humanas"),
            "_at": ("tasks_at.txt", "humanat"), "_au": ("tasks_au.txt", "humanau"),
-           "_av": ("tasks_av.txt", "humanav")}  # file, id prefix
+           "_av": ("tasks_av.txt", "humanav"), "_aw": ("tasks_aw.txt", "humanaw"),
+           "_ax": ("tasks_ax.txt", "humanax"), "_ay": ("tasks_ay.txt", "humanay"),
+           "_az": ("tasks_az.txt", "humanaz")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah",
-                 "_aj", "_al", "_an", "_ap", "_ar", "_at", "_av"}
+                 "_aj", "_al", "_an", "_ap", "_ar", "_at", "_av", "_ax", "_az"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
-            "_af", "_ag", "_ai", "_ak", "_am", "_ao", "_aq", "_as", "_au"}
+            "_af", "_ag", "_ai", "_ak", "_am", "_ao", "_aq", "_as", "_au", "_aw", "_ay"}
 
 
 class HumanSetError(FleetError):

@@ -996,3 +996,13 @@ def test_shorthand_and_a_thing_that_comes_somewhere():
     # "can you sort it": see to it, no sorting
     assert said("printer's out of paper again, there's a ream on the shelf, can u sort it") == [
         "obj_paper_ream@ws_printer"]
+
+
+def test_a_question_why_a_thing_is_still_there_and_what_must_hold_before_the_speaker_can_start():
+    state = _variant(extra=({"name": "obj_dirty_plates", "position": "position#4", "weight": 800},),
+                     spaces=({"name": "ws_dish_station", "positions": ["position#9"]},))
+    # a complaint that asks for nothing: the dirty plates are cleared to where dishes go
+    assert infer("Why are the dirty plates still sitting on seat 1?", state, LEX).goals.describe() == [
+        "obj_dirty_plates@ws_dish_station"]
+    # "can't ... until X is on Y": as "... without X on Y"
+    assert goals("I can't start until notes 1 is up on seat 1.")[0] == ["obj_notes_1@ws_seat_1"]

@@ -260,6 +260,10 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     toks = ["." if t == "," and toks[i + 1:i + 2] and ((toks[i + 1] in _WHEN and toks[i + 2:i + 3] in (
         ["i"], ["we"])) or (toks[i + 1] == "please" and toks[i + 2:i + 3] in (["you"], ["u"]))) else t
         for i, t in enumerate(toks)]
+    # "I can't start until the canvas is up on the easel": as "... without the canvas on the easel"
+    toks = ["without" if t == "until" and any(toks[j] == "cannot" or (
+        toks[j] == "not" and toks[j - 1] in ("can", "could")) for j in range(max(1, i - 4), i)) else t
+        for i, t in enumerate(toks)]
     toks = ["." if t == "so" and toks[i + 1:i + 2] and L.verb_stem(toks[i + 1]) in L.TRANSPORT_VERBS
             and not _said_need(toks[:i]) else t for i, t in enumerate(toks)]
     # "it's historical fiction so put it with...": a new clause; "it needs washing, so drop it

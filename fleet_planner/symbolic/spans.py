@@ -366,8 +366,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         view.statement = True
     elif view.subject_first and not view.need and not view.requester:
         view.statement = True  # "I'll grab it on my way out", "so I can rinse it"
-    elif view.verb is None and not view.need and view.subject_i:
-        view.statement = True  # "I knocked my coffee over on the desk"
+    elif view.verb is None and not view.need and (view.subject_i or tokens[:1] == ["why"]):
+        view.statement = True  # "I knocked my coffee over on the desk", "why are the plates still there"
     return view
 
 

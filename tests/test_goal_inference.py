@@ -1006,3 +1006,19 @@ def test_a_question_why_a_thing_is_still_there_and_what_must_hold_before_the_spe
         "obj_dirty_plates@ws_dish_station"]
     # "can't ... until X is on Y": as "... without X on Y"
     assert goals("I can't start until notes 1 is up on seat 1.")[0] == ["obj_notes_1@ws_seat_1"]
+
+
+def test_a_name_said_to_be_somewhere_is_a_person_and_what_they_are_without_is_wanted():
+    # "Priya" is in no dictionary: the person at seat 2; "she's got no ..." is a lack
+    assert goals("Priya's at seat 2 and she's got no usb drive with her, it's on the lectern.")[0] == [
+        "obj_usb_drive@user#2"]
+    assert goals("Coach Daniels is at seat 2 without his notes 1, they are hanging on the shelf.")[0] == [
+        "obj_notes_1@user#2"]
+
+
+def test_removed_from_its_packaging_unwraps_and_texting_shorthand():
+    state = _variant(extra=({"name": "obj_bandage", "position": "position#6", "weight": 50},))
+    assert infer("The bandage roll is to be removed from its sterile packaging prior to the procedure.",
+                 state, LEX).goals.describe() == ["unwrap:obj_bandage"]
+    assert L.tokens("need em scanned b4 10, can u") == ["need", "them", "scanned", "before", "10", ",",
+                                                      "can", "you"]

@@ -148,7 +148,7 @@ class Scorer:
         span.person = (self.is_person(head) and not (span.theme and head not in PERSON_WORDS)) or (
             head == "lead" and len(span.words) > 1) or (  # "the dock lead", "the shift lead"
             len(span.words) == 2 and self.is_person(span.words[0]) and head.isalpha()
-            and head not in self.nouns and not wordnet.is_word(head))
+            and head not in self.nouns and not wordnet.is_word(head)) or span.named
         span.category = next((w for w in span.words if w in CATEGORIES or w in L.COLLECTIVE), None)
         # "engine bay crew": the place words of a person phrase; "toddler spilled": the spill
         content = [w for w in span.words if not self.is_person(w)]

@@ -460,10 +460,10 @@ class Chooser(Rereading):
             return "wipe"  # "clean up the spilled coffee"
         if skill is not None and skill not in self.skills_here and objs and all(map(is_spill, objs)):
             return "wipe"  # "sort it out", "deal with it": what is done to a spill is wiping
-        if (skill is None and {"off", "out"} & set(view.tokens)) or (
+        if (skill is None and {"off", "out", "remove"} & set(view.tokens)) or (
                 skill is not None and skill not in self.skills_here):
-            # "take the wrapping off", "twist the cap off", "take the screws out of the hinge":
-            # the part named says which skill
+            # "take the wrapping off", "twist the cap off", "take the screws out of the hinge",
+            # "to be removed from its packaging": the part named says which skill
             for sk, parts in L.PART_WORDS.items():
                 if self.task_parts & set(parts) and not any(set(parts) & set(name_words(o)) for o in objs):
                     return self._lid_opened(sk, view)  # "get the lid off it": opened, as above

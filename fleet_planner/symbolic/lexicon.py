@@ -102,6 +102,8 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"\bplus\b", re.IGNORECASE), " and "),
               (re.compile(r"(?<=\w)\s+n\s+(?=[a-z])", re.IGNORECASE), " and "),  # "knife n plate"
               (re.compile(r"(?<![\w#'-])u(?![\w#'-])", re.IGNORECASE), "you"),  # "can u bring it"
+              (re.compile(r"(?<![\w#-])b4(?![\w#-])", re.IGNORECASE), "before"),  # "wipe it b4 it drips"
+              (re.compile(r"(?<![\w#-])'?em(?![\w#'-])", re.IGNORECASE), "them"),  # "need 'em scanned"
               # "there's a pack in the cupboard, can you sort it": deal with it, no sorting
               (re.compile(r"\bsort\s+(?:it|that|this)(?:\s+out)?(?=\s*(?:[.?!,;]|$))", re.IGNORECASE),
                "please"),

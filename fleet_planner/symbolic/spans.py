@@ -49,6 +49,7 @@ class Span:
     plural: bool = False  # "each seat", "all the cups", "both"
     speaker: bool = False  # "I'm at the bench", "I'm outside on the patio": where the requester is
     theme: bool = False  # right after "hand me", "toss her": what is handed over, never a person
+    named: bool = False  # a name no dictionary has, said to be somewhere: "Priya's at the dock"
 
     @property
     def text(self) -> str:
@@ -131,7 +132,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         if verb is None and view.verb == "give" and prev in _LIGHT and tok.isalpha() and \
                 tok not in nouns and wordnet.knows(tok, "verb"):
             verb, skill = dictionary_verb(tok, skills)  # "could it be given a good shake"
-        lacking = tok == "got" and tokens[max(0, i - 2):i] in (["has", "not"], ["have", "not"])
+        lacking = tok == "got" and (tokens[max(0, i - 2):i] in (["has", "not"], ["have", "not"]) or (
+            prev in ("is", "has", "have") and tokens[i + 1:i + 2] == ["no"]))  # "she's got no scanner"
         if lacking:
             verb = skill = None  # "the pupil hasn't got handout two": a lack, so a want
             view.need = True
@@ -231,7 +233,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif lacking or narrated:
             close()
             prep = None
-        elif tok in _RESTING | _RESTS and words and tokens[i + 1:i + 2] and (
+        elif tok in _RESTING | _RESTS and (words or (prev in ("is", "are") and tok != "waiting")) and \
+                tokens[i + 1:i + 2] and (
                 tokens[i + 1] in L.PREPS or tokens[i + 1:i + 3] == ["next", "to"]):
             close()  # "the spare cartridge sitting by the printer": where it is comes next
             prep = None
@@ -250,8 +253,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             if close():
                 prep = None
         elif tok == "without" and ("cannot" in tokens[:i] or (
-                "not" in tokens[:i] and set(tokens[:i]) & _ABLE)):
-            close()  # "I can't sow anything without the seeds": those are wanted
+                "not" in tokens[:i] and set(tokens[:i]) & _ABLE) or (
+                tokens[i + 1:i + 2] in (["his"], ["her"], ["their"]) and view.spans)):
+            close()  # "I can't sow anything without the seeds", "Daniels is in the bay without his helmet"
             view.spans = [replace(sp, index=k) for k, sp in enumerate(
                 sp for sp in view.spans if sp.prep != "not")]  # what cannot be done, no exclusion
             prep, view.need = None, True
@@ -362,6 +366,11 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     view.where_was = any(tokens[i:i + 3] in (["where", "it", "was"], ["where", "they", "were"])
                          for i in range(len(tokens)))
     view.negated = _negated(tokens)
+    first = view.spans[0] if view.spans else None
+    if first is not None and first.prep is None and first.words == tokens[:1] and tokens[1:2] == ["is"] \
+            and tokens[2:3] and tokens[2] in AT_PREPS | {"on"} and tokens[0].isalpha() and \
+            tokens[0] not in nouns and not wordnet.is_word(tokens[0]):
+        first.named = True
     if copula and view.verb is None and not view.need:
         view.statement = True
     elif view.subject_first and not view.need and not view.requester:

@@ -1022,3 +1022,16 @@ def test_removed_from_its_packaging_unwraps_and_texting_shorthand():
                  state, LEX).goals.describe() == ["unwrap:obj_bandage"]
     assert L.tokens("need em scanned b4 10, can u") == ["need", "them", "scanned", "before", "10", ",",
                                                       "can", "you"]
+
+
+def test_a_workspace_where_the_one_asking_stands_is_their_own_position():
+    spec = SITE.model_dump()
+    spec["workspaces"] = [{**w, "positions": w["positions"] + ["position#9"]} if w["name"] == "ws_lectern"
+                          else w for w in spec["workspaces"]]
+    state = WorldState.build(Site.model_validate(spec), [HUMAN])
+    # user#1 stands at position#3 of the lectern: "here at the lectern" is where they are
+    found = infer("bring notes 1 here to the lectern", state, LEX)
+    assert found.goals.describe() == ["obj_notes_1@user#1"]
+    assert found.goals.places[0].targets == frozenset({"position#3"})
+    # no one speaks as themselves: the lectern, any of its positions
+    assert infer("Notes 1 goes on the lectern.", state, LEX).goals.describe() == ["obj_notes_1@ws_lectern"]

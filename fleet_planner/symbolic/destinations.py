@@ -52,6 +52,28 @@ class Destinations:
     clause_objects: list[str]
     held: list[PlaceGoal]
 
+    places: list[PlaceGoal]
+
+    def to_who_stands_there(self, said: list[str], people: bool) -> None:
+        """A workspace goal where the one asking stands ("here at the easel", "to my table"):
+        their own position, which is in that workspace too, so both readings hold. Only where
+        the task speaks as someone ("me", "my", "I", "here"), or, for another user standing there
+        alone, where it names a person ("the truckie waiting at the dock needs tape")."""
+        mine = self.state.user_position(self.requester) if self.requester and N.is_user(self.requester) \
+            else None
+        for k, goal in enumerate(self.places):
+            if not N.is_workspace(goal.label) or len(goal.targets) < 2:
+                continue
+            there = [u for u in self.users if self.state.user_position(u) in goal.targets]
+            user = self.requester if mine in goal.targets and _SPEAKING & set(said) else \
+                there[0] if people and len(there) == 1 and there[0] != self.requester else None
+            if user is None:
+                continue
+            self.places[k] = PlaceGoal(goal.object, self.user_targets(user), user)
+            for c in self.out.chosen:
+                c.goal = self.places[k] if c.goal is goal else c.goal
+            self.out.notes.append(f"{goal} is where {user} stands: to {user}")
+
     @property
     def last_place(self) -> str | None:
         """The workspace named last: what "there" means."""
@@ -271,6 +293,7 @@ PERSON_PRONOUNS = frozenset({"her", "him", "them"})
 _SUBJECTS = frozenset({"she", "he", "they"})
 _AGENTS = frozenset({"someone", "somebody", "anyone", "anybody", "you"})
 _ME = L._w("me i my mine myself")
+_SPEAKING = _ME | L._w("here we us our ours")  # the one asking speaks of themselves
 
 
 def _possessed(view: ClauseView, span: Span) -> bool:

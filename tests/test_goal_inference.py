@@ -1026,7 +1026,8 @@ def test_removed_from_its_packaging_unwraps_and_texting_shorthand():
 
 def test_a_workspace_where_the_one_asking_stands_is_their_own_position():
     spec = SITE.model_dump()
-    spec["workspaces"] = [{**w, "positions": w["positions"] + ["position#9"]} if w["name"] == "ws_lectern"
+    extra = {"ws_lectern": "position#9", "ws_seat_2": "position#10"}
+    spec["workspaces"] = [{**w, "positions": w["positions"] + [extra[w["name"]]]} if w["name"] in extra
                           else w for w in spec["workspaces"]]
     state = WorldState.build(Site.model_validate(spec), [HUMAN])
     # user#1 stands at position#3 of the lectern: "here at the lectern" is where they are
@@ -1035,3 +1036,5 @@ def test_a_workspace_where_the_one_asking_stands_is_their_own_position():
     assert found.goals.places[0].targets == frozenset({"position#3"})
     # no one speaks as themselves: the lectern, any of its positions
     assert infer("Notes 1 goes on the lectern.", state, LEX).goals.describe() == ["obj_notes_1@ws_lectern"]
+    # the place itself asks: those sitting there (user#2 at seat 2)
+    assert infer("Seat 2 wants notes 2.", state, LEX).goals.describe() == ["obj_notes_2@user#2"]

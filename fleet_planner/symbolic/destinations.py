@@ -54,19 +54,20 @@ class Destinations:
 
     places: list[PlaceGoal]
 
-    def to_who_stands_there(self, said: list[str], people: bool) -> None:
+    def to_who_stands_there(self, said: list[str], people: bool, asking: bool = False) -> None:
         """A workspace goal where the one asking stands ("here at the easel", "to my table"):
         their own position, which is in that workspace too, so both readings hold. Only where
         the task speaks as someone ("me", "my", "I", "here"), or, for another user standing there
-        alone, where it names a person ("the truckie waiting at the dock needs tape")."""
+        alone, where it names a person ("the truckie waiting at the dock needs tape") or the place
+        itself asks ("table two wants the check": those sitting there)."""
         mine = self.state.user_position(self.requester) if self.requester and N.is_user(self.requester) \
             else None
         for k, goal in enumerate(self.places):
             if not N.is_workspace(goal.label) or len(goal.targets) < 2:
                 continue
             there = [u for u in self.users if self.state.user_position(u) in goal.targets]
-            user = self.requester if mine in goal.targets and _SPEAKING & set(said) else \
-                there[0] if people and len(there) == 1 and there[0] != self.requester else None
+            user = self.requester if mine in goal.targets and (asking or _SPEAKING & set(said)) else \
+                there[0] if len(there) == 1 and there[0] != self.requester and (people or asking) else None
             if user is None:
                 continue
             self.places[k] = PlaceGoal(goal.object, self.user_targets(user), user)

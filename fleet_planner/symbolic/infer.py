@@ -559,7 +559,8 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
         absent = absent_phrase(views, said)
         out.missing.append(" ".join(absent.words) if absent else task.strip()[:80])
         out.notes.append("the task names no object present here")
-    chooser.to_who_stands_there(said, any(s.person for v in views for s in v.spans))
+    chooser.to_who_stands_there(said, any(s.person for v in views for s in v.spans), any(
+        v.need and v.spans and v.spans[0].prep is None and v.spans[0].place_score >= 0.9 for v in views))
     out.goals = build(chooser.places, chooser.skills, state,
                       out.missing if not (chooser.places or chooser.skills) else chooser.listed_absent)
     if chooser.actions and not out.goals and not out.goals.missing:

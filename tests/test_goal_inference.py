@@ -1038,3 +1038,13 @@ def test_a_workspace_where_the_one_asking_stands_is_their_own_position():
     assert infer("Notes 1 goes on the lectern.", state, LEX).goals.describe() == ["obj_notes_1@ws_lectern"]
     # the place itself asks: those sitting there (user#2 at seat 2)
     assert infer("Seat 2 wants notes 2.", state, LEX).goals.describe() == ["obj_notes_2@user#2"]
+
+
+def test_a_noun_and_is_contracted_before_a_participle_and_another_name_inside_a_description():
+    assert L.tokens("My bow's squeaking, the chef's knife") == ["my", "bow", "is", "squeaking", ",", "the",
+                                                               "chef", "knife"]
+    state = _variant(extra=({"name": "obj_rosin", "position": "position#6", "weight": 30},
+                            {"name": "obj_bow", "position": "position#7", "weight": 60}))
+    # resin is another name of rosin (not the bow's "resilient wood")
+    assert infer("my bow is squeaking, I need that little block of resin stuff", state, LEX
+                 ).goals.describe() == ["obj_rosin@user#1"]

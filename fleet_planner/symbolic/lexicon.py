@@ -153,6 +153,7 @@ def tokens(text: str) -> list[str]:
     text = re.sub(r"['’]s (seized|stuck|jammed|broken|empty|full|done|ready|gone|dead|locked|out|"
                   r"low|nearly|almost|all|still|not|just|really|so|too|very|completely|totally|"
                   r"always|never|missing|in|on|at|under|over|back)\b", r" is \1", text)
+    text = re.sub(r"['’]s ([a-z]{3,}ing)\b", r" is \1", text)  # "my bow's squeaking", "the can's leaking"
     text = text.replace("'s ", " ").replace("’s ", " ")
     for pattern, repl in _SHORTHAND:
         text = pattern.sub(repl, text)

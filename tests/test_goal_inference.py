@@ -1048,3 +1048,10 @@ def test_a_noun_and_is_contracted_before_a_participle_and_another_name_inside_a_
     # resin is another name of rosin (not the bow's "resilient wood")
     assert infer("my bow is squeaking, I need that little block of resin stuff", state, LEX
                  ).goals.describe() == ["obj_rosin@user#1"]
+
+
+def test_what_is_excepted_kept_or_left_is_not_moved_with_the_rest():
+    rest = ["obj_cup_2@ws_seat_1", "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
+    assert goals("Everything on the shelf except cup 1 goes on seat 1.")[0] == rest
+    assert goals("Cup 1 stays where it is; the rest of the things on the shelf go to seat 1.")[0] == rest
+    assert goals("Leave cup 1, but take the rest of what's on the shelf to seat 1.")[0] == rest

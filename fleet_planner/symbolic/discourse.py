@@ -107,10 +107,12 @@ def _resolve_everything(view: ClauseView, state: WorldState) -> None:
     clause's source phrase says."""
     sources = [s.places[0].name for s in view.spans if s.prep in SOURCE_PREPS | AT_PREPS
                and s.places and s.place_score >= PLACE_MATCH and N.is_workspace(s.places[0].name)]
+    # "everything on the bench except the orchid"
+    but = {s.objects[0].name for s in view.spans if s.prep == "not" and s.obj_score >= 0.9}
     for s in view.spans:
         if s.prep is None and s.words and set(s.words) <= _EVERYTHING and sources[:1]:
             here = [o for o in state.objects if state.workspace_of(state.where(o)) == sources[0]
-                    and not is_spill(o)]
+                    and not is_spill(o) and o not in but]
             if here:
                 s.objects, s.plural = [Scored(o, 0.9) for o in here], True
 

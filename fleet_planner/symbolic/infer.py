@@ -361,6 +361,8 @@ class Chooser(Rereading):
             elif skill is None and "up" in view.tokens and view.verb in MORE_TRANSPORT and \
                     view.verb not in L.TRANSPORT_VERBS:
                 self.actions.append(f"{view.verb} up")  # "roll the hose up": shaping, no move
+            elif skill is None and view.verb == "leave":
+                self.out.notes.append(f"{', '.join(objs)} left where it is")  # "leave the fan, but ..."
             elif skill is None:
                 self.out.notes.append(f"no destination for {', '.join(objs)}")
                 self.dangling = [o for o in objs if o not in self.placed]

@@ -154,6 +154,8 @@ def tokens(text: str) -> list[str]:
                   r"low|nearly|almost|all|still|not|just|really|so|too|very|completely|totally|"
                   r"always|never|missing|in|on|at|under|over|back)\b", r" is \1", text)
     text = re.sub(r"['’]s ([a-z]{3,}ing)\b", r" is \1", text)  # "my bow's squeaking", "the can's leaking"
+    # "the orchid stays where it is": kept, no request (so not "where is it?")
+    text = re.sub(r"\b(stays?|remains?)\s+(?:where\s+(?:it|they)\s+(?:is|are)|put|there)\b", r"\1", text)
     text = text.replace("'s ", " ").replace("’s ", " ")
     for pattern, repl in _SHORTHAND:
         text = pattern.sub(repl, text)

@@ -233,6 +233,9 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         elif lacking or narrated:
             close()
             prep = None
+        elif tok in ("stays", "stay", "remains", "remain") and words:
+            close()  # "the orchid stays": said of it, nothing asked (of it alone)
+            prep, copula = None, copula or len(view.spans) == 1
         elif tok in _RESTING | _RESTS and (words or (prev in ("is", "are") and tok != "waiting")) and \
                 tokens[i + 1:i + 2] and (
                 tokens[i + 1] in L.PREPS or tokens[i + 1:i + 3] == ["next", "to"]):

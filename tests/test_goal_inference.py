@@ -1055,3 +1055,17 @@ def test_what_is_excepted_kept_or_left_is_not_moved_with_the_rest():
     assert goals("Everything on the shelf except cup 1 goes on seat 1.")[0] == rest
     assert goals("Cup 1 stays where it is; the rest of the things on the shelf go to seat 1.")[0] == rest
     assert goals("Leave cup 1, but take the rest of what's on the shelf to seat 1.")[0] == rest
+
+
+def test_a_weight_said_picks_among_like_objects_and_a_look_word_before_a_clipped_name():
+    state = _variant(extra=({"name": "obj_crate_1", "position": "position#1", "weight": 2000},
+                            {"name": "obj_crate_2", "position": "position#2", "weight": 5000},
+                            {"name": "obj_microscope", "position": "position#7", "weight": 3000}))
+
+    def said(task):
+        return sorted(infer(task, state, LEX).goals.describe())
+
+    # "5 kg" is a weight, not the number of a name
+    assert said("The 5 kg crate goes to seat 1.") == ["obj_crate_2@ws_seat_1"]
+    assert said("The 2.0 kg crate goes to seat 1.") == ["obj_crate_1@ws_seat_1"]
+    assert said("The big scope on the shelf, put it on seat 1.") == ["obj_microscope@ws_seat_1"]

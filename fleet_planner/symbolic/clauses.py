@@ -54,6 +54,7 @@ class Scorer:
         words = [L.ORDINALS.get(w, w) for k, w in enumerate(words)
                  if not (w in L.CARDINALS and k + 1 < len(words))]
         words = _counted_from_ends(words, names)
+        words, grams = _weight_said(words)
         if any(w.isdigit() for w in words):  # "the second pile": the one numbered 2
             words = [w for w in words if w not in L.PARTITIVES] or words
         if not words or not names:
@@ -75,7 +76,17 @@ class Scorer:
             out = self._by_definition(words, out)
         if out[0].score < RESEMBLED_SCORE and len(names) > 1 and max(lex) < 1.0:
             out = self._by_resemblance(words, names, emb, out)
-        return out
+        return self._by_weight(out, grams) if grams else out
+
+    def _by_weight(self, ranked: list[Scored], grams: float) -> list[Scored]:
+        """"the 3 kg carton": of the objects that fit the words about equally, the one that
+        weighs what was said (within a third) comes first."""
+        near = [c for c in ranked if c.score >= ranked[0].score - 0.1 and c.name in self.state.objects]
+        best = min(near, key=lambda c: abs(self.state.objects[c.name].weight - grams), default=None)
+        if best is None or abs(self.state.objects[best.name].weight - grams) > grams / 3:
+            return ranked
+        lifted = Scored(best.name, min(1.0, ranked[0].score + 0.1))
+        return [lifted, *(c for c in ranked if c.name != best.name)]
 
     def _by_resemblance(self, words: list[str], names: list[str], sims: list[float],
                         ranked: list[Scored]) -> list[Scored]:
@@ -295,6 +306,18 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
         views[-1].before = sub in ("once", "when", "after", "until")
         views[-1].subordinate = sub is not None
     return views
+
+
+_UNITS = {"kg": 1000.0, "kilo": 1000.0, "kilos": 1000.0, "kilograms": 1000.0, "kilogram": 1000.0,
+          "g": 1.0, "grams": 1.0, "gram": 1.0, "lb": 453.6, "lbs": 453.6, "pounds": 453.6}
+
+
+def _weight_said(words: list[str]) -> tuple[list[str], float]:
+    """"3 kg carton" -> (["carton"], 3000.0): a weight is no name's number."""
+    for i, w in enumerate(words[:-1]):
+        if w.isdigit() and words[i + 1] in _UNITS:
+            return words[:i] + words[i + 2:], float(w) * _UNITS[words[i + 1]]
+    return words, 0.0
 
 
 def _counted_from_ends(words: list[str], names: list[str]) -> list[str]:

@@ -153,6 +153,9 @@ def tokens(text: str) -> list[str]:
     text = re.sub(r"['’]s (seized|stuck|jammed|broken|empty|full|done|ready|gone|dead|locked|out|"
                   r"low|nearly|almost|all|still|not|just|really|so|too|very|completely|totally|"
                   r"always|never|missing|in|on|at|under|over|back)\b", r" is \1", text)
+    # "the 3.5 kg carton": in grams, so no full stop ends a clause inside the number
+    text = re.sub(r"\b(\d+)\.(\d+)\s*(kg|kilos?|kilograms?)\b",
+                  lambda m: f"{round(float(m.group(1) + '.' + m.group(2)) * 1000)} g", text)
     text = re.sub(r"['’]s ([a-z]{3,}ing)\b", r" is \1", text)  # "my bow's squeaking", "the can's leaking"
     # "the orchid stays where it is": kept, no request (so not "where is it?")
     text = re.sub(r"\b(stays?|remains?)\s+(?:where\s+(?:it|they)\s+(?:is|are)|put|there)\b", r"\1", text)

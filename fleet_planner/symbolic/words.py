@@ -153,7 +153,7 @@ def lexical(words: list[str], name: str) -> float:
         return 0.0
     # a describing word the name lacks says nothing against its head: "the green can" (not
     # "the purple flower": the flower pot's head is the pot)
-    if words[-1:] == target[-1:]:
+    if words and target and (words[-1] == target[-1] or _word_match(words[-1], target[-1]) >= 0.7):
         words = [w for w in words if w not in L.LOOKS or w in target] or words
     hit_name = sum(max(_word_match(p, n) for p in words) for n in plain)
     hit_words = sum(max(_word_match(p, n) for n in plain) for p in words)

@@ -1069,3 +1069,11 @@ def test_a_weight_said_picks_among_like_objects_and_a_look_word_before_a_clipped
     assert said("The 5 kg crate goes to seat 1.") == ["obj_crate_2@ws_seat_1"]
     assert said("The 2.0 kg crate goes to seat 1.") == ["obj_crate_1@ws_seat_1"]
     assert said("The big scope on the shelf, put it on seat 1.") == ["obj_microscope@ws_seat_1"]
+
+
+def test_a_word_said_for_the_one_compound_it_opens():
+    state = _variant(extra=({"name": "obj_radio", "position": "position#6", "weight": 300},))
+    # "walkie" is no word of its own; WordNet's only compound opening with it is walkie-talkie,
+    # "a small portable radio link"
+    assert infer("give the walkie to the person at seat 2", state, LEX).goals.describe() == [
+        "obj_radio@user#2"]

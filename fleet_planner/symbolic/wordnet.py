@@ -92,6 +92,12 @@ class WordNet:
             seen += [s for s in map(self.synset, self._offsets(lemma)) if s not in seen]
         return seen
 
+    def compounds(self, word: str) -> list[str]:
+        """Compounds that open with the word, as WordNet spells them: "walkie" -> walkie-talkie."""
+        with self._lock:
+            found = [c for sep in "-_" for c in _following(self._index, f"{word}{sep}".encode())]
+        return [c.replace("_", " ") for c in found]
+
     def synset(self, offset: int) -> Synset:
         with self._lock:
             if offset not in self._synsets:
@@ -157,6 +163,30 @@ def _search(index: mmap.mmap, key: bytes) -> str | None:
         else:
             hi = start
     return None
+
+
+def _following(index: mmap.mmap, key: bytes, limit: int = 4) -> list[str]:
+    """The lemmas right after where `key` would stand in a sorted index, that start with it."""
+    lo, hi = 0, len(index)
+    while lo < hi:  # the first line at or after `key`
+        mid = (lo + hi) // 2
+        start = index.rfind(b"\n", 0, mid) + 1
+        end = index.find(b"\n", start)
+        end = len(index) if end < 0 else end
+        if index[start:end].startswith(b"  ") or index[start:end] < key:
+            lo = end + 1
+        else:
+            hi = start
+    out: list[str] = []
+    while lo < len(index) and len(out) < limit:
+        end = index.find(b"\n", lo)
+        end = len(index) if end < 0 else end
+        line = index[lo:end]
+        if not line.startswith(key):
+            break
+        out.append(line.split(b" ", 1)[0].decode("utf-8", errors="replace"))
+        lo = end + 1
+    return out
 
 
 def _parse(line: str, offset: int, pos: str) -> Synset:
@@ -397,7 +427,9 @@ def _senses(db: WordNet, words: list[str]) -> tuple[list[Synset], bool]:
         found = db.synsets(" ".join(words[-k:])) or (db.synsets("-".join(words[-k:])) if k > 1 else [])
         if found:
             return found, k == len(words)
-    return [], False
+    # a word said for the compound it opens, which no other compound shares: "the walkie"
+    opened = db.compounds(words[-1]) if words and words[-1].isalpha() and len(words[-1]) >= 4 else []
+    return (db.synsets(opened[0]), False) if len(opened) == 1 else ([], False)
 
 
 def _closure(db: WordNet, start: list[Synset], depth: int) -> set[int]:

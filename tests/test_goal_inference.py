@@ -1077,3 +1077,10 @@ def test_a_word_said_for_the_one_compound_it_opens():
     # "a small portable radio link"
     assert infer("give the walkie to the person at seat 2", state, LEX).goals.describe() == [
         "obj_radio@user#2"]
+
+
+def test_a_phrase_without_a_number_heads_the_list_that_names_its_kind_by_number():
+    assert goals("hand out the notes pls: the second set on seat 1")[0] == ["obj_notes_2@ws_seat_1"]
+    # "first set of notes": a noun after "first", no step order
+    assert goals("hand out: first set of notes to seat one, the second set to seat two")[0] == [
+        "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]

@@ -297,7 +297,8 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     # (not "the first set to seat 1": a noun)
     toks = [t for i, t in enumerate(toks) if not (t == "first" and toks[i + 1:i + 2]
                                                   and _verb_word(toks[i + 1])
-                                                  and toks[i - 1:i] not in (["the"], ["a"]))]
+                                                  and toks[i - 1:i] not in (["the"], ["a"])
+                                                  and toks[i + 2:i + 3] != ["of"])]  # "first set of notes"
     toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
                                                  or (t == "mean" and toks[i - 1:i] == ["i"]))]
     views = []

@@ -542,6 +542,7 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
         chooser.named_places += named
     out = chooser.out
     chooser.taken_instead()
+    chooser.headers_dropped()
     chooser.own_actions()
     # (a phrase that said where a thing already is asks for nothing: the complaint may)
     if not chooser.places and not chooser.skills and not chooser.actions:

@@ -28,6 +28,8 @@ from .readings import GUESSED_CONFIDENCE, GoalChoice
 from .spans import ClauseView
 from .words import name_words
 
+_COUNTED = L._w("last middle rest everything all others both each every")
+
 
 class Rereading(Destinations):
     """The second reading of the Chooser (infer.py), which holds this state."""
@@ -63,6 +65,25 @@ class Rereading(Destinations):
             self.out.notes.append(f"nothing is asked for: {skill} is what puts it right")
             self.out.missing.clear()  # the phrase that named nothing was the complaint's
             return
+
+    def headers_dropped(self) -> None:
+        """"hand out the notes: the second set on seat 1 and the third on seat 3": a phrase
+        without a number that took one of a numbered kind is the list's header when other
+        goals name members of that kind by number."""
+        def kind(obj: str) -> str | None:
+            return obj.rsplit("_", 1)[0] if obj.rsplit("_", 1)[-1].isdigit() else None
+
+        def counted(phrase: str) -> bool:  # (or all of them: "the rest", "everything")
+            return any(w.isdigit() or w in L.ORDINALS or w in L.CARDINALS or w in _COUNTED
+                       for w in phrase.split(" -> ")[0].split())
+
+        place_choices = [c for c in self.out.chosen if isinstance(c.goal, PlaceGoal)]
+        numbered = {kind(c.goal.object) for c in place_choices if kind(c.goal.object) and counted(c.phrase)}
+        drop = [c for c in place_choices if kind(c.goal.object) in numbered and not counted(c.phrase)]
+        for c in drop:
+            self.places = [g for g in self.places if g is not c.goal]
+            self.out.chosen.remove(c)
+            self.out.notes.append(f"{c.phrase.split(' -> ')[0]!r} heads the list that names them by number")
 
     def taken_instead(self) -> None:
         """A need for an action no robot here has, on things the task also sends somewhere ("both

@@ -26,9 +26,9 @@ from .located import absent_phrase
 from .located import find as find_located
 from .readings import GUESSED_CONFIDENCE, GoalChoice
 from .spans import ClauseView
-from .words import name_words
+from .words import CATEGORIES, name_words
 
-_COUNTED = L._w("last middle rest everything all others both each every")
+_COUNTED = L._w("last middle rest everything all others other another both each every")
 
 
 class Rereading(Destinations):
@@ -77,9 +77,14 @@ class Rereading(Destinations):
             return any(w.isdigit() or w in L.ORDINALS or w in L.CARDINALS or w in _COUNTED
                        for w in phrase.split(" -> ")[0].split())
 
+        def names_kind(phrase: str, obj: str) -> bool:  # "the notes", "its own handout" (not "it")
+            words = set(phrase.split(" -> ")[0].split())
+            return bool(words & (set(name_words(obj)) | {w for w in words if w in CATEGORIES}))
+
         place_choices = [c for c in self.out.chosen if isinstance(c.goal, PlaceGoal)]
         numbered = {kind(c.goal.object) for c in place_choices if kind(c.goal.object) and counted(c.phrase)}
-        drop = [c for c in place_choices if kind(c.goal.object) in numbered and not counted(c.phrase)]
+        drop = [c for c in place_choices if kind(c.goal.object) in numbered and not counted(c.phrase)
+                and names_kind(c.phrase, c.goal.object)]
         for c in drop:
             self.places = [g for g in self.places if g is not c.goal]
             self.out.chosen.remove(c)

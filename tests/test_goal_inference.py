@@ -1084,3 +1084,11 @@ def test_a_phrase_without_a_number_heads_the_list_that_names_its_kind_by_number(
     # "first set of notes": a noun after "first", no step order
     assert goals("hand out: first set of notes to seat one, the second set to seat two")[0] == [
         "obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_2"]
+
+
+def test_reshelving_sends_a_thing_where_its_kind_is_kept():
+    state = _variant(extra=({"name": "obj_science_book", "position": "position#4", "weight": 800},),
+                     spaces=({"name": "ws_science_shelf", "positions": ["position#9"]},
+                             {"name": "ws_history_shelf", "positions": ["position#10"]}))
+    assert infer("Reshelve the science book.", state, LEX
+                 ).goals.describe() == ["obj_science_book@ws_science_shelf"]

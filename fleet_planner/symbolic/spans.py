@@ -365,7 +365,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
     view.dispose = view.dispose or any(  # "chuck them in the rubbish": where waste goes
         sp.prep in ("in", "into") and sp.words[-1:] and sp.words[-1] in L.BIN_WORDS for sp in view.spans)
     view.home = any(tok in ("belongs", "belong", "lives", "live") and tokens[i - 2:i] in (
-        ["where", "it"], ["where", "they"]) for i, tok in enumerate(tokens))  # "... where it belongs"
+        ["where", "it"], ["where", "they"]) for i, tok in enumerate(tokens)) or view.verb in (
+        "reshelve", "shelve", "restock")  # "... where it belongs", "reshelve the chemistry book"
     view.where_was = any(tokens[i:i + 3] in (["where", "it", "was"], ["where", "they", "were"])
                          for i in range(len(tokens)))
     view.negated = _negated(tokens)

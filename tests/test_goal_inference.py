@@ -1092,3 +1092,9 @@ def test_reshelving_sends_a_thing_where_its_kind_is_kept():
                              {"name": "ws_history_shelf", "positions": ["position#10"]}))
     assert infer("Reshelve the science book.", state, LEX
                  ).goals.describe() == ["obj_science_book@ws_science_shelf"]
+
+
+def test_a_place_word_before_a_need_opens_no_phrase():
+    # "over there needs the knife": where the person is, not "over the knife"
+    view = clause_view(L.tokens("my flatmate over there needs the knife from the counter"), set())
+    assert [(s.prep, s.words) for s in view.spans][1:] == [(None, ["knife"]), ("from", ["counter"])]

@@ -283,8 +283,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             asked = prev in ("could", "can", "may", "might", "shall")  # "could I get the pillow"
             last_i = i if tok in REQUESTER_SUBJECTS and not asked else last_i
         elif (tok in NEED_WORDS and not _thing_has(tokens, i)) or tok == "where":
-            if close() or prep == "to":
-                prep = None  # "possible to have the drive": an infinitive, no preposition
+            if close() or prep in ("to", "over"):
+                prep = None  # "possible to have the drive": an infinitive; "over there needs ..."
             view.need = True
         elif (tok in L.PRONOUNS | {"they"} and tok not in ("this", "that", "these", "those", "one") and
               prev not in _PLACE_PREPS and not _ambient(tokens, i)) or (

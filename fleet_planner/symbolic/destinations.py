@@ -51,7 +51,6 @@ class Destinations:
     previous: list[str]
     clause_objects: list[str]
     held: list[PlaceGoal]
-
     places: list[PlaceGoal]
 
     def to_who_stands_there(self, said: list[str], people: bool, asking: bool = False) -> None:

@@ -146,47 +146,43 @@ def _line_at(data: mmap.mmap, offset: int) -> str:
 
 
 def _search(index: mmap.mmap, key: bytes) -> str | None:
-    """Binary search for the line starting with `key + b" "` in a sorted WordNet index (whose
-    licence header lines start with two spaces and sort before every lemma)."""
-    lo, hi = 0, len(index)
+    """The line starting with `key + b" "` in a sorted WordNet index, if there is one."""
     prefix = key + b" "
-    while lo < hi:
-        mid = (lo + hi) // 2
-        start = index.rfind(b"\n", 0, mid) + 1
-        end = index.find(b"\n", start)
-        end = len(index) if end < 0 else end
-        line = index[start:end]
-        if line.startswith(prefix):
-            return line.decode("utf-8", errors="replace")
-        if line.startswith(b"  ") or line < prefix:
-            lo = end + 1
-        else:
-            hi = start
-    return None
+    at = _lower_bound(index, prefix)
+    line = index[at:_line_end(index, at)]
+    return line.decode("utf-8", errors="replace") if line.startswith(prefix) else None
 
 
 def _following(index: mmap.mmap, key: bytes, limit: int = 4) -> list[str]:
     """The lemmas right after where `key` would stand in a sorted index, that start with it."""
+    at, out = _lower_bound(index, key), []
+    while at < len(index) and len(out) < limit:
+        end = _line_end(index, at)
+        if not index[at:end].startswith(key):
+            break
+        out.append(index[at:end].split(b" ", 1)[0].decode("utf-8", errors="replace"))
+        at = end + 1
+    return out
+
+
+def _lower_bound(index: mmap.mmap, key: bytes) -> int:
+    """Binary search: where the first line at or after `key` starts (the licence header lines
+    start with two spaces and sort before every lemma)."""
     lo, hi = 0, len(index)
-    while lo < hi:  # the first line at or after `key`
+    while lo < hi:
         mid = (lo + hi) // 2
         start = index.rfind(b"\n", 0, mid) + 1
-        end = index.find(b"\n", start)
-        end = len(index) if end < 0 else end
+        end = _line_end(index, start)
         if index[start:end].startswith(b"  ") or index[start:end] < key:
             lo = end + 1
         else:
             hi = start
-    out: list[str] = []
-    while lo < len(index) and len(out) < limit:
-        end = index.find(b"\n", lo)
-        end = len(index) if end < 0 else end
-        line = index[lo:end]
-        if not line.startswith(key):
-            break
-        out.append(line.split(b" ", 1)[0].decode("utf-8", errors="replace"))
-        lo = end + 1
-    return out
+    return lo
+
+
+def _line_end(index: mmap.mmap, start: int) -> int:
+    end = index.find(b"\n", start)
+    return len(index) if end < 0 else end
 
 
 def _parse(line: str, offset: int, pos: str) -> Synset:

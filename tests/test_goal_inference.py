@@ -41,6 +41,11 @@ def goals(task):
     return sorted(found.goals.describe()), found
 
 
+def goals_on(state):
+    """The sorted goals inferred on `state`, as a function of the task."""
+    return lambda task: sorted(infer(task, state, LEX).goals.describe())
+
+
 def test_a_person_word_resolves_to_the_user_standing_where_the_text_says():
     assert goals("bring the USB drive on the lectern to the person in seat 2")[0] == [
         "obj_usb_drive@user#2"]  # "on the lectern" is where it is, not where it goes
@@ -757,9 +762,7 @@ def test_modal_shall_an_idiom_for_throwing_away_a_new_subject_after_and_the_weat
     state = _variant(extra=({"name": "obj_plastic_bottle", "position": "position#3", "weight": 30},),
                      spaces=({"name": "ws_bin", "positions": ["position#9"]},
                              {"name": "ws_hall", "positions": ["position#10"]}))
-
-    def said(task):
-        return sorted(infer(task, state, LEX).goals.describe())
+    said = goals_on(state)
 
     # "shall" is no misspelt "hall"
     assert said("Notes 1 shall be relocated from the shelf to seat 2.") == ["obj_notes_1@ws_seat_2"]
@@ -828,9 +831,7 @@ def test_in_the_middle_of_a_place_is_on_that_place():
 def test_wants_throwing_away_stored_away_the_rest_of_a_kind_and_a_lid_said_first():
     state = _variant(spaces=({"name": "ws_bin", "positions": ["position#9"]},
                              {"name": "ws_storage", "positions": ["position#10"]}))
-
-    def said(task):
-        return sorted(infer(task, state, LEX).goals.describe())
+    said = goals_on(state)
 
     assert said("Both notes on the shelf want throwing away.") == ["obj_notes_1@ws_bin", "obj_notes_2@ws_bin"]
     assert said("Once the lecture is finished, the usb drive is to be stored away.") == [
@@ -870,9 +871,7 @@ def test_a_lid_got_off_a_packet_a_thing_lying_next_to_another_and_a_thing_you_do
     found = infer("My hands are weak. Could you get the lid off the jar for me?", jar, LEX)
     assert found.goals.describe() == ["open:obj_jar"]
     state = _variant(spaces=({"name": "ws_bin", "positions": ["position#9"]},))
-
-    def said(task):
-        return sorted(infer(task, state, LEX).goals.describe())
+    said = goals_on(state)
 
     assert said("Take notes 1 out of its packet.") == ["unwrap:obj_notes_1"]
     # "lying next to it" says where it is; "while you are there" is no place
@@ -926,9 +925,7 @@ def test_a_verb_of_throwing_or_lifting_carries_and_what_the_speaker_is_out_of_is
 def test_a_describing_word_before_a_noun_a_relative_clause_without_that_and_a_later_plan():
     state = _variant(extra=({"name": "obj_tape_roll", "position": "position#6", "weight": 200},
                             {"name": "obj_palette", "position": "position#7", "weight": 300}))
-
-    def said(task):
-        return sorted(infer(task, state, LEX).goals.describe())
+    said = goals_on(state)
 
     # "the sticky roll": an adjective WordNet knows, so "roll" is the noun, no rolling
     assert said("the sticky roll for sealing boxes, put it on seat 1") == ["obj_tape_roll@ws_seat_1"]
@@ -956,9 +953,7 @@ def test_a_kind_of_the_phrase_named_like_the_object_a_clipped_name_and_a_joined_
     state = _variant(extra=({"name": "obj_marker", "position": "position#6", "weight": 20},
                             {"name": "obj_microscope", "position": "position#7", "weight": 3000},
                             {"name": "obj_key_card", "position": "position#2", "weight": 10}))
-
-    def said(task):
-        return sorted(infer(task, state, LEX).goals.describe())
+    said = goals_on(state)
 
     # a felt-tip pen is also a "magic marker": the whiteboard pen is the marker
     assert said("can i have the whiteboard pen, the one on the shelf") == ["obj_marker@user#1"]
@@ -971,9 +966,7 @@ def test_a_kind_of_the_phrase_named_like_the_object_a_clipped_name_and_a_joined_
 def test_a_described_thing_whose_commonest_sense_is_no_thing_and_a_list_said_before_both():
     state = _variant(extra=({"name": "obj_palette", "position": "position#6", "weight": 300},
                             {"name": "obj_rag", "position": "position#7", "weight": 50}))
-
-    def said(task):
-        return sorted(infer(task, state, LEX).goals.describe())
+    said = goals_on(state)
 
     # a palette is first "the range of colour" of a painter, then the board paints are mixed on
     assert said("the flat board thing with the paint blobs on it, onto seat 1 please") == [
@@ -986,9 +979,7 @@ def test_shorthand_and_a_thing_that_comes_somewhere():
     state = _variant(extra=({"name": "obj_crate", "position": "position#2", "weight": 2000},
                             {"name": "obj_paper_ream", "position": "position#6", "weight": 2500}),
                      spaces=({"name": "ws_printer", "positions": ["position#9"]},))
-
-    def said(task):
-        return sorted(infer(task, state, LEX).goals.describe())
+    said = goals_on(state)
 
     assert said("notes 1 n notes 2 to seat 1 plz") == ["obj_notes_1@ws_seat_1", "obj_notes_2@ws_seat_1"]
     assert said("Notes 2 is still on the shelf. Could it come to seat 1?") == ["obj_notes_2@ws_seat_1"]
@@ -1061,9 +1052,7 @@ def test_a_weight_said_picks_among_like_objects_and_a_look_word_before_a_clipped
     state = _variant(extra=({"name": "obj_crate_1", "position": "position#1", "weight": 2000},
                             {"name": "obj_crate_2", "position": "position#2", "weight": 5000},
                             {"name": "obj_microscope", "position": "position#7", "weight": 3000}))
-
-    def said(task):
-        return sorted(infer(task, state, LEX).goals.describe())
+    said = goals_on(state)
 
     # "5 kg" is a weight, not the number of a name
     assert said("The 5 kg crate goes to seat 1.") == ["obj_crate_2@ws_seat_1"]

@@ -69,7 +69,7 @@ class Scorer:
             digits = {w for w in words if w.isdigit()}
             own = {w for w in name_words(name) if w.isdigit()}
             clash = digits and own and not digits & own
-            kin = 0.0 if clash or named else self._kin(words, name)
+            kin = 0.0 if clash or named else self.kin(words, name)
             out.append(Scored(name, x if clash else max(x, e, kin)))
         out.sort(key=lambda c: -c.score)
         if out[0].score < DEFINED_SCORE and all(N.is_object(n) for n in names) and len(names) > 1:
@@ -144,7 +144,7 @@ class Scorer:
             return False  # "the big heavy pack": no heavy (a villain, says the dictionary)
         return word not in self.nouns and wordnet.is_person(self.wordnet, word)
 
-    def _kin(self, words: list[str], name: str) -> float:
+    def kin(self, words: list[str], name: str) -> float:
         """WordNet's evidence: any relation for an object, only a shared sense for a place
         (a kind or a definition match makes "the area" any room)."""
         if N.is_object(name):

@@ -114,7 +114,6 @@ def _rank(words: list[str], scorer: Scorer, physical: bool = True
         tokens = {t.strip("()\",.;:'`")[:4] for t in text.lower().split()}
         hits[name] = sum(1 for w in content if w[:4] in tokens)
         # a word of the description that is another name of it: "that little block of resin stuff"
-        hits[name] += 2 * any(wordnet.related(scorer.wordnet, [w], name_words(name))[0] >= wordnet.SYNONYM
-                              for w in content)
+        hits[name] += 2 * any(scorer.kin([w], name) >= wordnet.SYNONYM for w in content)
         out.append(Scored(name, float(sim) + WORD_BONUS * min(2, hits[name])))
     return sorted(out, key=lambda c: -c.score), hits

@@ -70,6 +70,7 @@ class WordNet:
         self._exceptions = _exceptions(folder / f"{pos}.exc")
         self._synsets: dict[int, Synset] = {}
         self._found: dict[str, tuple[int, ...]] = {}  # lemma -> offsets: ranking asks again and again
+        self._opened: dict[str, tuple[str, ...]] = {}  # word -> the compounds it opens (asked per object)
 
     def lemmas(self, word: str) -> list[str]:
         """The base forms of a word as WordNet spells them ("knives" -> "knife")."""
@@ -95,8 +96,12 @@ class WordNet:
     def compounds(self, word: str) -> list[str]:
         """Compounds that open with the word, as WordNet spells them: "walkie" -> walkie-talkie."""
         with self._lock:
-            found = [c for sep in "-_" for c in _following(self._index, f"{word}{sep}".encode())]
-        return [c.replace("_", " ") for c in found]
+            if word not in self._opened:
+                if len(self._opened) >= FOUND_LIMIT:
+                    self._opened.clear()
+                self._opened[word] = tuple(c.replace("_", " ") for sep in "-_"
+                                           for c in _following(self._index, f"{word}{sep}".encode()))
+            return list(self._opened[word])
 
     def synset(self, offset: int) -> Synset:
         with self._lock:

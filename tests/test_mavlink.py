@@ -140,8 +140,19 @@ class GroundStation:
         self.sock.sendall(data)
 
     def param(self, name: str, value: float) -> None:
-        self.write(self.out.param_set_encode(1, 1, name.encode(), value,
-                                             mav.MAV_PARAM_TYPE_REAL32).pack(self.out))
+        """Set a parameter and wait for the vehicle's PARAM_VALUE echo, as a ground station does:
+        bytes written just before this socket closes can be dropped with it (a reset discards what
+        the vehicle had not read yet), which once left a later test flying without GPS."""
+        def echoed() -> bool:
+            pv = self.latest.get("PARAM_VALUE")
+            return (pv is not None and str(pv.param_id).split("\x00")[0] == name
+                    and math.isclose(pv.param_value, value, rel_tol=1e-6))
+        for _ in range(5):
+            self.write(self.out.param_set_encode(1, 1, name.encode(), value,
+                                                 mav.MAV_PARAM_TYPE_REAL32).pack(self.out))
+            if wait_until(echoed, 2):
+                return
+        raise AssertionError(f"the vehicle never echoed {name} = {value}: {self.report()}")
 
     def set_mode(self, mode: int) -> None:
         self.write(self.out.command_long_encode(1, 1, mav.MAV_CMD_DO_SET_MODE, 0, 1, mode,

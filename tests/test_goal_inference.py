@@ -1087,3 +1087,19 @@ def test_a_place_word_before_a_need_opens_no_phrase():
     # "over there needs the knife": where the person is, not "over the knife"
     view = clause_view(L.tokens("my flatmate over there needs the knife from the counter"), set())
     assert [(s.prep, s.words) for s in view.spans][1:] == [(None, ["knife"]), ("from", ["counter"])]
+
+
+def test_a_false_friend_is_read_with_its_home_meaning_only_where_the_word_names_nothing():
+    state = _variant(extra=({"name": "obj_novel", "position": "position#6", "weight": 300},
+                            {"name": "obj_bill", "position": "position#7", "weight": 5},
+                            {"name": "obj_fan", "position": "position#2", "weight": 900}))
+    on = goals_on(state)
+    # French and German "roman" is a novel, French "l'addition" the bill, German "Ventilator" a fan
+    assert on("The roman, please bring it to the lectern") == ["obj_novel@ws_lectern"]
+    assert on("Please to bring the addition to the guest at seat 2") == ["obj_bill@user#2"]
+    assert on("the big ventilator to seat 1 please") == ["obj_fan@ws_seat_1"]
+    # a site that has the thing the English word names keeps it: no gloss
+    pallet = {"name": "obj_pallet", "position": "position#2", "weight": 9000}
+    assert goals_on(_variant(extra=(pallet,)))("the palette to seat 1") == ["obj_pallet@ws_seat_1"]
+    painter = _variant(extra=(pallet, {"name": "obj_palette", "position": "position#6", "weight": 300}))
+    assert goals_on(painter)("the palette to seat 1") == ["obj_palette@ws_seat_1"]

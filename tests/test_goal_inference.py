@@ -1103,3 +1103,52 @@ def test_a_false_friend_is_read_with_its_home_meaning_only_where_the_word_names_
     assert goals_on(_variant(extra=(pallet,)))("the palette to seat 1") == ["obj_pallet@ws_seat_1"]
     painter = _variant(extra=(pallet, {"name": "obj_palette", "position": "position#6", "weight": 300}))
     assert goals_on(painter)("the palette to seat 1") == ["obj_palette@ws_seat_1"]
+
+
+def _station() -> WorldState:
+    """A fire station: two rooms, a truck bay, a mobile manipulator (no skills beyond moving)."""
+    site = Site.model_validate({
+        "workspaces": [{"name": "ws_gear_room", "positions": ["position#1", "position#2"]},
+                       {"name": "ws_engine_bay", "positions": ["position#3", "position#4"]},
+                       {"name": "ws_ground", "positions": ["position#5"]}],
+        "objects": [{"name": "obj_hose", "position": "position#3", "weight": 4000},
+                    {"name": "obj_fan", "position": "position#1", "weight": 3000},
+                    {"name": "obj_extinguisher", "position": "position#2", "weight": 5000},
+                    {"name": "obj_axe", "position": "position#4", "weight": 2000}],
+        "users": [{"name": "user#1", "position": "position#5"}]})
+    mover = RobotCard(name="ro_human", kind="human", workload=20000, position="position#5",
+                      skills=["moveto(name, position#x)", "pick(name)", "place(position#x)"])
+    return WorldState.build(site, [mover])
+
+
+def test_a_condition_a_prohibition_and_a_sentence_of_things_with_as_well():
+    on = goals_on(_station())
+    # "if it's still on the truck" says where the hose is; it asks for nothing
+    assert on("Hose back to the gear room for drying, if it's still on the truck.") == [
+        "obj_hose@ws_gear_room"]
+    # "..., don't move it" forbids on its own: the truck is no destination to lack
+    assert on("Extinguisher to the engine bay. The axe stays on the truck, don't move it.") == [
+        "obj_extinguisher@ws_engine_bay"]
+    # a sentence of things alone, then "as well": what the sentence before asked
+    assert on("Take the extinguisher to the engine bay. The big fan as well.") == [
+        "obj_extinguisher@ws_engine_bay", "obj_fan@ws_engine_bay"]
+    # list numbers "1." and "2." after a colon or a comma are no objects' numbers
+    assert L.tokens("to the bay: 1. the fan, 2. the axe") == [
+        "to", "the", "bay", ":", "the", "fan", ",", "the", "axe"]
+    assert L.tokens("bring notes 2. then wipe")[:3] == ["bring", "notes", "2"]
+
+
+def test_an_action_no_robot_has_done_to_a_thing_not_here_lacks_the_thing_first():
+    state = _station()
+    # no bread here: LoO (the rules check objects before skills), whatever "make warm" needs
+    found = infer("Please to make warm the bread in the toaster, one slice only.", state, LEX)
+    assert assess(state, found.goals).signal == "LoOError", found.goals
+    # an object skill's phrase may be a part of a thing here: the skill is what lacks
+    found = infer("Could one of you unscrew the bottom plate of the axe?", state, LEX)
+    assert assess(state, found.goals).signal == "LoSError", found.goals
+
+
+def test_a_skill_word_after_an_article_describes_the_thing():
+    # "asked for a clean glass": what the glass should be, no wiping asked
+    found = goals_on(_variant())("Seat 2 asked for a clean cup, polish cup 1 please")
+    assert "polish:obj_cup_1" in " ".join(found) and not any(g.startswith("wipe:") for g in found), found

@@ -14,7 +14,7 @@ from ..world import WorldState
 from . import calques, wordnet
 from . import lexicon as L
 from .embeddings import Embedder
-from .parse import SEQUENCE, SUBORDINATORS, split_clauses
+from .parse import HARD_BREAKS, SEQUENCE, SUBORDINATORS, split_clauses
 from .spans import ClauseView, Scored, Span, clause_view
 from .words import ACTION_VERBS, CATEGORIES, NEED_WORDS, PERSON_WORDS, STOP, correct, lexical, name_words
 
@@ -211,6 +211,7 @@ def _said_need(toks: list[str]) -> bool:
 
 
 _OWN = L._w("my our")
+_CONDITION_SUBJECTS = L._w("it they this these those there")
 _THEIRS = L._w("her his their")
 
 
@@ -279,9 +280,13 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     targets = targets | _MODALS
     db = wordnet.default()
     toks = correct(L.tokens(_lettered(task, state)), known, targets, lambda t: bool(db and db.lemmas(t)))
-    # "... so I can rinse it", "... if not, put it there": a new clause
-    toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and toks[i + 1] in ("i", "we", "that", "not")
-            else t for i, t in enumerate(toks)]
+    # "... so I can rinse it", "... if not, put it there": a new clause; "..., if it's still on
+    # the truck": a condition that says where the thing is, asking for nothing; "the axe stays
+    # on the truck, don't move it": a prohibition of its own
+    toks = ["." if t in ("so", "if", ",") and toks[i + 1:i + 2] and (
+        toks[i + 1] in ("i", "we", "that", "not") or (t == "if" and toks[i + 1] in _CONDITION_SUBJECTS)
+        or (t == "," and (toks[i + 1:i + 3] == ["do", "not"] or toks[i + 1] in ("dont", "never"))))
+        else t for i, t in enumerate(toks)]
     # "..., tomorrow I go for holiday": a time, then the speaker's own plans; "i go home now,
     # please you put my laptop...": the request after the speaker's plans
     toks = ["." if t == "," and toks[i + 1:i + 2] and ((toks[i + 1] in _WHEN and toks[i + 2:i + 3] in (
@@ -317,12 +322,32 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
                                                   and toks[i + 2:i + 3] != ["of"])]  # "first set of notes"
     toks = [t for i, t in enumerate(toks) if not ((t == "i" and toks[i + 1:i + 2] == ["mean"])
                                                  or (t == "mean" and toks[i - 1:i] == ["i"]))]
+    toks = _likewise(toks, nouns)
     views = []
     for sub, t in split_clauses(toks, nouns):
         views.append(clause_view(t, skills, nouns))
         views[-1].before = sub in ("once", "when", "after", "until")
         views[-1].subordinate = sub is not None
     return views
+
+
+def _likewise(toks: list[str], nouns: frozenset[str]) -> list[str]:
+    """"Extinguisher to the engine bay. The big fan as well.": a sentence of things alone, then
+    "as well" or "too", gets what the sentence before asked: one clause, "... and the big fan"."""
+    out = list(toks)
+    for i in range(len(out) - 1, 0, -1):
+        end = 2 if out[i - 1:i + 1] == ["as", "well"] else 1 if out[i] in ("too", "also") else 0
+        if not end or (i + 1 < len(out) and out[i + 1] not in HARD_BREAKS):
+            continue
+        start = i - end
+        while start >= 0 and out[start] not in HARD_BREAKS:
+            start -= 1
+        said = out[start + 1:i - end + 1]
+        if start > 0 and out[start] == "." and said and all(
+                w in nouns or w in L.DETERMINERS or w in L.DESCRIBING or w.isdigit() or w in ("and", ",")
+                for w in said) and any(w in nouns for w in said):
+            out[start:i + 1] = ["and", *said]
+    return out
 
 
 _UNITS = {"kg": 1000.0, "kilo": 1000.0, "kilos": 1000.0, "kilograms": 1000.0, "kilogram": 1000.0,

@@ -79,6 +79,7 @@ from .readings import (
 from .rereading import Rereading
 from .spans import ClauseView, Scored, Span
 from .words import (
+    ACTION_VERBS,
     AT_PREPS,
     DEST_PREPS,
     LOCK_WORDS,
@@ -509,6 +510,9 @@ def _about_the_speaker(view: ClauseView, nouns: frozenset[str]) -> bool:
 
 
 _SAID = ("named", "person", "the person", "where the speakers")  # places said, not defaults
+# skills named as such: done to a thing or a part of one (a lid, a cap), or a kind of work ("water
+# the plants") that the task is about, so its lack is the skill's
+NAMED_SKILLS = frozenset(L.SKILL_WORDS.values()) | ACTION_VERBS
 _PLURAL_PRONOUNS = L._w("them they both those these all")
 
 
@@ -555,13 +559,18 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
         chooser.reexamine(views)
     if not chooser.places and not chooser.skills and chooser.held and not out.missing:
         out.notes.append("every goal the task names holds already")
-    elif chooser.actions and not chooser.places and not chooser.skills and not out.missing:
-        out.notes.append(f"the task asks to {chooser.actions[0]} and names no object to do it on")
     elif not chooser.places and not chooser.skills and not out.missing:
-        # the reason names the phrase that names nothing here, else the whole task
+        # the reason names the phrase that names nothing here, else the whole task; an action no
+        # robot has, done to a thing that is not here ("make warm the bread"), lacks the thing
+        # first (the feasibility rules check objects before skills); a named skill's phrase may
+        # be a part of a thing here ("unscrew the bottom plate"), so that stays the skill's lack
         absent = absent_phrase(views, said)
-        out.missing.append(" ".join(absent.words) if absent else task.strip()[:80])
-        out.notes.append("the task names no object present here")
+        if chooser.actions and (chooser.actions[0] in NAMED_SKILLS or not (
+                absent and wordnet.is_thing(wordnet.default(), absent.words[-1:]))):
+            out.notes.append(f"the task asks to {chooser.actions[0]} and names no object to do it on")
+        else:
+            out.missing.append(" ".join(absent.words) if absent else task.strip()[:80])
+            out.notes.append("the task names no object present here")
     chooser.to_who_stands_there(said, any(s.person for v in views for s in v.spans), any(
         v.need and v.spans and v.spans[0].prep is None and v.spans[0].place_score >= 0.9 for v in views))
     out.goals = build(chooser.places, chooser.skills, state,

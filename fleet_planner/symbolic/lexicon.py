@@ -119,6 +119,8 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               # voice typing: "beaker to in the sink" is beaker two (no "to" before a preposition)
               (re.compile(r"(?<=[a-z] )to(?= (?:in|on|into|onto|at|from)\b)", re.IGNORECASE), "two"),
               (re.compile(r"(?:^|(?<=\s))\d{1,2}\)(?=\s)"), " . "),  # "1) ... 2) ...": steps
+              # "restock it: 1. a bandage, 2. a syringe": list numbers, no objects' numbers
+              (re.compile(r"(?:^|(?<=[:;,]))\s*\d{1,2}\.(?=\s+[a-z])"), " "),
               (re.compile(r"\b(dr|mr|mrs|ms|st|prof)\.", re.IGNORECASE), r"\1"),
               # contractions typed without the apostrophe: "im at the easel", "wheres my key"
               (re.compile(r"\b(i)(m|ve)\b", re.IGNORECASE), r"\1 \2"),

@@ -555,9 +555,9 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
                                or prev in ("any", "no", "more")):  # "drop it at returns"
         return True
     if prev in L.DETERMINERS and tokens[i] in _DESCRIBING_SKILLS and tokens[i + 1:i + 2] and \
-            tokens[i + 1].isalpha() and tokens[i + 1] not in nouns | STOP | L.PREPS and \
+            tokens[i + 1].isalpha() and tokens[i + 1] not in STOP | L.PREPS and \
             wordnet.knows(tokens[i + 1]):
-        return True  # "for the open day display": a word describing a noun, no action
+        return True  # "for the open day display", "asked for a clean glass": describing, no action
     if tokens[i + 1:i + 2] in ([],) or tokens[i + 1] in _AFTER_NOUN:
         # a phrase ends here: "the big heavy pack", "my memory stick, it's...": its head, no verb
         j = i - 1

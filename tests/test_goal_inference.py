@@ -1152,3 +1152,13 @@ def test_a_skill_word_after_an_article_describes_the_thing():
     # "asked for a clean glass": what the glass should be, no wiping asked
     found = goals_on(_variant())("Seat 2 asked for a clean cup, polish cup 1 please")
     assert "polish:obj_cup_1" in " ".join(found) and not any(g.startswith("wipe:") for g in found), found
+
+
+def test_brand_names_and_trade_slang_name_the_kind_where_the_word_names_nothing():
+    state = _variant(extra=({"name": "obj_stapler", "position": "position#6", "weight": 300},
+                            {"name": "obj_screwdriver", "position": "position#7", "weight": 150},
+                            {"name": "obj_scanner", "position": "position#2", "weight": 400}))
+    on = goals_on(state)
+    assert on("can some1 grab me the swingline thx") == ["obj_stapler@user#1"]  # a brand
+    assert on("the flathead is on the shelf, I want it on seat 2") == ["obj_screwdriver@ws_seat_2"]
+    assert on("toss the barcode gun to seat 2") == ["obj_scanner@ws_seat_2"]  # a pair of words

@@ -11,7 +11,7 @@ import re
 from protocol import names as N
 
 from ..world import WorldState
-from . import calques, wordnet
+from . import glosses, wordnet
 from . import lexicon as L
 from .embeddings import Embedder
 from .parse import HARD_BREAKS, SEQUENCE, SUBORDINATORS, split_clauses
@@ -31,7 +31,7 @@ RESEMBLED_MIN, RESEMBLED_MARGIN, RESEMBLED_SCORE = 0.35, 0.10, 0.61
 # development batches: "piece of chalk" for the marker, an absent thing, stays below), and a head
 # that does not already point at that name (generated data: "gift bag" for the book pack).
 COMPOUND_MIN, COMPOUND_MARGIN = 0.44, 0.12
-# A false friend's meaning must name the object outright (the name itself or a WordNet relation),
+# A gloss's meaning must name the object outright (the name itself or a WordNet relation),
 # not merely resemble it: "scissors" read as shears is no stapler.
 GLOSSED_MATCH = 0.75
 
@@ -54,12 +54,13 @@ class Scorer:
 
     def rank(self, words: list[str], names: list[str]) -> list[Scored]:
         """The names by how well the phrase fits them, best first; a phrase that fits none is
-        read again through its false friends ("the roman": a novel, calques.py)."""
+        read again through the words people use for things (a brand, slang, a false friend:
+        glosses.py)."""
         ranked = self._rank(words, names)
         least = OBJ_MATCH if all(N.is_object(n) for n in names) else PLACE_MATCH
         if ranked and ranked[0].score >= least:
             return ranked
-        for reading in calques.glossed(words):
+        for reading in glosses.glossed(words):
             other = self._rank(reading, names)
             if other and other[0].score >= GLOSSED_MATCH:
                 return other

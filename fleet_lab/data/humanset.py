@@ -55,7 +55,8 @@ the request implicit, formal tickets), before its changes, and `human/tasks_aw.t
 first changes (visitors describing things, transcribed speech); `human/tasks_ba.txt`, `human/tasks_bc.txt`
 (ALL development) and `human/tasks_bb.txt`, `human/tasks_bd.txt` (ALL held out), four more writers at
 the start of the session after that, before its changes (non-native and translated wording; long
-messages with asides, corrections and lists).
+messages with asides, corrections and lists), and `human/tasks_be.txt`, `human/tasks_bg.txt` (ALL
+development) and `human/tasks_bf.txt` (ALL held out), three more after its first changes.
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -117,13 +118,15 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_ax": ("tasks_ax.txt", "humanax"), "_ay": ("tasks_ay.txt", "humanay"),
            "_az": ("tasks_az.txt", "humanaz"), "_ba": ("tasks_ba.txt", "humanba"),
            "_bb": ("tasks_bb.txt", "humanbb"), "_bc": ("tasks_bc.txt", "humanbc"),
-           "_bd": ("tasks_bd.txt", "humanbd")}  # file, id prefix
+           "_bd": ("tasks_bd.txt", "humanbd"), "_be": ("tasks_be.txt", "humanbe"),
+           "_bf": ("tasks_bf.txt", "humanbf"), "_bg": ("tasks_bg.txt", "humanbg")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah",
-                 "_aj", "_al", "_an", "_ap", "_ar", "_at", "_av", "_ax", "_az", "_bb", "_bd"}
+                 "_aj", "_al", "_an", "_ap", "_ar", "_at", "_av", "_ax", "_az", "_bb", "_bd", "_bf"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
-            "_af", "_ag", "_ai", "_ak", "_am", "_ao", "_aq", "_as", "_au", "_aw", "_ay", "_ba", "_bc"}
+            "_af", "_ag", "_ai", "_ak", "_am", "_ao", "_aq", "_as", "_au", "_aw", "_ay", "_ba", "_bc", "_be",
+            "_bg"}
 
 
 class HumanSetError(FleetError):

@@ -1162,3 +1162,27 @@ def test_brand_names_and_trade_slang_name_the_kind_where_the_word_names_nothing(
     assert on("can some1 grab me the swingline thx") == ["obj_stapler@user#1"]  # a brand
     assert on("the flathead is on the shelf, I want it on seat 2") == ["obj_screwdriver@ws_seat_2"]
     assert on("toss the barcode gun to seat 2") == ["obj_scanner@ws_seat_2"]  # a pair of words
+
+
+def test_what_the_speaker_is_busy_with_and_what_somebody_did_ask_for_nothing():
+    state = _station()
+    on = goals_on(state)
+    # an opening gerund set off by a comma is the speaker's own work; the request follows
+    assert on("mixing the foam, fan over to the engine bay") == ["obj_fan@ws_engine_bay"]
+    assert on("painting's done, the hose back to the gear room") == ["obj_hose@ws_gear_room"]
+    # (a noun phrase with its own verb is no such aside)
+    assert on("Hose is done drying, move it to the gear room please") == ["obj_hose@ws_gear_room"]
+    # "who left the axe lying about?": what somebody did, no skill to lack
+    assert on("who left the axe lying about in the engine bay? it belongs in the gear room") == [
+        "obj_axe@ws_gear_room"]
+    # "if someone fetched me ...": a polite request all the same
+    assert on("I'd be ever so grateful if someone fetched me the fan") == ["obj_fan@user#1"]
+    # a pronoun opens a statement, never an imperative
+    both = "The extinguisher and the fan are in the gear room; they both have to be in the engine bay."
+    assert on(both) == ["obj_extinguisher@ws_engine_bay", "obj_fan@ws_engine_bay"]
+
+
+def test_make_a_thing_a_state_is_the_action_that_brings_it_there():
+    on = goals_on(_variant())
+    assert on("before class, make cup 1 sparkle") == ["polish:obj_cup_1"]
+    assert on("make notes 2 nice and shiny please") == ["polish:obj_notes_2"]

@@ -16,7 +16,17 @@ from . import lexicon as L
 from .embeddings import Embedder
 from .parse import HARD_BREAKS, SEQUENCE, SUBORDINATORS, split_clauses
 from .spans import ClauseView, Scored, Span, clause_view
-from .words import ACTION_VERBS, CATEGORIES, NEED_WORDS, PERSON_WORDS, STOP, correct, lexical, name_words
+from .words import (
+    ACTION_VERBS,
+    CATEGORIES,
+    NEED_WORDS,
+    PERSON_WORDS,
+    STOP,
+    VERB_LEAD,
+    correct,
+    lexical,
+    name_words,
+)
 
 OBJ_MATCH = 0.6  # an object span names an object at or above this score
 PLACE_MATCH = 0.55  # a place span names a workspace at or above this score
@@ -302,6 +312,8 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     # "it's historical fiction so put it with...": a new clause; "it needs washing, so drop it
     # in the sink": the transport is what the need asks for
     toks = _possessed_places(toks, state, requester)
+    toks = _busy_with(toks)
+    toks = _made(toks)
     # "I was told that the paper should be...": what was said is a clause of its own
     toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in L.REPORTING else t
             for i, t in enumerate(toks)]
@@ -330,6 +342,56 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
         views[-1].before = sub in ("once", "when", "after", "until")
         views[-1].subordinate = sub is not None
     return views
+
+
+# "make the wine glass sparkle", "make it nice and shiny", "make the flask brilliant" (French
+# brillant): the action that brings the thing to that state
+_MADE = {**dict.fromkeys(L._w("shiny shine shining sparkle sparkling sparkly gleam gleaming glossy "
+                              "polished brilliant"), "polish"),
+         **dict.fromkeys(L._w("clean spotless"), "clean"), "open": "open", "folded": "fold"}
+_INTENSIFIERS = L._w("nice and all really so very properly")
+_MADE_STOPS = L._w(", please sure that is are was be")  # "make sure the cup is clean": no causative
+
+
+def _made(toks: list[str]) -> list[str]:
+    """"make X <state>": the verb of that state done to X ("polish the wine glass")."""
+    for i, t in enumerate(toks):
+        if t not in ("make", "get") or (i and toks[i - 1] not in VERB_LEAD and toks[i - 1] not in ".,;!?"):
+            continue
+        j = i + 1
+        while j < len(toks) and toks[j] not in HARD_BREAKS and toks[j] not in _MADE_STOPS:
+            if toks[j] in _MADE and j > i + 1:
+                k = j
+                while k > i + 1 and toks[k - 1] in _INTENSIFIERS:  # "nice and shiny", "all clean"
+                    k -= 1
+                return [*toks[:i], _MADE[toks[j]], *toks[i + 1:k], *toks[j + 1:]]
+            j += 1
+    return toks
+
+
+_DONE = L._w("done finished over")
+_BUSY_AT = L._w("on at in by")
+_FINITE = L._w("is are was were has have")  # "chopping board's done drying": a noun, its verb
+
+
+def _busy_with(toks: list[str]) -> list[str]:
+    """"mixing colours, palette over to the easel", "finished reading, put the novel back",
+    "sowing's done, the seed packet back to the shed": what the speaker is doing or has done,
+    said first and set off by a comma, asks for nothing; the request is what follows."""
+    if "," not in toks:
+        return toks
+    comma = toks.index(",")
+    head, rest = toks[:comma], toks[comma + 1:]
+    first = head[0] if head else ""
+    busy = first.endswith("ing") and len(first) > 5 and wordnet.knows(first, "verb") and \
+        L.verb_stem(first) not in L.TRANSPORT_VERBS and not set(head) & (L.POLITE - {"to"} | _FINITE)
+    done = (first in ("finished", "done") and head[1:2] and head[1].endswith("ing")) or (
+        len(head) >= 2 and head[-1] in _DONE and head[0].endswith("ing"))
+    if not ((busy or done) and rest) or any(t in HARD_BREAKS for t in head):
+        return toks
+    # where they are busy is where they are: "dressing a wound on the ward, could use some gauze"
+    at = next((i for i, t in enumerate(head) if t in _BUSY_AT and i > 0), None)
+    return (["i", "am", *head[at:], "."] if at is not None else []) + rest
 
 
 def _likewise(toks: list[str], nouns: frozenset[str]) -> list[str]:

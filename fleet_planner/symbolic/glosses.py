@@ -117,6 +117,14 @@ _FALSE_FRIENDS = {
     "caddie": ("trolley",), "caddy": ("trolley",), "ventilator": ("fan",), "ventilador": ("fan",),
     "lance": ("hose",), "tuyau": ("hose",), "bombona": ("cylinder",), "magazine": ("storeroom",),
     "magazzino": ("storeroom",), "cave": ("cellar",),
+    # words built the way another language builds them
+    "tasse": ("cup", "mug"), "plan of work": ("counter",), "plan de travail": ("counter",),
+    "washbasin": ("sink",), "lavabo": ("sink",), "basin": ("sink",),
+    "washing place": ("dish station", "sink"), "washing up": ("dish station", "sink"),
+    "earth ball": ("globe",), "world ball": ("globe",),
+    "fever measurer": ("thermometer",), "fever meter": ("thermometer",), "screw turner": ("screwdriver",),
+    "screw puller": ("screwdriver",), "stapling machine": ("stapler",), "clamp machine": ("stapler",),
+    "notes": ("sheet music",), "stand for notes": ("music stand",), "note stand": ("music stand",),
 }
 GLOSSES: dict[tuple[str, ...], tuple[str, ...]] = {
     tuple(k.split()): v for table in (_BRANDS, _SLANG, _FALSE_FRIENDS) for k, v in table.items()}

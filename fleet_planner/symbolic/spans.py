@@ -184,9 +184,13 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
         if verb is not None and L.verb_stem(tok) in ("keep", "kept") and tokens[i + 1:i + 2] and \
                 tokens[i + 1].endswith("ing"):
             verb = skill = None  # "I keep sneezing": goes on happening, nothing kept anywhere
-        narrated = verb is not None and i == 0 and tokens[1:2] in (["my"], ["our"]) and narrated_past(tok)
+        narrated = verb is not None and narrated_past(tok) and (
+            (i == 0 and tokens[1:2] in (["my"], ["our"])) or prev == "who" or (
+                prev in ("somebody", "someone") and tokens[i - 2:i - 1] != ["if"]))  # "if someone fetched"
         if narrated:
-            verb = skill = None  # "left my keycard in the wardrobe, ...": what the speaker did
+            # "left my keycard in the wardrobe, ...": what the speaker did; "who left the axe
+            # lying about?": what somebody did
+            verb = skill = None
         if verb is not None and tok in _MINDING:
             verb = skill = None  # "you know the hinge on the bench": what is known, no task
         if verb is not None and not _noun_use(tokens, i, nouns):
@@ -482,6 +486,10 @@ _OBJECT_LEADS = L.DETERMINERS | L.PRONOUNS | L.REQUESTER_WORDS | {"any", "every"
 _NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | set(L.ORDINALS)
               | L.OTHER_WORDS
               | L._w("hi hey hello ok okay oops ugh yo dear sir madam excuse pardon sorry thanks"))
+# pronouns open a statement ("they both have to be out on stage", "everything that's in the
+# shed, I want it..."), never an imperative
+_PRONOUN_SUBJECTS = L._w("they he she everything everyone everybody something someone somebody "
+                         "anything nothing")
 # what a "that" of a relative clause never follows: "make sure that", "I think that", "to that"
 _NO_RELATIVE_HEAD = (L.PREPS | L.REPORTING | (_NOT_VERBS - L.DETERMINERS)
                      | L._w("sure knew hope mean means guess believe so such see make check ensure "
@@ -492,7 +500,7 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
     """A clause's first word that no list knows, followed (at most one more unknown word
     between: "shrink wrap the crate") by what opens an object phrase: an imperative verb."""
     tok = tokens[i]
-    if not tok.isalpha() or len(tok) < 3 or tok in nouns or tok in _NOT_VERBS:
+    if not tok.isalpha() or len(tok) < 3 or tok in nouns or tok in _NOT_VERBS or tok in _PRONOUN_SUBJECTS:
         return False
     if i and tokens[i - 1] in L.DETERMINERS | _QUANTIFIERS:
         return False  # "is there any chance you could find it": a noun after a determiner

@@ -1186,3 +1186,39 @@ def test_make_a_thing_a_state_is_the_action_that_brings_it_there():
     on = goals_on(_variant())
     assert on("before class, make cup 1 sparkle") == ["polish:obj_cup_1"]
     assert on("make notes 2 nice and shiny please") == ["polish:obj_notes_2"]
+
+
+def test_an_object_or_a_place_implied_by_what_came_before():
+    state = _station()
+    on = goals_on(state)
+    # a skill verb with no object after a clause that named one: done to that
+    skilled = _variant(extra=({"name": "obj_wine_glass", "position": "position#6", "weight": 200},))
+    assert goals_on(skilled)("The wine glass on the shelf has fingers on it, polish please.") == [
+        "polish:obj_wine_glass"]
+    # "the one by the engine needs ...": a person standing there
+    there = Site.model_validate({**state.site.model_dump(), "users": [
+        {"name": "user#1", "position": "position#5"}, {"name": "user#2", "position": "position#4"}]})
+    mover = next(iter(state.robots.values()))
+    card = RobotCard(name=mover.name, kind="human", workload=20000, position="position#5",
+                     skills=["moveto(name, position#x)", "pick(name)", "place(position#x)"])
+    assert goals_on(WorldState.build(there, [card]))("the one by the engine needs the fan") == [
+        "obj_fan@user#2"]
+    # "send it up here": to the one asking, whatever the transport verb
+    assert on("I'm in the engine bay, send the fan up here") == ["obj_fan@ws_engine_bay"]
+
+
+def test_a_gloss_of_several_words_beats_a_resemblance_and_reaches_a_phrase_without_of():
+    site = Site.model_validate({
+        "workspaces": [{"name": "ws_counter", "positions": ["position#1"]},
+                       {"name": "ws_sink", "positions": ["position#2"]},
+                       {"name": "ws_ground", "positions": ["position#3"]}],
+        "objects": [{"name": "obj_cutting_board", "position": "position#2", "weight": 900},
+                    {"name": "obj_thermometer", "position": "position#1", "weight": 40}],
+        "users": [{"name": "user#1", "position": "position#3"}]})
+    state = WorldState.build(site, [HUMAN.model_copy(update={"position": "position#3"})])
+    on = goals_on(state)
+    # "plan de travail": the worktop, said as "the plan of work"
+    assert on("Take the board for cutting from the sink and put on the plan of work.") == [
+        "obj_cutting_board@ws_counter"]
+    # "Fiebermesser": a fever measurer is a thermometer ("measurer" alone is a person)
+    assert on("Bring the fever measurer to the sink please") == ["obj_thermometer@ws_sink"]

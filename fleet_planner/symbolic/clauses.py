@@ -68,9 +68,13 @@ class Scorer:
         glosses.py)."""
         ranked = self._rank(words, names)
         least = OBJ_MATCH if all(N.is_object(n) for n in names) else PLACE_MATCH
-        if ranked and ranked[0].score >= least:
+        readings = glosses.glossed(words)
+        # a glossed phrase of several words ("fever measurer") or a word no English dictionary
+        # has ("tasse") means its gloss more surely than anything it merely resembles
+        sure = any(len(key) > 1 or not wordnet.knows(key[0]) for _, key in readings)
+        if ranked and ranked[0].score >= (GLOSSED_MATCH if sure else least):
             return ranked
-        for reading in glosses.glossed(words):
+        for reading, _ in readings:
             other = self._rank(reading, names)
             if other and other[0].score >= GLOSSED_MATCH:
                 return other
@@ -314,6 +318,12 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     toks = _possessed_places(toks, state, requester)
     toks = _busy_with(toks)
     toks = _made(toks)
+    toks = _implied_it(toks, skills)
+    toks = _here_to_me(toks)
+    # "the one by the engine needs the radio": someone standing there
+    toks = ["person" if t == "one" and toks[i - 1:i] == ["the"] and toks[i + 1:i + 2] and
+            toks[i + 1] in _AT_ONE and any(w in NEED_WORDS for w in toks[i + 2:i + 8]) else t
+            for i, t in enumerate(toks)]
     # "I was told that the paper should be...": what was said is a clause of its own
     toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in L.REPORTING else t
             for i, t in enumerate(toks)]
@@ -367,6 +377,43 @@ def _made(toks: list[str]) -> list[str]:
                 return [*toks[:i], _MADE[toks[j]], *toks[i + 1:k], *toks[j + 1:]]
             j += 1
     return toks
+
+
+_AT_ONE = L._w("by at in on near beside over")
+_HERE_LEADS = L._w("up over down back right")
+
+
+def _here_to_me(toks: list[str]) -> list[str]:
+    """"send the tape up here": to where the one asking is, whatever the transport verb (not
+    "it's here", not "from here")."""
+    out: list[str] = []
+    for i, t in enumerate(toks):
+        out.append(t)
+        if t != "here" or (i + 1 < len(toks) and toks[i + 1] not in _ENDS_REQUEST):
+            continue
+        k = len(out) - 2
+        while k >= 0 and out[k] in _HERE_LEADS:
+            k -= 1
+        start = max((j for j in range(k + 1) if out[j] in HARD_BREAKS | {","}), default=-1)
+        verbs = [L.verb_stem(w) for w in out[start + 1:k + 1]]
+        if k >= 0 and out[k] not in L.PREPS | _FINITE and any(v in L.TRANSPORT_VERBS for v in verbs) \
+                and not any(v in L.TO_REQUESTER_VERBS for v in verbs):
+            out[k + 1:] = ["to", "me"]
+    return out
+_ENDS_REQUEST = frozenset({".", "!", "?", ",", "please", "pls", "now", "thanks", "thank", "asap", "quickly"})
+
+
+def _implied_it(toks: list[str], skills: set[str]) -> list[str]:
+    """"The wine glass has fingers on it, polish please": a skill verb said with no object after
+    a clause that named one does it to that ("polish it please")."""
+    out = list(toks)
+    for i in range(len(toks) - 1, 0, -1):
+        t = toks[i]
+        if (t in L.SKILL_WORDS or t in skills) and toks[i - 1] in (",", ".", ";", "please", "pls") and (
+                i + 1 == len(toks) or toks[i + 1] in _ENDS_REQUEST) and any(
+                w not in STOP and w.isalpha() for w in toks[:i - 1]):
+            out.insert(i + 1, "it")
+    return out
 
 
 _DONE = L._w("done finished over")

@@ -126,17 +126,21 @@ _FALSE_FRIENDS = {
     "screw puller": ("screwdriver",), "stapling machine": ("stapler",), "clamp machine": ("stapler",),
     "notes": ("sheet music",), "stand for notes": ("music stand",), "note stand": ("music stand",),
 }
+_LINKS = ("of", "for", "de")  # "plan of work" reaches a phrase as "plan work" (spans drop "of")
 GLOSSES: dict[tuple[str, ...], tuple[str, ...]] = {
-    tuple(k.split()): v for table in (_BRANDS, _SLANG, _FALSE_FRIENDS) for k, v in table.items()}
+    tuple(w for w in k.split() if w not in _LINKS or not drop): v
+    for table in (_BRANDS, _SLANG, _FALSE_FRIENDS) for k, v in table.items() for drop in (False, True)}
 _LONGEST = max(len(k) for k in GLOSSES)
 
 
-def glossed(words: list[str]) -> list[list[str]]:
-    """The phrase read with each glossed word or pair in it replaced by each of its meanings
-    (the pair first: "barcode gun" before any gloss of "gun"); none when nothing is glossed."""
-    out: list[list[str]] = []
+def glossed(words: list[str]) -> list[tuple[list[str], tuple[str, ...]]]:
+    """The phrase read with each glossed word or words in it replaced by each of its meanings
+    (longer first: "barcode gun" before any gloss of "gun"), with the words replaced; none when
+    nothing is glossed."""
+    out: list[tuple[list[str], tuple[str, ...]]] = []
     for n in range(_LONGEST, 0, -1):
         for k in range(len(words) - n + 1):
-            for meaning in GLOSSES.get(tuple(words[k:k + n]), ()):
-                out.append([*words[:k], *meaning.split(), *words[k + n:]])
+            key = tuple(words[k:k + n])
+            for meaning in GLOSSES.get(key, ()):
+                out.append(([*words[:k], *meaning.split(), *words[k + n:]], key))
     return out

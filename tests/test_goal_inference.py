@@ -1162,6 +1162,9 @@ def test_brand_names_and_trade_slang_name_the_kind_where_the_word_names_nothing(
     assert on("can some1 grab me the swingline thx") == ["obj_stapler@user#1"]  # a brand
     assert on("the flathead is on the shelf, I want it on seat 2") == ["obj_screwdriver@ws_seat_2"]
     assert on("toss the barcode gun to seat 2") == ["obj_scanner@ws_seat_2"]  # a pair of words
+    # (the pair's second word is then no verb: "stick it away")
+    assert goals("Put the memory stick away on the shelf once the lesson is over")[0] == [
+        "obj_usb_drive@ws_shelf"]
 
 
 def test_what_the_speaker_is_busy_with_and_what_somebody_did_ask_for_nothing():

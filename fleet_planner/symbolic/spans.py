@@ -11,8 +11,8 @@ import re
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from . import glosses, wordnet
 from . import lexicon as L
-from . import wordnet
 from .verbs import dictionary_verb, narrated_past, verb_of, wordnet_base
 from .words import (
     ACTION_VERBS,
@@ -549,6 +549,8 @@ def _noun_use(tokens: list[str], i: int, nouns: frozenset[str] = frozenset()) ->
     verb-looking word inside a name of this site, or right after a determiner."""
     if tokens[i + 1:i + 2] == ["of"]:
         return True  # "the third set of notes"
+    if i and (tokens[i - 1], tokens[i]) in glosses.GLOSSES:
+        return True  # "put the memory stick away": a name people use for a thing here
     if tokens[i].endswith("ing") and i + 1 < len(tokens) and tokens[i + 1] not in PARTICLES \
             and _compound(tokens[i], tokens[i + 1]):  # (not "wants throwing away": no noun)
         return True  # "chopping board's done drying": a noun WordNet knows, not "chop"

@@ -1208,6 +1208,8 @@ def test_an_object_or_a_place_implied_by_what_came_before():
         "obj_fan@user#2"]
     # "send it up here": to the one asking, whatever the transport verb
     assert on("I'm in the engine bay, send the fan up here") == ["obj_fan@ws_engine_bay"]
+    # "bring to me the fan": the recipient before the thing, as many languages order them
+    assert on("Please, you can bring to me the fan, I make a pause now.") == ["obj_fan@user#1"]
 
 
 def test_a_gloss_of_several_words_beats_a_resemblance_and_reaches_a_phrase_without_of():

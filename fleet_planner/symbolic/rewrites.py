@@ -15,11 +15,25 @@ from .words import NEED_WORDS, STOP, VERB_LEAD
 
 def restated(toks: list[str], skills: set[str]) -> list[str]:
     """The rewrites that need no site nouns, in the order they build on each other."""
-    toks = here_to_me(implied_it(made(busy_with(toks)), skills))
+    toks = here_to_me(implied_it(made(busy_with(recipient_last(toks))), skills))
     # "the one by the engine needs the radio": someone standing there
     return ["person" if t == "one" and toks[i - 1:i] == ["the"] and toks[i + 1:i + 2] and
             toks[i + 1] in _AT_ONE and any(w in NEED_WORDS for w in toks[i + 2:i + 8]) else t
             for i, t in enumerate(toks)]
+
+
+_RECIPIENTS = L._w("me us him her them")
+
+
+def recipient_last(toks: list[str]) -> list[str]:
+    """"you can bring to me the cup" (the order of many languages): "bring the cup to me"."""
+    for i, t in enumerate(toks[:-3]):
+        if L.verb_stem(t) in L.TRANSPORT_VERBS and toks[i + 1] == "to" and toks[i + 2] in _RECIPIENTS \
+                and toks[i + 3] in L.DETERMINERS:
+            end = next((j for j in range(i + 4, len(toks)) if toks[j] in HARD_BREAKS | {",", "please"}
+                        or toks[j] in L.PREPS), len(toks))
+            return [*toks[:i + 1], *toks[i + 3:end], "to", toks[i + 2], *toks[end:]]
+    return toks
 
 
 # "make the wine glass sparkle", "make it nice and shiny", "make the flask brilliant" (French

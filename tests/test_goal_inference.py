@@ -1227,3 +1227,13 @@ def test_a_gloss_of_several_words_beats_a_resemblance_and_reaches_a_phrase_witho
         "obj_cutting_board@ws_counter"]
     # "Fiebermesser": a fever measurer is a thermometer ("measurer" alone is a person)
     assert on("Bring the fever measurer to the sink please") == ["obj_thermometer@ws_sink"]
+
+
+def test_each_one_and_into_a_place_with_them_move_every_thing_named():
+    state = _variant(extra=({"name": "obj_beaker_1", "position": "position#6", "weight": 200},
+                            {"name": "obj_beaker_2", "position": "position#7", "weight": 200}),
+                     spaces=({"name": "ws_sink", "positions": ["position#9"]},))
+    on = goals_on(state)
+    want = ["obj_beaker_1@ws_sink", "obj_beaker_2@ws_sink"]
+    assert on("Both beakers on the shelf are dirty; each one should go to the sink for washing.") == want
+    assert on("Both beakers on the shelf are dirty, into the sink with them.") == want

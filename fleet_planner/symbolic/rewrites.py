@@ -15,11 +15,45 @@ from .words import NEED_WORDS, STOP, VERB_LEAD
 
 def restated(toks: list[str], skills: set[str]) -> list[str]:
     """The rewrites that need no site nouns, in the order they build on each other."""
-    toks = here_to_me(implied_it(made(busy_with(recipient_last(toks))), skills))
+    toks = here_to_me(implied_it(made(busy_with(recipient_last(away_with(each_one(toks))))), skills))
     # "the one by the engine needs the radio": someone standing there
     return ["person" if t == "one" and toks[i - 1:i] == ["the"] and toks[i + 1:i + 2] and
             toks[i + 1] in _AT_ONE and any(w in NEED_WORDS for w in toks[i + 2:i + 8]) else t
             for i, t in enumerate(toks)]
+
+
+_EACH = L._w("each every")
+_SUBJECT_NEXT = L._w("should must can could will would needs need goes go has have is are")
+_INTO = L._w("in into onto on to")
+
+
+def each_one(toks: list[str]) -> list[str]:
+    """"each one should go to the sink", "put each of them away": they, them (only as a verb's
+    subject or object; "the plate, the mug and the knife, each one." stays a list's end)."""
+    out: list[str] = []
+    i = 0
+    while i < len(toks):
+        n = 3 if toks[i] in _EACH and toks[i + 1:i + 3] == ["of", "them"] else \
+            2 if toks[i] in _EACH and toks[i + 1:i + 2] == ["one"] and toks[i + 2:i + 3] != ["of"] else 0
+        subject = n and toks[i + n:i + n + 1] and toks[i + n] in _SUBJECT_NEXT
+        moved = n and out and L.verb_stem(out[-1]) in L.TRANSPORT_VERBS
+        if subject or moved:
+            out.append("they" if subject else "them")
+            i += n
+        else:
+            out.append(toks[i])
+            i += 1
+    return out
+
+
+def away_with(toks: list[str]) -> list[str]:
+    """"..., into the sink with them": put them into the sink."""
+    for i, t in enumerate(toks):
+        if t in _INTO and (i == 0 or toks[i - 1] in HARD_BREAKS | {","}):
+            end = next((j for j in range(i + 1, len(toks)) if toks[j] in HARD_BREAKS | {","}), len(toks))
+            if end - i >= 4 and toks[end - 2] == "with" and toks[end - 1] in ("them", "it"):
+                return [*toks[:i], "put", toks[end - 1], *toks[i:end - 2], *toks[end:]]
+    return toks
 
 
 _RECIPIENTS = L._w("me us him her them")

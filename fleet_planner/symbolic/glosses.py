@@ -127,7 +127,7 @@ _FALSE_FRIENDS = {
     "earth ball": ("globe",), "world ball": ("globe",),
     "fever measurer": ("thermometer",), "fever meter": ("thermometer",), "screw turner": ("screwdriver",),
     "screw puller": ("screwdriver",), "stapling machine": ("stapler",), "clamp machine": ("stapler",),
-    "notes": ("sheet music",), "stand for notes": ("music stand",), "note stand": ("music stand",),
+    "notes paper": ("sheet music",), "stand for notes": ("music stand",), "note stand": ("music stand",),
 }
 _LINKS = ("of", "for", "de")  # "plan of work" reaches a phrase as "plan work" (spans drop "of")
 GLOSSES: dict[tuple[str, ...], tuple[str, ...]] = {

@@ -90,6 +90,8 @@ def made(toks: list[str]) -> list[str]:
                 k = j
                 while k > i + 1 and toks[k - 1] in _INTENSIFIERS:  # "nice and shiny", "all clean"
                     k -= 1
+                if toks[i + 1:k] in (["it"], ["them"]):
+                    return toks  # "make it shine": the clause reads that verb already
                 return [*toks[:i], _MADE[toks[j]], *toks[i + 1:k], *toks[j + 1:]]
             j += 1
     return toks

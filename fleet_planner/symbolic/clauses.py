@@ -66,6 +66,8 @@ class Scorer:
         read again through the words people use for things (a brand, slang, a false friend:
         glosses.py)."""
         ranked = self._rank(words, names)
+        if ranked and ranked[0].score >= GLOSSED_MATCH:
+            return ranked  # named outright: no gloss could do better (the common case, asked often)
         least = OBJ_MATCH if all(N.is_object(n) for n in names) else PLACE_MATCH
         readings = glosses.glossed(words)
         # a glossed phrase of several words ("fever measurer") or a word no English dictionary

@@ -139,6 +139,11 @@ def _connect_endpoint(listen: str) -> str:
     return listen.replace("/0.0.0.0:", "/127.0.0.1:").replace("/[::]:", "/[::1]:")
 
 
+# A recording world encodes its GIF after SIGTERM: on a loaded machine that takes more than
+# the fleet's usual stop timeout, and a kill then loses the mission's media.
+STOP_GRACE_S = {"sim": 60.0}
+
+
 @dataclass
 class Child:
     role: str
@@ -158,6 +163,8 @@ class Child:
             try:
                 self.popen.wait(timeout)
             except subprocess.TimeoutExpired:
+                console.print(f"[red]kill[/] {self.name}: still running {timeout:.0f} s after "
+                              "SIGTERM", highlight=False)
                 self.popen.kill()
                 self.popen.wait()
         return self.popen.returncode
@@ -322,7 +329,7 @@ class Supervisor:
         if getattr(self, "_ready_watch", None) is not None:
             self._ready_watch.close()
         for child in reversed(self.children):
-            code = child.stop(self.spec.stop_timeout_s)
+            code = child.stop(max(self.spec.stop_timeout_s, STOP_GRACE_S.get(child.role, 0.0)))
             console.print(f"[yellow]down[/] {child.name:<22} exit {code}", highlight=False)
 
 

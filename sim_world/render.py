@@ -110,7 +110,10 @@ class Recorder:
         frames = self.frames[::step]
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        iio.imwrite(path, np.stack(frames), duration=1000.0 * step / fps, loop=0)
+        # written aside, then renamed: a process stopped mid-encoding leaves no half GIF
+        part = path.with_name(path.name + ".part")
+        iio.imwrite(part, np.stack(frames), extension=".gif", duration=1000.0 * step / fps, loop=0)
+        os.replace(part, path)
         return path
 
     def close(self) -> None:

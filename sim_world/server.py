@@ -111,6 +111,7 @@ class WorldServer:
         self._entities = Entities()  # publishers, queryables, each robot's control pair
         self._rate = _Rate(sim0=world.time)
         self._recorder = None
+        self._render_failed = False
         self._next_frame = 0.0
         self._next_pub = 0.0
         self._next_idle_obs = 0.0
@@ -201,7 +202,7 @@ class WorldServer:
                     c.publisher.put(encode(w.observe(name)))
         if self._recorder is not None and t >= self._next_frame:
             self._next_frame = t + 1.0 / self.options.fps
-            self._recorder.capture()
+            self._capture()
 
     def _publish_clock(self) -> None:
         w = self.world
@@ -341,13 +342,30 @@ class WorldServer:
         self._controls[robot] = _Control(pub, sub)
 
     # --- recording -----------------------------------------------------------------------------
+    def _capture(self) -> None:
+        # a world that cannot render (GL lost or absent) keeps simulating: the robots' missions
+        # matter more than their pictures; what was kept so far is still written at the end
+        from .render import RenderError
+
+        try:
+            self._recorder.capture()
+        except RenderError as exc:
+            log.warning("recording stops at t=%.1f s, the world goes on: %s", self.world.time, exc)
+            self._render_failed = True
+            self._next_frame = float("inf")
+
     def _finish_recording(self) -> None:
+        from .render import RenderError
+
         out = self.options.record
         rec = self._recorder
         if out is None or rec is None:
             return
         out.mkdir(parents=True, exist_ok=True)
-        rec.write_png(out / "final.png")
+        try:
+            rec.write_png(out / "final.png", None if not self._render_failed else rec.frames[-1])
+        except (RenderError, IndexError) as exc:
+            log.warning("no final.png: %s", exc or "no frame was rendered")
         for i, frame in enumerate(rec.frames[:: max(1, len(rec.frames) // 6)][:6]):
             rec.write_png(out / f"frame_{i:02d}.png", frame)
         gif = rec.write_gif(out / "mission.gif", fps=self.options.fps)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import pytest
 
+import sim_world  # noqa: F401  (before any test module imports mujoco: it picks the GL backend)
+
 
 @pytest.fixture(scope="session")
 def tiny_model(tmp_path_factory):

@@ -24,7 +24,12 @@ def test_demo_runs_the_office_scenario_and_writes_its_media(tmp_path):
                  "ro_car1.moveto(obj_stapler", "ro_arm2.pick(obj_stapler)",
                  "ro_arm1.wipe(obj_coffee)"):
         assert step in out, step
-    for name in ("mission.gif", "final.png", "frame_00.png", "mission1-gantt.png",
-                 "mission4-gantt.png", "fleet.db"):
-        assert (run / name).is_file(), name
     assert "exit 0" in out and out.count("down ") == 5  # every process stopped cleanly
+    assert "after SIGTERM" not in out, out[-1500:]  # no process had to be killed
+    for name in ("mission1-gantt.png", "mission4-gantt.png", "fleet.db"):
+        assert (run / name).is_file(), name
+    world_log = (run / "world.log").read_text(errors="replace")
+    if "recording stops" in world_log:  # no GL here: the world went on without pictures
+        pytest.skip(world_log[world_log.index("recording stops"):][:300])
+    for name in ("mission.gif", "final.png", "frame_00.png"):
+        assert (run / name).is_file(), f"{name} missing\n{out[-1500:]}\nworld.log:\n{world_log[-2000:]}"

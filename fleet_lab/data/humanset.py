@@ -56,7 +56,10 @@ first changes (visitors describing things, transcribed speech); `human/tasks_ba.
 (ALL development) and `human/tasks_bb.txt`, `human/tasks_bd.txt` (ALL held out), four more writers at
 the start of the session after that, before its changes (non-native and translated wording; long
 messages with asides, corrections and lists), and `human/tasks_be.txt`, `human/tasks_bg.txt` (ALL
-development) and `human/tasks_bf.txt` (ALL held out), three more after its first changes.
+development) and `human/tasks_bf.txt` (ALL held out), three more after its first changes;
+`human/tasks_bh.txt`, `human/tasks_bj.txt` (ALL development) and `human/tasks_bi.txt`,
+`human/tasks_bk.txt` (ALL held out), four more at the start of the next session, before its changes
+(dictated requests; requests made for or about other people at work).
 `build()` expands them into MultiPlan+ records: the reference plan is the symbolic planner's
 plan for the annotated goals (structured, no grounding), or the annotated impractical signal,
 checked against the feasibility rules; each record keeps its goals in an extra `Goals` field, which fleet eval
@@ -119,14 +122,17 @@ BATCHES = {"": ("tasks.txt", "human"), "_b": ("tasks_b.txt", "humanb"),
            "_az": ("tasks_az.txt", "humanaz"), "_ba": ("tasks_ba.txt", "humanba"),
            "_bb": ("tasks_bb.txt", "humanbb"), "_bc": ("tasks_bc.txt", "humanbc"),
            "_bd": ("tasks_bd.txt", "humanbd"), "_be": ("tasks_be.txt", "humanbe"),
-           "_bf": ("tasks_bf.txt", "humanbf"), "_bg": ("tasks_bg.txt", "humanbg")}  # file, id prefix
+           "_bf": ("tasks_bf.txt", "humanbf"), "_bg": ("tasks_bg.txt", "humanbg"),
+           "_bh": ("tasks_bh.txt", "humanbh"), "_bi": ("tasks_bi.txt", "humanbi"),
+           "_bj": ("tasks_bj.txt", "humanbj"), "_bk": ("tasks_bk.txt", "humanbk")}  # file, id prefix
 # batches held out whole: no dev part, nothing tuned on them
 HELD_OUT_ONLY = {"_c", "_f", "_i", "_l", "_n", "_p", "_r", "_t", "_w", "_y", "_ab", "_ad", "_ah",
-                 "_aj", "_al", "_an", "_ap", "_ar", "_at", "_av", "_ax", "_az", "_bb", "_bd", "_bf"}
+                 "_aj", "_al", "_an", "_ap", "_ar", "_at", "_av", "_ax", "_az", "_bb", "_bd", "_bf",
+                 "_bi", "_bk"}
 # development whole (written to find failure classes)
 DEV_ONLY = {"_d", "_g", "_h", "_j", "_k", "_m", "_o", "_q", "_s", "_u", "_v", "_x", "_z", "_aa", "_ac", "_ae",
             "_af", "_ag", "_ai", "_ak", "_am", "_ao", "_aq", "_as", "_au", "_aw", "_ay", "_ba", "_bc", "_be",
-            "_bg"}
+            "_bg", "_bh", "_bj"}
 
 
 class HumanSetError(FleetError):

@@ -314,6 +314,17 @@ def test_a_word_no_dictionary_has_names_the_closest_object_and_a_dictionary_word
     for absent in ("bring me the scissors", "bring me the scisors", "hand me the kettle"):
         found = infer(absent, state, minilm)  # dictionary words (a slip away) for absent things
         assert not found.goals.places and found.goals.missing, absent
+    stage = Site.model_validate({
+        "workspaces": [{"name": "ws_stage", "positions": ["position#1"]},
+                       {"name": "ws_instrument_room", "positions": ["position#2"]}],
+        "objects": [{"name": "obj_violin", "position": "position#2", "weight": 500},
+                    {"name": "obj_music_stand", "position": "position#2", "weight": 900}],
+        "users": [{"name": "user#1", "position": "position#1"}]})
+    state = WorldState.build(stage, [HUMAN.model_copy(update={"position": "position#1"})])
+    found = infer("fetch the cello from the instrument room", state, minilm)  # another kind
+    assert not found.goals.places and found.goals.missing == ("cello",)
+    found = infer("fetch the fiddle from the instrument room", state, minilm)  # another name
+    assert sorted(found.goals.describe()) == ["obj_violin@user#1"]
 
 
 def test_counts_and_where_things_belong():
@@ -1237,3 +1248,30 @@ def test_each_one_and_into_a_place_with_them_move_every_thing_named():
     want = ["obj_beaker_1@ws_sink", "obj_beaker_2@ws_sink"]
     assert on("Both beakers on the shelf are dirty; each one should go to the sink for washing.") == want
     assert on("Both beakers on the shelf are dirty, into the sink with them.") == want
+
+
+def test_dictated_wording_contractions_homophones_and_names_heard_as_words():
+    # a speech recogniser drops apostrophes and writes numbers and names as words they sound like
+    assert goals("whered i leave notes 1 oh its on the shelf bring it here")[0] == ["obj_notes_1@user#1"]
+    assert goals("uh the usb stick on the lectern give it to the kid in seat too")[0] == [
+        "obj_usb_drive@user#2"]
+    assert goals("notes 1 to seat 1 and the usb drive too")[0] == [  # no numbered drive: also
+        "obj_notes_1@ws_seat_1", "obj_usb_drive@ws_seat_1"]
+    site = Site.model_validate({
+        "workspaces": [{"name": "ws_nurse_station", "positions": ["position#1"]},
+                       {"name": "ws_pharmacy", "positions": ["position#2"]},
+                       {"name": "ws_printer", "positions": ["position#3"]}],
+        "objects": [{"name": "obj_blood_sample", "position": "position#1", "weight": 50},
+                    {"name": "obj_notes", "position": "position#1", "weight": 50}],
+        "users": [{"name": "user#1", "position": "position#1"},
+                  {"name": "user#2", "position": "position#3"}]})
+    on = goals_on(WorldState.build(site, [HUMAN.model_copy(update={"position": "position#1"})]))
+    assert on("take the blood sample at the nurse station down to the farm a sea") == [
+        "obj_blood_sample@ws_pharmacy"]
+    assert on("print her the notes") != ["obj_notes@ws_printer"]  # a pronoun is no part of a name
+
+
+def test_who_says_or_wants_something_is_no_verb_and_sorting_it_out_is_no_skill():
+    assert goals("Facilities says notes 2 should live on seat 1, can someone sort that before the "
+                 "lecture at 3?")[0] == ["obj_notes_2@ws_seat_1"]
+    assert goals("Reception wants notes 1 on seat 2")[0] == ["obj_notes_1@ws_seat_2"]

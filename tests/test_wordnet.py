@@ -49,6 +49,15 @@ def test_absent_neighbours_do_not(phrase, name):
     assert W.related(DB, phrase.split(), name.split()) == (0.0, "")
 
 
+@pytest.mark.parametrize(("phrase", "name", "other"), [
+    ("cello", "violin", True), ("spoon", "fork", True), ("kettle", "teapot", True),
+    ("mop", "broom", True), ("fiddle", "violin", False), ("box", "crate", False),
+    ("mug", "cup", False), ("pepper grinder", "salt shaker", False),  # no entry: no verdict
+])
+def test_two_kinds_of_one_thing_are_other_things(phrase, name, other):
+    assert W.other_kind(DB, phrase.split(), name.split()) is other
+
+
 SITE = Site.model_validate({
     "workspaces": [{"name": "ws_ground", "positions": ["position#1", "position#2"]},
                    {"name": "ws_workbench", "positions": ["position#3", "position#4"]},

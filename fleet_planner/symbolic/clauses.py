@@ -11,7 +11,7 @@ import re
 from protocol import names as N
 
 from ..world import WorldState
-from . import glosses, rewrites, wordnet
+from . import glosses, rewrites, soundalike, wordnet
 from . import lexicon as L
 from .embeddings import Embedder
 from .parse import SEQUENCE, SUBORDINATORS, split_clauses
@@ -43,6 +43,7 @@ COMPOUND_MIN, COMPOUND_MARGIN = 0.44, 0.12
 # A gloss's meaning must name the object outright (the name itself or a WordNet relation),
 # not merely resemble it: "scissors" read as shears is no stapler.
 GLOSSED_MATCH = 0.75
+OTHER_KIND_SCORE = 0.5  # another kind of the thing the phrase says: below every match
 
 
 class Scorer:
@@ -108,7 +109,18 @@ class Scorer:
             out = self._by_definition(words, out)
         if out[0].score < RESEMBLED_SCORE and len(names) > 1 and max(lex) < 1.0:
             out = self._by_resemblance(words, names, emb, out)
+        out = self._other_kinds(words, out) if not named else out
         return self._by_weight(out, grams) if grams else out
+
+    def _other_kinds(self, words: list[str], ranked: list[Scored]) -> list[Scored]:
+        """"the cello" where a violin is: another kind of the same thing (wordnet.other_kind)
+        names no object here, however close the words (so LoO, not the violin)."""
+        other = {c.name for c in ranked[:3] if c.score >= OBJ_MATCH and N.is_object(c.name)
+                 and wordnet.other_kind(self.wordnet, words, name_words(c.name))}
+        if not other:
+            return ranked
+        out = [Scored(c.name, min(c.score, OTHER_KIND_SCORE)) if c.name in other else c for c in ranked]
+        return sorted(out, key=lambda c: -c.score)
 
     def _by_weight(self, ranked: list[Scored], grams: float) -> list[Scored]:
         """"the 3 kg carton": of the objects that fit the words about equally, the one that
@@ -296,6 +308,9 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     targets = targets | _MODALS
     db = wordnet.default()
     toks = correct(L.tokens(_lettered(task, state)), known, targets, lambda t: bool(db and db.lemmas(t)))
+    toks = soundalike.heard(toks, {soundalike.sound_key("".join(ws)): ws for ws in map(name_words, (
+        *state.objects, *(w.name for w in state.site.workspaces))) if not any(w.isdigit() for w in ws)},
+        nouns)
     # "... so I can rinse it", "... if not, put it there": a new clause; "..., if it's still on
     # the truck": a condition that says where the thing is, asking for nothing; "the axe stays
     # on the truck, don't move it": a prohibition of its own
@@ -318,6 +333,8 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     # in the sink": the transport is what the need asks for
     toks = _possessed_places(toks, state, requester)
     toks = rewrites.restated(toks, skills)
+    toks = rewrites.spoken_numbers(toks, {(ws[-2], ws[-1]) for ws in map(name_words, (
+        *state.objects, *(w.name for w in state.site.workspaces))) if len(ws) > 1 and ws[-1].isdigit()})
     # "I was told that the paper should be...": what was said is a clause of its own
     toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in L.REPORTING else t
             for i, t in enumerate(toks)]

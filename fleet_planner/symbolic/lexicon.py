@@ -105,7 +105,9 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"(?<![\w#-])b4(?![\w#-])", re.IGNORECASE), "before"),  # "wipe it b4 it drips"
               (re.compile(r"(?<![\w#-])'?em(?![\w#'-])", re.IGNORECASE), "them"),  # "need 'em scanned"
               # "there's a pack in the cupboard, can you sort it": deal with it, no sorting
-              (re.compile(r"\bsort\s+(?:it|that|this)(?:\s+out)?(?=\s*(?:[.?!,;]|$))", re.IGNORECASE),
+              # ("can someone sort that before the audit": when, no sorting either)
+              (re.compile(r"\bsort\s+(?:it|that|this)(?:\s+out)?(?=\s*(?:[.?!,;]|$|(?:before|by|asap|now|"
+                          r"today|tonight|please|for|when|first|quickly|soon)\b))", re.IGNORECASE),
                "please"),
               # idioms for an action: "top up the shaker" refills it, "stick it on charge" charges it
               (re.compile(r"\btop(?:s|ped|ping)?\s+(?:it\s+|them\s+)?up\b", re.IGNORECASE), "refill"),
@@ -125,6 +127,10 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               # contractions typed without the apostrophe: "im at the easel", "wheres my key"
               (re.compile(r"\b(i)(m|ve)\b", re.IGNORECASE), r"\1 \2"),
               (re.compile(r"\b(where|what|there|that)s\b", re.IGNORECASE), r"\1 is"),
+              (re.compile(r"\b(where|what|how|who)d\b", re.IGNORECASE), r"\1 did"),  # "whered i leave it"
+              # "its in the wardrobe": it is (the possessive comes before a noun: "its lid")
+              (re.compile(r"\bits(?= (?:in|on|at|under|behind|by|over|inside|still|not|just|gone|"
+                          r"empty|full|there|here|done|ready|somewhere)\b)", re.IGNORECASE), "it is"),
               # "I can't get this jar open": a plea for help, so a need
               (re.compile(r"\b(i|we) (?:can ?not|could not|am unable to|are unable to) (get|find|open)\b",
                           re.IGNORECASE), r"please \2"),

@@ -2,7 +2,8 @@
 (clauses.views): "make the wine glass sparkle" (polish it), "mixing colours, palette over to the
 easel" (what the speaker is busy with asks for nothing), "..., polish please" (polish it), "send
 the tape up here" (to me), "the one by the engine needs" (a person there), "Extinguisher to the
-bay. The big fan as well." (one request).
+bay. The big fan as well." (one request), "the kid in seat too" (seat two, as a speech recogniser
+mishears it).
 """
 
 from __future__ import annotations
@@ -176,3 +177,16 @@ def likewise(toks: list[str], nouns: frozenset[str]) -> list[str]:
                 for w in said) and any(w in nouns for w in said):
             out[start:i + 1] = ["and", *said]
     return out
+
+
+# numbers a speech recogniser writes as their homophones: "give it to the kid in seat too"
+_SPOKEN_NUMBERS = {"too": "2", "to": "2", "for": "4", "fore": "4", "won": "1"}
+_AFTER_NUMBER = HARD_BREAKS | L._w(", please thanks thank cheers now")
+
+
+def spoken_numbers(toks: list[str], numbered: set[tuple[str, str]]) -> list[str]:
+    """"seat too" is seat 2 where this site numbers its seats (a name ending in _2) and nothing
+    follows the word in its clause; "bring the cup too" (no numbered cup) keeps its "too"."""
+    return [_SPOKEN_NUMBERS[t] if t in _SPOKEN_NUMBERS and i and
+            (toks[i - 1], _SPOKEN_NUMBERS[t]) in numbered and
+            (i + 1 == len(toks) or toks[i + 1] in _AFTER_NUMBER) else t for i, t in enumerate(toks)]

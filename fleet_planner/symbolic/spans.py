@@ -490,6 +490,8 @@ _NOT_VERBS = (PERSON_WORDS | NEED_WORDS | STOP | L.PREPS | REQUESTER_SUBJECTS | 
 # shed, I want it..."), never an imperative
 _PRONOUN_SUBJECTS = L._w("they he she everything everyone everybody something someone somebody "
                          "anything nothing")
+# a clause's subject speaks or wants: "Reception says ...", "Dana wants the key"
+_SAYS = L._w("says said tells told wants wanted needs needed asks asked reckons thinks mentioned")
 # what a "that" of a relative clause never follows: "make sure that", "I think that", "to that"
 _NO_RELATIVE_HEAD = (L.PREPS | L.REPORTING | (_NOT_VERBS - L.DETERMINERS)
                      | L._w("sure knew hope mean means guess believe so such see make check ensure "
@@ -504,6 +506,10 @@ def _unknown_verb(tokens: list[str], i: int, nouns: frozenset[str]) -> bool:
         return False
     if i and tokens[i - 1] in L.DETERMINERS | _QUANTIFIERS:
         return False  # "is there any chance you could find it": a noun after a determiner
+    if tokens[i + 1:i + 2] and tokens[i + 1] in _SAYS:
+        return False  # "Facilities says the toner should ...": who says it, no verb
+    if tokens[i + 1:i + 2] in (["sure"], ["certain"]):
+        return False  # "pretty sure it is in the cupboard": a hedge
     if tokens[i + 1:i + 2] and (tokens[i + 1].isdigit() or tokens[i + 1] in L.ORDINALS) and \
             wordnet.knows(tok):
         return False  # "handout one is too big": a noun and its number

@@ -340,6 +340,18 @@ def related(db: WordNet | None, phrase: list[str], name: list[str]) -> tuple[flo
     return score, why
 
 
+def other_kind(db: WordNet | None, phrase: list[str], name: list[str]) -> bool:
+    """The phrase and the object's name, each a whole dictionary entry, are two kinds of one
+    thing in their commonest senses (a cello and a violin, both bowed instruments): another
+    thing, however alike a sentence model finds the words."""
+    if db is None or not phrase or not name:
+        return False
+    (mine, whole), (theirs, exact) = _senses(db, phrase), _senses(db, name)
+    if not (whole and exact and mine and theirs) or mine[0].offset == theirs[0].offset:
+        return False
+    return bool(_closure(db, mine[:1], 1) & _closure(db, theirs[:1], 1))
+
+
 def _sibling(db: WordNet, phrase: list[str], name: list[str]) -> bool:
     mine, theirs = _senses(db, phrase)[0][:PHRASE_SENSES], _senses(db, name)[0][:2]
     return bool(mine and theirs and _closure(db, mine, 1) & _closure(db, theirs, 1))

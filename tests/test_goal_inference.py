@@ -1275,3 +1275,32 @@ def test_who_says_or_wants_something_is_no_verb_and_sorting_it_out_is_no_skill()
     assert goals("Facilities says notes 2 should live on seat 1, can someone sort that before the "
                  "lecture at 3?")[0] == ["obj_notes_2@ws_seat_1"]
     assert goals("Reception wants notes 1 on seat 2")[0] == ["obj_notes_1@ws_seat_2"]
+
+
+def test_spoken_run_togethers_and_a_part_word_that_describes_the_next_noun():
+    assert goals("under the seat, gimme notes 1")[0] == ["obj_notes_1@user#1"]
+    workshop = Site.model_validate({
+        "workspaces": [{"name": "ws_rack_a", "positions": ["position#1"]},
+                       {"name": "ws_packing_table", "positions": ["position#2"]}],
+        "objects": [{"name": "obj_carton_1", "position": "position#1", "weight": 500},
+                    {"name": "obj_jar", "position": "position#1", "weight": 300}],
+        "users": [{"name": "user#1", "position": "position#2"}]})
+    unscrewing = RobotCard(name="ro_human", kind="human", workload=5000, position="position#2",
+                           skills=["moveto(name, position#x)", "pick(name)", "place(position#x)",
+                                   "unscrew(name)"])
+    on = goals_on(WorldState.build(workshop, [unscrewing]))
+    assert on("the top box off rack A, over to packing") == ["obj_carton_1@ws_packing_table"]
+    assert on("get the top off the jar") == ["unscrew:obj_jar"]  # the lid itself
+
+
+def test_a_person_named_where_no_user_stands_is_that_place_for_a_pronoun_after():
+    assert goals("the kid in seat 1 is presenting, pass her notes 1")[0] == ["obj_notes_1@ws_seat_1"]
+    assert goals("the student in seat 2 is presenting, pass her notes 1")[0] == [
+        "obj_notes_1@user#2"]  # a user stands there: that user
+    # an ordinal before a name is part of it; a number after one ends it ("notes 1 on seat 1 notes 2")
+    from fleet_planner.symbolic.clauses import views
+
+    [view] = views("sam in the second seat missed last week", STATE)
+    assert ["second", "seat"] in [s.words[:2] for s in view.spans]
+    [view] = views("notes 1 on seat 1 notes 2 on seat 2", STATE)
+    assert [s.words for s in view.spans] == [["notes", "1"], ["seat", "1"], ["notes", "2"], ["seat", "2"]]

@@ -92,6 +92,8 @@ IRREGULAR = {"brought": "bring", "took": "take", "taken": "take", "gave": "give"
              "gotten": "get", "put": "put", "carried": "carry", "stored": "store", "moved": "move",
              "placed": "place", "returned": "return", "delivered": "deliver", "found": "find"}
 CORRECTION = "_instead_"  # the token that a spoken self-correction becomes (see tokens())
+_RUN_TOGETHER = {"gimme": "give me", "lemme": "let me", "wanna": "want to", "gonna": "going to",
+                 "gotta": "got to"}
 # Written shorthand for words ("->" is "to", "&" is "and") and titles whose dot ends no sentence.
 _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+]\s*"), " and "),
               # a dash between words sets a phrase apart: "the bag on the table - rubbish"
@@ -128,6 +130,9 @@ _SHORTHAND = ((re.compile(r"\s*(?:->|=>|→)\s*"), " to "), (re.compile(r"\s*[&+
               (re.compile(r"\b(i)(m|ve)\b", re.IGNORECASE), r"\1 \2"),
               (re.compile(r"\b(where|what|there|that)s\b", re.IGNORECASE), r"\1 is"),
               (re.compile(r"\b(where|what|how|who)d\b", re.IGNORECASE), r"\1 did"),  # "whered i leave it"
+              # spoken run-togethers: "gimme the wrench", "wanna grab me the tape"
+              (re.compile(r"\b(?:gimme|lemme|wanna|gonna|gotta)\b", re.IGNORECASE),
+               lambda m: _RUN_TOGETHER[m[0].lower()]),
               # "its in the wardrobe": it is (the possessive comes before a noun: "its lid")
               (re.compile(r"\bits(?= (?:in|on|at|under|behind|by|over|inside|still|not|just|gone|"
                           r"empty|full|there|here|done|ready|somewhere)\b)", re.IGNORECASE), "it is"),

@@ -345,7 +345,8 @@ def clause_view(tokens: list[str], skills: set[str], nouns: frozenset[str] = fro
             if close():
                 prep = None
         elif words and (words[-1].isdigit() or words[-1] in L.ORDINALS) and prep is not None and \
-                tok in nouns and tokens[i + 1:i + 2] != ["of"] and _opens_name(tok, nouns):
+                tok in nouns and tokens[i + 1:i + 2] != ["of"] and _opens_name(tok, nouns) and \
+                any(not (w.isdigit() or w in L.ORDINALS) for w in words):  # ("in the second seat")
             close()  # "notes 1 on seat 1 notes 2 on seat 2": a name after a number starts anew
             prep = None
             words.append(tok)

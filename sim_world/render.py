@@ -83,8 +83,12 @@ class Recorder:
 
     def render(self) -> np.ndarray:
         renderer = self._ensure()
-        renderer.update_scene(self.world.data, camera=self._cam)
-        return renderer.render().copy()
+        try:
+            renderer.update_scene(self.world.data, camera=self._cam)
+            return renderer.render().copy()
+        except Exception as exc:  # a GL context lost mid-run raises plain errors too
+            raise RenderError(f"rendering failed with MUJOCO_GL={os.environ.get('MUJOCO_GL')}: "
+                              f"{type(exc).__name__}: {exc}") from exc
 
     def capture(self) -> None:
         """Keep one frame of the mission."""

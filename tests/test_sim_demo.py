@@ -24,7 +24,9 @@ def test_demo_runs_the_office_scenario_and_writes_its_media(tmp_path):
                  "ro_car1.moveto(obj_stapler", "ro_arm2.pick(obj_stapler)",
                  "ro_arm1.wipe(obj_coffee)"):
         assert step in out, step
-    assert "exit 0" in out and out.count("down ") == 5  # every process stopped cleanly
+    downs = [line.split() for line in out.splitlines() if line.startswith("down ")]
+    assert len(downs) == 5, out[-1500:]  # every process stopped cleanly (zenohd: by its SIGTERM)
+    assert all(d[-1] == "0" for d in downs if d[1] != "router"), downs
     assert "after SIGTERM" not in out, out[-1500:]  # no process had to be killed
     for name in ("mission1-gantt.png", "mission4-gantt.png", "fleet.db"):
         assert (run / name).is_file(), name

@@ -1269,6 +1269,11 @@ def test_dictated_wording_contractions_homophones_and_names_heard_as_words():
     assert on("take the blood sample at the nurse station down to the farm a sea") == [
         "obj_blood_sample@ws_pharmacy"]
     assert on("print her the notes") != ["obj_notes@ws_printer"]  # a pronoun is no part of a name
+    from fleet_planner.symbolic import soundalike
+
+    counter = {soundalike.sound_key("counter"): ["counter"]}  # a function word is no part of one
+    assert soundalike.heard(["this", "bag", "can", "tear"], counter, frozenset({"can"})) == [
+        "this", "bag", "can", "tear"]
 
 
 def test_who_says_or_wants_something_is_no_verb_and_sorting_it_out_is_no_skill():

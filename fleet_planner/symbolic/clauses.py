@@ -310,7 +310,7 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     toks = correct(L.tokens(_lettered(task, state)), known, targets, lambda t: bool(db and db.lemmas(t)))
     toks = soundalike.heard(toks, {soundalike.sound_key("".join(ws)): ws for ws in map(name_words, (
         *state.objects, *(w.name for w in state.site.workspaces))) if not any(w.isdigit() for w in ws)},
-        nouns)
+        nouns | STOP | targets)
     # "... so I can rinse it", "... if not, put it there": a new clause; "..., if it's still on
     # the truck": a condition that says where the thing is, asking for nothing; "the axe stays
     # on the truck, don't move it": a prohibition of its own

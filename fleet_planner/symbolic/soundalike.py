@@ -27,16 +27,18 @@ def sound_key(word: str) -> str:
     return key
 
 
-def heard(toks: list[str], names: dict[str, list[str]], nouns: frozenset[str]) -> list[str]:
+def heard(toks: list[str], names: dict[str, list[str]], keep: frozenset[str]) -> list[str]:
     """`toks` with each run of two or three words that sounds like one of `names` (its key to
-    the name's words) replaced by the name's words; runs holding a word of a name are kept."""
+    the name's words) replaced by the name's words; runs holding a word of `keep` (a word of a
+    name here, a function word, a verb the planner knows: "this bag can tear" is no counter)
+    are kept, but for an article or "of" inside the run."""
     keys = {k: words for k, words in names.items() if len(k) >= _MIN_SOUNDS}
     out, i = [], 0
     while i < len(toks):
         for n in (3, 2):
             run = toks[i:i + n]
-            if len(run) < n or any(not w.isalpha() or w in nouns or w in _PRONOUNS for w in run) \
-                    or run[0] in _JOINERS or run[-1] in _JOINERS:
+            if len(run) < n or run[0] in _JOINERS or run[-1] in _JOINERS or any(
+                    not w.isalpha() or w in _PRONOUNS or (w in keep and w not in _JOINERS) for w in run):
                 continue
             words = keys.get(sound_key("".join(run)))
             if words:

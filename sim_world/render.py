@@ -116,8 +116,11 @@ class Recorder:
         path.parent.mkdir(parents=True, exist_ok=True)
         # written aside, then renamed: a process stopped mid-encoding leaves no half GIF
         part = path.with_name(path.name + ".part")
-        iio.imwrite(part, np.stack(frames), extension=".gif", duration=1000.0 * step / fps, loop=0)
-        os.replace(part, path)
+        try:
+            iio.imwrite(part, np.stack(frames), extension=".gif", duration=1000.0 * step / fps, loop=0)
+            os.replace(part, path)
+        finally:
+            part.unlink(missing_ok=True)
         return path
 
     def close(self) -> None:

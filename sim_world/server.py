@@ -364,8 +364,10 @@ class WorldServer:
         out.mkdir(parents=True, exist_ok=True)
         try:
             rec.write_png(out / "final.png", None if not self._render_failed else rec.frames[-1])
-        except (RenderError, IndexError) as exc:
-            log.warning("no final.png: %s", exc or "no frame was rendered")
+        except RenderError as exc:
+            log.warning("no final.png: %s", exc)
+        except IndexError:
+            log.warning("no final.png: no frame was rendered")
         for i, frame in enumerate(rec.frames[:: max(1, len(rec.frames) // 6)][:6]):
             rec.write_png(out / f"frame_{i:02d}.png", frame)
         gif = rec.write_gif(out / "mission.gif", fps=self.options.fps)

@@ -284,10 +284,15 @@ def _lettered(task: str, state: WorldState) -> str:
     return task
 
 
+def _name_words(state: WorldState) -> list[list[str]]:
+    """The words of each of this site's object and workspace names."""
+    return [name_words(n) for n in (*state.objects, *(w.name for w in state.site.workspaces))]
+
+
 def site_nouns(state: WorldState) -> frozenset[str]:
     """The words of this site's object and workspace names, and each name's word pairs
     ("paint tube": a name, so "paint" there is no verb)."""
-    names = [name_words(n) for n in (*state.objects, *(w.name for w in state.site.workspaces))]
+    names = _name_words(state)
     return frozenset([w for ws in names for w in ws] +
                      [f"{a} {b}" for ws in names for a, b in zip(ws, ws[1:], strict=False)])
 
@@ -308,9 +313,9 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     targets = targets | _MODALS
     db = wordnet.default()
     toks = correct(L.tokens(_lettered(task, state)), known, targets, lambda t: bool(db and db.lemmas(t)))
-    toks = soundalike.heard(toks, {soundalike.sound_key("".join(ws)): ws for ws in map(name_words, (
-        *state.objects, *(w.name for w in state.site.workspaces))) if not any(w.isdigit() for w in ws)},
-        nouns | STOP | targets)
+    names = _name_words(state)
+    toks = soundalike.heard(toks, {soundalike.sound_key("".join(ws)): ws for ws in names
+                                   if not any(w.isdigit() for w in ws)}, nouns | STOP | targets)
     # "... so I can rinse it", "... if not, put it there": a new clause; "..., if it's still on
     # the truck": a condition that says where the thing is, asking for nothing; "the axe stays
     # on the truck, don't move it": a prohibition of its own
@@ -333,8 +338,8 @@ def views(task: str, state: WorldState, requester: str | None = None) -> list[Cl
     # in the sink": the transport is what the need asks for
     toks = _possessed_places(toks, state, requester)
     toks = rewrites.restated(toks, skills)
-    toks = rewrites.spoken_numbers(toks, {(ws[-2], ws[-1]) for ws in map(name_words, (
-        *state.objects, *(w.name for w in state.site.workspaces))) if len(ws) > 1 and ws[-1].isdigit()})
+    toks = rewrites.spoken_numbers(toks, {(ws[-2], ws[-1]) for ws in names
+                                          if len(ws) > 1 and ws[-1].isdigit()})
     # "I was told that the paper should be...": what was said is a clause of its own
     toks = ["." if t == "that" and toks[i - 1:i] and toks[i - 1] in L.REPORTING else t
             for i, t in enumerate(toks)]

@@ -94,6 +94,18 @@ class Destinations:
             return PlaceGoal("", frozenset({name}), name) if self.state.workspace_of(name) else None
         return PlaceGoal("", self.ws_targets(name), name)
 
+    def users_at(self, ws: str) -> list[str]:
+        return [u for u in self.users if self.state.workspace_of(self.state.user_position(u)) == ws]
+
+    def person_at(self, view: ClauseView, person: Span) -> str | None:
+        """"the kid in seat three" where no user stands: the workspace stands for them (so
+        "..., pass them the clicker" takes it there)."""
+        after = view.spans[person.index + 1:person.index + 2]
+        if after and after[0].prep in AT_PREPS and after[0].place_score >= 0.9 and \
+                N.is_workspace(ws := after[0].places[0].name) and not self.users_at(ws):
+            return ws
+        return None
+
     def person_user(self, view: ClauseView, span: Span | None) -> tuple[str | None, float]:
         """A person word resolves to a user: the one standing where a nearby span says, else
         the only user, else the requester (low confidence: several users could be meant)."""
@@ -104,16 +116,13 @@ class Destinations:
         own = [w for w in span.words if not self.scorer.is_person(w)] if span is not None else []
         if own:  # "engine bay crew": the words before the person word say where they are
             ranked = self.scorer.rank(own, self.scorer.spaces)
-            here = [u for u in self.users if ranked and ranked[0].score >= PLACE_MATCH
-                    and self.state.workspace_of(self.state.user_position(u)) == ranked[0].name]
+            here = self.users_at(ranked[0].name) if ranked and ranked[0].score >= PLACE_MATCH else []
             if here:
                 return here[0], 0.9
         if span is not None:
             for s in view.spans[span.index + 1:span.index + 3]:
                 if s.prep in AT_PREPS and s.place_score >= PLACE_MATCH:
-                    ws = s.places[0].name
-                    here = [u for u in self.users
-                            if self.state.workspace_of(self.state.user_position(u)) == ws]
+                    here = self.users_at(s.places[0].name)
                     if here:
                         return here[0], 0.9
         if len(self.users) == 1:

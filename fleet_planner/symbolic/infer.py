@@ -60,7 +60,7 @@ from dataclasses import replace
 from protocol import names as N
 
 from ..world import WorldState
-from . import calibration, discourse, ranker, wordnet
+from . import calibration, discourse, part_words, ranker, wordnet
 from . import lexicon as L
 from .clauses import OBJ_MATCH, PLACE_MATCH, Scorer
 from .destinations import PERSON_PRONOUNS, kept_with, names_no_place
@@ -85,7 +85,6 @@ from .words import (
     LOCK_WORDS,
     MORE_TRANSPORT,
     OBJECT_PREPS,
-    PARTICLES,
     SOURCE_PREPS,
     STOP,
     is_spill,
@@ -190,16 +189,6 @@ class Chooser(Rereading):
                    and s.obj_score >= 0.7 and s.obj_score >= s.place_score - 0.05]
         return out
 
-    def _person_at(self, view: ClauseView, person: Span) -> str | None:
-        """"the kid in seat three" where no user stands: the workspace stands for them (so
-        "..., pass them the clicker" takes it there)."""
-        after = view.spans[person.index + 1:person.index + 2]
-        if after and after[0].prep in AT_PREPS and after[0].place_score >= 0.9 and \
-                N.is_workspace(ws := after[0].places[0].name) and not any(
-                    self.state.workspace_of(self.state.user_position(u)) == ws for u in self.users):
-            return ws
-        return None
-
     def clause(self, view: ClauseView) -> None:
         self.asked = self.asked or (not view.own and (view.need or view.verb in L.TRANSPORT_VERBS))
         if view.negated:
@@ -208,7 +197,7 @@ class Chooser(Rereading):
         for s in view.spans:
             if s.person and not set(s.words) <= PERSON_PRONOUNS:
                 user, conf = self.person_user(view, s)
-                self.last_person = user if conf >= 0.9 else self._person_at(view, s) or self.last_person
+                self.last_person = user if conf >= 0.9 else self.person_at(view, s) or self.last_person
         if view.tokens[-1:] == ["here"] and len(view.spans) == 1 and view.verb is None and \
                 view.spans[0].place_score >= 0.9 and not N.is_user(view.spans[0].places[0].name):
             self.here = view.spans[0].places[0].name  # "nurse station here": who is speaking
@@ -527,18 +516,6 @@ NAMED_SKILLS = frozenset(L.SKILL_WORDS.values()) | ACTION_VERBS
 _PLURAL_PRONOUNS = L._w("them they both those these all")
 
 
-_ALL_PARTS = frozenset(w for parts in L.PART_WORDS.values() for w in parts)
-
-
-def _describes_next(toks: list[str], i: int) -> bool:
-    nxt = toks[i + 1] if i + 1 < len(toks) else ""
-    if not nxt.isalpha() or nxt in _ALL_PARTS or nxt in STOP or nxt in L.PREPS or nxt in PARTICLES or \
-            nxt in L.TRANSPORT_VERBS or nxt in L.SKILL_WORDS:  # "its shrink wrap taken off"
-        return False
-    db = wordnet.default()  # a noun as written ("box"; not "taken" or "prior", a verb and an adjective)
-    return db is not None and nxt in db.lemmas(nxt) and not wordnet.knows(nxt, "adj")
-
-
 def infer(task: str, state: WorldState, embedder: Embedder, requester: str | None = None,
           rank: bool = True) -> Inference:
     """The goals of `task`; `rank=False` keeps the rules' choice even where a ranker is cached."""
@@ -549,19 +526,8 @@ def infer(task: str, state: WorldState, embedder: Embedder, requester: str | Non
         chooser.requester = speaker  # "my seat" is now theirs: read again
         views = discourse.read(task, state, scorer, chooser.speaker_at or speaker)
     chooser.locked = any(st in ("locked", "padlocked") for v in views for st in v.states)
-    # a noun phrase's first two words: "the cap", "the screw cap" (not the verb "shrink wrap")
-    # or a sentence's first word before a copula ("Lid's seized": the lid; not "wrap it up")
-    # (not a word that describes the noun after it: "the top box off rack A" is no lid)
-    chooser.task_parts = {t for v in views for i, t in enumerate(v.tokens)
-                          if i and (v.tokens[i - 1] in L.DETERMINERS
-                                    or (i > 1 and v.tokens[i - 2] in L.DETERMINERS))
-                          and not _describes_next(v.tokens, i)}
-    # (and in a part the discourse reading folded into a topic: "the bottle: the cap is tight")
     said = L.tokens(task)
-    # ("Lid on the bolt jar is seized": a sentence's first word before a preposition, too)
-    chooser.task_parts |= {t for i, t in enumerate(said) if (said[i + 1:i + 2] in (["is"], ["are"]) and (
-        not i or said[i - 1] in ".?!,;:" or said[i - 1] in L.DETERMINERS)) or (
-        (not i or said[i - 1] in ".?!;:") and said[i + 1:i + 2] and said[i + 1] in ("on", "of", "in"))}
+    chooser.task_parts = part_words.named(views, said)
     for v in views:
         chooser.clause(v)
         # where "there" is: the place named last, the speaker's own too ("I'm moving to the

@@ -119,6 +119,8 @@ def here_to_me(toks: list[str]) -> list[str]:
                 and not any(v in L.TO_REQUESTER_VERBS for v in verbs):
             out[k + 1:] = ["to", "me"]
     return out
+
+
 _ENDS_REQUEST = frozenset({".", "!", "?", ",", "please", "pls", "now", "thanks", "thank", "asap", "quickly"})
 
 

@@ -349,11 +349,15 @@ def other_kind(db: WordNet | None, phrase: list[str], name: list[str]) -> bool:
     (mine, whole), (theirs, exact) = _senses(db, phrase), _senses(db, name)
     if not (whole and exact and mine and theirs) or mine[0].offset == theirs[0].offset:
         return False
-    return bool(_closure(db, mine[:1], 1) & _closure(db, theirs[:1], 1))
+    return _one_parent(db, mine[:1], theirs[:1])
 
 
 def _sibling(db: WordNet, phrase: list[str], name: list[str]) -> bool:
-    mine, theirs = _senses(db, phrase)[0][:PHRASE_SENSES], _senses(db, name)[0][:2]
+    return _one_parent(db, _senses(db, phrase)[0][:PHRASE_SENSES], _senses(db, name)[0][:2])
+
+
+def _one_parent(db: WordNet, mine: list[Synset], theirs: list[Synset]) -> bool:
+    """Some sense of each has the same direct hypernym: two kinds of one thing."""
     return bool(mine and theirs and _closure(db, mine, 1) & _closure(db, theirs, 1))
 
 
